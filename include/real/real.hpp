@@ -1,0 +1,18 @@
+#pragma once
+
+/// Umbrella header of the real library: everything a host needs to embed the planner.
+/// (The simulator, real::sim, has its own headers under real/sim/ and is not included here.)
+
+#include "real/core/error.hpp"
+#include "real/core/types.hpp"
+#include "real/map/grid_map.hpp"
+#include "real/map/map_view.hpp"
+#include "real/version.hpp"
+
+namespace real {
+
+/// The library's version as compiled into the binary (compare with REAL_VERSION_STRING to
+/// detect a header / library mismatch).
+const char* versionString();
+
+}  // namespace real

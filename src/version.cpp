@@ -1,0 +1,7 @@
+#include "real/real.hpp"
+
+namespace real {
+
+const char* versionString() { return REAL_VERSION_STRING; }
+
+}  // namespace real

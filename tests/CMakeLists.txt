@@ -1,0 +1,32 @@
+find_package(Catch2 2 REQUIRED)
+include(Catch)
+
+# One test executable for the core; the test tree mirrors include/real/. Sources are globbed so
+# that each module adds its tests by adding files.
+add_library(real_catch_main OBJECT catch_main.cpp)
+target_link_libraries(real_catch_main PUBLIC Catch2::Catch2)
+
+file(GLOB_RECURSE REAL_TEST_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cpp")
+list(FILTER REAL_TEST_SOURCES EXCLUDE REGEX "/tests/(sim|tools)/|catch_main.cpp$")
+add_executable(real_tests ${REAL_TEST_SOURCES})
+target_link_libraries(real_tests PRIVATE real::real real_catch_main)
+target_compile_definitions(real_tests PRIVATE
+  REAL_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
+  REAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+real_set_warnings(real_tests)
+catch_discover_tests(real_tests)
+
+if(REAL_BUILD_SIM AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/sim")
+  add_subdirectory(sim)
+endif()
+
+# A separate project finds the *installed* package and links real::real (docs/embedding.md).
+add_test(NAME install.consumer_project
+  COMMAND ${CMAKE_COMMAND}
+    -DREAL_BUILD_DIR=${PROJECT_BINARY_DIR}
+    -DREAL_CONSUMER_SOURCE=${PROJECT_SOURCE_DIR}/examples/consumer
+    -DREAL_WORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_consumer
+    -DREAL_CXX_FLAGS=${CMAKE_CXX_FLAGS}
+    -DREAL_EXE_LINKER_FLAGS=${CMAKE_EXE_LINKER_FLAGS}
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer.cmake)
+set_tests_properties(install.consumer_project PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
