@@ -5,6 +5,7 @@
 
 #include "real/core/error.hpp"
 #include "real/core/types.hpp"
+#include "real/map/depth_image.hpp"
 #include "real/map/grid_map.hpp"
 #include "real/map/map_view.hpp"
 #include "real/version.hpp"
