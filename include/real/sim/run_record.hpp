@@ -1,0 +1,85 @@
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "real/core/types.hpp"
+
+namespace real::sim {
+
+/// A pose at one instant of a run (TUM-style: time, position, yaw about +z).
+struct TimedPose {
+  double t = 0.0;            ///< [s] simulated time
+  Vec3 p_W = Vec3::Zero();   ///< [m]
+  double yaw = 0.0;          ///< [rad]
+};
+
+/// Something that happened during a run, for events.csv and the pictures.
+struct RunEvent {
+  double t = 0.0;        ///< [s] simulated time
+  std::string kind;      ///< "mode", "trigger", "loop_closure", "global_path", "collision", "finished", ...
+  std::string detail;    ///< free text, e.g. the new mode or the trigger's reason
+  Vec3 p_W = Vec3::Zero();  ///< [m] where the vehicle (true pose) was
+};
+
+/// Coverage and absolute pose error at one instant.
+struct TimelineSample {
+  double t = 0.0;         ///< [s]
+  double coverage = 0.0;  ///< [0, 1] fraction of the explorable volume classified correctly
+  double ape_m = 0.0;     ///< [m] |p_est - p_true|
+};
+
+/// Everything one exploration run produces: filled by the simulation loop, written out by
+/// real-explore (metrics.json, TUM trajectories, events.csv, pictures).
+struct RunRecord {
+  enum class Outcome { Complete, Stuck, Collision, Timeout };
+
+  // What was run.
+  std::string planner;
+  std::string world;
+  std::uint64_t seed = 0;
+  double v_max = 0.0;  ///< [m/s]
+  Aabb bounds;         ///< exploration volume V
+
+  // How it ended.
+  Outcome outcome = Outcome::Timeout;
+  std::optional<double> exploration_time_s;  ///< set when the planner reported finished
+  std::optional<double> t90_s, t95_s, t99_s;  ///< first time coverage reached 90/95/99 %
+  double coverage = 0.0;
+  double explorable_volume_m3 = 0.0;
+  double explored_volume_m3 = 0.0;
+  double path_length_m = 0.0;
+  double mean_speed_mps = 0.0;
+  int collisions = 0;
+  std::optional<double> pose_rmse_m;
+  int loop_closures = 0;
+  std::vector<double> local_planning_ms;   ///< every local planning call's compute time
+  std::vector<double> global_planning_ms;  ///< every global / loop-closing planning call
+  double sim_time_s = 0.0;
+  double wall_time_s = 0.0;
+
+  // Traces for files and pictures.
+  std::vector<TimedPose> trajectory_gt;
+  std::vector<TimedPose> trajectory_est;
+  std::vector<TimelineSample> timeline;
+  std::vector<RunEvent> events;
+  std::vector<std::vector<Vec3>> global_paths;  ///< graph paths flown in global / loop-closing mode
+  std::vector<Vec3> graph_nodes;                ///< final pose-graph node positions (planner frame)
+  std::vector<std::pair<int, int>> graph_edges;  ///< indices into graph_nodes
+  std::vector<Vec3> loop_closure_points;        ///< true positions where loop closures happened
+};
+
+inline const char* toString(RunRecord::Outcome o) {
+  switch (o) {
+    case RunRecord::Outcome::Complete: return "complete";
+    case RunRecord::Outcome::Stuck: return "stuck";
+    case RunRecord::Outcome::Collision: return "collision";
+    case RunRecord::Outcome::Timeout: return "timeout";
+  }
+  return "timeout";
+}
+
+}  // namespace real::sim
