@@ -1,0 +1,153 @@
+#pragma once
+
+#include <cstddef>
+#include <vector>
+
+#include "real/core/types.hpp"
+#include "real/trajectory/polynomial.hpp"
+
+namespace real {
+
+/// How a trajectory piece chooses its heading.
+enum class YawMode {
+  /// psi(t) = atan2(v_y, v_x): the camera looks where the vehicle flies (section III.D, the
+  /// 4-D Peacock trajectory). Where the horizontal speed is below kHeadingSpeed the heading of
+  /// the nearest instant of the piece that moves is used (so a stop keeps its last heading),
+  /// and the piece's fallback yaw when the piece never moves.
+  FollowVelocity,
+  /// psi(t) is a given smooth polynomial (yaw turns, facing a cluster, matching a node's yaw).
+  Profile,
+};
+
+/// The yaw plan of one piece.
+struct YawPlan {
+  YawMode mode = YawMode::FollowVelocity;
+  /// [rad] FollowVelocity: heading used when the piece does not move at all.
+  double fallback_yaw = 0.0;
+  /// Profile: unwrapped yaw [rad] over the piece's local time (same duration as the piece).
+  PolynomialSegment<1> profile;
+
+  static YawPlan followVelocity(double fallback_yaw) {
+    YawPlan y;
+    y.fallback_yaw = fallback_yaw;
+    return y;
+  }
+  static YawPlan fromProfile(const PolynomialSegment<1>& profile) {
+    YawPlan y;
+    y.mode = YawMode::Profile;
+    y.profile = profile;
+    y.fallback_yaw = profile.evaluate(0.0)(0);
+    return y;
+  }
+};
+
+/// The smooth rest-to-rest yaw turn from `yaw_from` to `yaw_to` the short way round over
+/// `duration` [s], starting at `yaw_rate_from` [rad/s]: the 1-D minimum-snap segment with zero
+/// yaw rate, acceleration and jerk at the end. Its value is unwrapped (it may leave (-pi, pi]).
+PolynomialSegment<1> smoothYaw(double yaw_from, double yaw_to, double duration,
+                               double yaw_rate_from = 0.0);
+
+/// [s] The shortest duration for which smoothYaw(from, to, T) (from rest) keeps |yaw rate| <=
+/// yaw_rate_max: the rest-to-rest profile peaks at 35/16 |delta| / T at mid-time.
+double smoothYawDuration(double yaw_from, double yaw_to, double yaw_rate_max);
+
+/// One piece: a 3-D position polynomial in the world frame that starts at absolute time
+/// `start_time`, with its yaw plan.
+struct TrajectoryPiece {
+  PolynomialSegment<3> position_W;
+  double start_time = 0.0;  ///< [s] host clock
+  YawPlan yaw;
+  /// [rad] FollowVelocity headings used where the piece is (nearly) at rest near its start / end.
+  double rest_yaw_begin = 0.0;
+  double rest_yaw_end = 0.0;
+
+  double endTime() const { return start_time + position_W.duration(); }
+};
+
+/// Points along a trajectory for collision checks. `max_gap` [m] is the largest distance
+/// between consecutive points (chord); a ball of radius r + max_gap / 2 at every point covers
+/// the tube of radius r around the curve (the arc between two samples exceeds the chord by a
+/// relative (kappa * gap)^2 / 24, below 1e-3 for curvature kappa <= 1/m and gap <= 0.15 m).
+struct PathSamples {
+  std::vector<Vec3> points_W;
+  double max_gap = 0.0;  ///< [m]
+};
+
+/// The object the library hands to users: a piecewise-polynomial position in the world frame
+/// with absolute times, plus yaw. Position, velocity, acceleration and jerk are continuous
+/// across pieces (append() enforces it); yaw follows each piece's YawPlan.
+///
+/// Yaw convention: heading psi about +z of the world frame, 0 along +x, counter-clockwise
+/// positive, reported wrapped to (-pi, pi].
+///
+/// Past the ends, sample() clamps time to [startTime(), endTime()] and returns the state at
+/// that end, derivatives included, with FlatState.time set to the clamped time. A trajectory
+/// that ends at a non-zero velocity therefore reports that velocity after its end: the host
+/// must have a successor (or a brake) ready before endTime().
+class Trajectory {
+ public:
+  /// [m/s] Below this horizontal speed the velocity heading is not used (see YawMode).
+  static constexpr double kHeadingSpeed = 1e-3;
+
+  /// An empty trajectory whose first piece will start at `start_time` [s].
+  explicit Trajectory(double start_time = 0.0);
+
+  /// A single piece of `position_W` starting at `start_time`.
+  Trajectory(const PolynomialSegment<3>& position_W, const YawPlan& yaw, double start_time);
+
+  /// A hover at p_W turning from `yaw_from` to `yaw_to` the short way round, as fast as
+  /// |yaw rate| <= yaw_rate_max allows (smoothYawDuration). Zero duration when they are equal.
+  static Trajectory hoverTurn(const Vec3& p_W, double yaw_from, double yaw_to, double yaw_rate_max,
+                              double start_time);
+
+  /// Appends a piece starting at endTime(). Throws real::Error when the piece's p, v, a, j at
+  /// its start differ from the trajectory's end (continuity tolerance 1e-6, relative to
+  /// magnitude) or a profile's duration differs from the piece's.
+  void append(const PolynomialSegment<3>& position_W, const YawPlan& yaw);
+
+  /// Appends every piece of `next`, shifted in time to start at endTime(). Same continuity
+  /// requirement as append().
+  void concatenate(const Trajectory& next);
+
+  /// Appends a hoverTurn at the end position to `yaw_to`. Requires the trajectory to end at
+  /// rest (|v|, |a|, |j| <= 1e-6) so that hovering is continuous.
+  void appendYawTurn(double yaw_to, double yaw_rate_max);
+
+  /// The part on [t_begin, t_end] (absolute times, clamped to the trajectory's span).
+  Trajectory slice(double t_begin, double t_end) const;
+  /// The part from absolute time t on.
+  Trajectory from(double t) const { return slice(t, endTime()); }
+
+  /// The flat state at absolute time t (clamped to [startTime(), endTime()], see above).
+  /// Throws real::Error when the trajectory is empty or t is not finite.
+  FlatState sample(double t) const;
+
+  /// Sample points at most `spacing` [m] apart along the whole trajectory.
+  PathSamples samplePoints(double spacing) const;
+
+  bool empty() const { return pieces_.empty(); }
+  std::size_t pieceCount() const { return pieces_.size(); }
+  const TrajectoryPiece& piece(std::size_t i) const { return pieces_.at(i); }
+  const std::vector<TrajectoryPiece>& pieces() const { return pieces_; }
+
+  double startTime() const { return start_time_; }
+  double endTime() const { return pieces_.empty() ? start_time_ : pieces_.back().endTime(); }
+  double duration() const { return endTime() - start_time_; }
+
+ private:
+  void appendPiece(TrajectoryPiece piece);
+  double yawAt(const TrajectoryPiece& piece, double t_local, double* yaw_rate) const;
+
+  double start_time_;
+  std::vector<TrajectoryPiece> pieces_;
+};
+
+namespace detail {
+
+/// Uniform-in-time samples of one segment, at most `spacing` [m] apart (chord), appended to
+/// `out`; the first point is included only when `include_first`. Returns the largest chord.
+double appendSegmentSamples(const PolynomialSegment<3>& segment, double spacing, bool include_first,
+                            std::vector<Vec3>& out);
+
+}  // namespace detail
+}  // namespace real

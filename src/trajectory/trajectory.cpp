@@ -1,0 +1,235 @@
+#include "real/trajectory/trajectory.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "real/trajectory/min_snap_segment.hpp"
+
+namespace real {
+
+namespace {
+
+/// Heading of the horizontal velocity at local time t, when the piece moves fast enough there.
+bool velocityHeading(const PolynomialSegment<3>& p, double t, double* yaw) {
+  const Vec3 v = p.evaluate(t, 1);
+  if (std::hypot(v.x(), v.y()) < Trajectory::kHeadingSpeed) return false;
+  *yaw = std::atan2(v.y(), v.x());
+  return true;
+}
+
+/// The heading a FollowVelocity piece holds where it is at rest near one of its ends: that of
+/// the nearest instant that moves, scanning inward at T 2^-k (k = 40 .. 1), then the fallback.
+double restHeading(const PolynomialSegment<3>& p, bool at_end, double fallback) {
+  const double T = p.duration();
+  double yaw = fallback;
+  if (velocityHeading(p, at_end ? T : 0.0, &yaw)) return yaw;
+  for (int k = 40; k >= 1; --k) {
+    const double dt = std::ldexp(T, -k);
+    if (velocityHeading(p, at_end ? T - dt : dt, &yaw)) return yaw;
+  }
+  return fallback;
+}
+
+/// |x - y| <= 1e-6 (1 + |y|) on every derivative 0..3 of two pieces' meeting point.
+void requireContinuous(const PolynomialSegment<3>& before, const PolynomialSegment<3>& after) {
+  static const char* const kNames[] = {"position", "velocity", "acceleration", "jerk"};
+  for (int d = 0; d < 4; ++d) {
+    const Vec3 x = before.evaluate(before.duration(), d);
+    const Vec3 y = after.evaluate(0.0, d);
+    if (!((x - y).norm() <= 1e-6 * (1.0 + y.norm()))) {
+      throw Error(std::string("Trajectory::append: ") + kNames[d] + " jumps from " +
+                  detail::toString(x) + " to " + detail::toString(y));
+    }
+  }
+}
+
+}  // namespace
+
+PolynomialSegment<1> smoothYaw(double yaw_from, double yaw_to, double duration, double yaw_rate_from) {
+  detail::requireFinite(yaw_from, "smoothYaw yaw_from");
+  detail::requireFinite(yaw_to, "smoothYaw yaw_to");
+  detail::requireFinite(yaw_rate_from, "smoothYaw yaw_rate_from");
+  BoundaryState<1> start = BoundaryState<1>::Zero(), end = BoundaryState<1>::Zero();
+  start(0, 0) = yaw_from;
+  start(1, 0) = yaw_rate_from;
+  end(0, 0) = yaw_from + wrapAngle(yaw_to - yaw_from);
+  return minSnapSegment<1>(start, end, duration);
+}
+
+double smoothYawDuration(double yaw_from, double yaw_to, double yaw_rate_max) {
+  detail::requireFinite(yaw_from, "smoothYawDuration yaw_from");
+  detail::requireFinite(yaw_to, "smoothYawDuration yaw_to");
+  detail::requirePositive(yaw_rate_max, "smoothYawDuration yaw_rate_max");
+  return 35.0 / 16.0 * std::abs(wrapAngle(yaw_to - yaw_from)) / yaw_rate_max;
+}
+
+Trajectory::Trajectory(double start_time) : start_time_(start_time) {
+  detail::requireFinite(start_time, "Trajectory start_time");
+}
+
+Trajectory::Trajectory(const PolynomialSegment<3>& position_W, const YawPlan& yaw, double start_time)
+    : Trajectory(start_time) {
+  append(position_W, yaw);
+}
+
+Trajectory Trajectory::hoverTurn(const Vec3& p_W, double yaw_from, double yaw_to,
+                                 double yaw_rate_max, double start_time) {
+  detail::requireFinite(p_W, "Trajectory::hoverTurn p_W");
+  Trajectory out(start_time);
+  const double T = smoothYawDuration(yaw_from, yaw_to, yaw_rate_max);
+  if (T <= 0.0) return out;
+  out.append(PolynomialSegment<3>::constant(p_W, T),
+             YawPlan::fromProfile(smoothYaw(yaw_from, yaw_to, T)));
+  return out;
+}
+
+void Trajectory::append(const PolynomialSegment<3>& position_W, const YawPlan& yaw) {
+  detail::require(position_W.duration() > 0.0, "Trajectory::append: piece has zero duration");
+  if (yaw.mode == YawMode::Profile) {
+    detail::require(std::abs(yaw.profile.duration() - position_W.duration()) <=
+                        1e-9 * position_W.duration(),
+                    "Trajectory::append: yaw profile duration " +
+                        detail::toString(yaw.profile.duration()) + " differs from piece duration " +
+                        detail::toString(position_W.duration()));
+  } else {
+    detail::requireFinite(yaw.fallback_yaw, "Trajectory::append fallback_yaw");
+  }
+  if (!pieces_.empty()) requireContinuous(pieces_.back().position_W, position_W);
+  TrajectoryPiece piece;
+  piece.position_W = position_W;
+  piece.start_time = endTime();
+  piece.yaw = yaw;
+  appendPiece(std::move(piece));
+}
+
+void Trajectory::appendPiece(TrajectoryPiece piece) {
+  if (piece.yaw.mode == YawMode::FollowVelocity) {
+    piece.rest_yaw_begin = restHeading(piece.position_W, false, piece.yaw.fallback_yaw);
+    piece.rest_yaw_end = restHeading(piece.position_W, true, piece.yaw.fallback_yaw);
+  } else {
+    piece.rest_yaw_begin = piece.yaw.profile.evaluate(0.0)(0);
+    piece.rest_yaw_end = piece.yaw.profile.evaluate(piece.yaw.profile.duration())(0);
+  }
+  pieces_.push_back(std::move(piece));
+}
+
+void Trajectory::concatenate(const Trajectory& next) {
+  for (std::size_t i = 0; i < next.pieces_.size(); ++i) {
+    const TrajectoryPiece& p = next.pieces_[i];
+    if (i == 0) {
+      append(p.position_W, p.yaw);
+    } else {
+      TrajectoryPiece copy = p;
+      copy.start_time = endTime();
+      pieces_.push_back(std::move(copy));
+    }
+  }
+}
+
+void Trajectory::appendYawTurn(double yaw_to, double yaw_rate_max) {
+  detail::require(!empty(), "Trajectory::appendYawTurn on an empty trajectory");
+  const FlatState end = sample(endTime());
+  const double motion = std::max({end.v_W.norm(), end.a_W.norm(), end.j_W.norm()});
+  detail::require(motion <= 1e-6, "Trajectory::appendYawTurn needs the trajectory to end at rest, "
+                                  "got |v|, |a| or |j| = " + detail::toString(motion));
+  concatenate(hoverTurn(end.p_W, end.yaw, yaw_to, yaw_rate_max, endTime()));
+}
+
+Trajectory Trajectory::slice(double t_begin, double t_end) const {
+  detail::requireFinite(t_begin, "Trajectory::slice t_begin");
+  detail::requireFinite(t_end, "Trajectory::slice t_end");
+  const double a = std::clamp(t_begin, startTime(), endTime());
+  const double b = std::clamp(t_end, startTime(), endTime());
+  Trajectory out(a);
+  constexpr double kMinPiece = 1e-12;  // [s] shorter leftovers are dropped
+  for (const TrajectoryPiece& p : pieces_) {
+    const double lo = std::max(a, p.start_time) - p.start_time;
+    const double hi = std::min(b, p.endTime()) - p.start_time;
+    if (hi - lo <= kMinPiece) continue;
+    TrajectoryPiece cut;
+    cut.position_W = p.position_W.restricted(lo, hi);
+    cut.start_time = out.endTime();
+    cut.yaw = p.yaw;
+    if (p.yaw.mode == YawMode::Profile) cut.yaw.profile = p.yaw.profile.restricted(lo, hi);
+    cut.yaw.fallback_yaw = yawAt(p, lo, nullptr);
+    out.appendPiece(std::move(cut));
+  }
+  return out;
+}
+
+double Trajectory::yawAt(const TrajectoryPiece& piece, double t_local, double* yaw_rate) const {
+  if (piece.yaw.mode == YawMode::Profile) {
+    if (yaw_rate) *yaw_rate = piece.yaw.profile.evaluate(t_local, 1)(0);
+    return wrapAngle(piece.yaw.profile.evaluate(t_local)(0));
+  }
+  const Vec3 v = piece.position_W.evaluate(t_local, 1);
+  const double speed2 = v.x() * v.x() + v.y() * v.y();
+  if (speed2 < kHeadingSpeed * kHeadingSpeed) {
+    if (yaw_rate) *yaw_rate = 0.0;
+    return t_local < 0.5 * piece.position_W.duration() ? piece.rest_yaw_begin : piece.rest_yaw_end;
+  }
+  if (yaw_rate) {
+    const Vec3 acc = piece.position_W.evaluate(t_local, 2);
+    *yaw_rate = (v.x() * acc.y() - v.y() * acc.x()) / speed2;  // d/dt atan2(v_y, v_x)
+  }
+  return std::atan2(v.y(), v.x());
+}
+
+FlatState Trajectory::sample(double t) const {
+  detail::require(!empty(), "Trajectory::sample on an empty trajectory");
+  detail::requireFinite(t, "Trajectory::sample t");
+  const double tc = std::clamp(t, startTime(), endTime());
+  // The last piece whose start is <= tc.
+  auto it = std::upper_bound(pieces_.begin(), pieces_.end(), tc,
+                             [](double x, const TrajectoryPiece& p) { return x < p.start_time; });
+  const TrajectoryPiece& p = (it == pieces_.begin()) ? pieces_.front() : *std::prev(it);
+  const double tl = std::clamp(tc - p.start_time, 0.0, p.position_W.duration());
+  FlatState s;
+  s.p_W = p.position_W.evaluate(tl, 0);
+  s.v_W = p.position_W.evaluate(tl, 1);
+  s.a_W = p.position_W.evaluate(tl, 2);
+  s.j_W = p.position_W.evaluate(tl, 3);
+  s.yaw = yawAt(p, tl, &s.yaw_rate);
+  s.time = tc;
+  return s;
+}
+
+PathSamples Trajectory::samplePoints(double spacing) const {
+  detail::requirePositive(spacing, "Trajectory::samplePoints spacing");
+  PathSamples out;
+  for (std::size_t i = 0; i < pieces_.size(); ++i) {
+    out.max_gap = std::max(out.max_gap, detail::appendSegmentSamples(pieces_[i].position_W, spacing,
+                                                                     i == 0, out.points_W));
+  }
+  return out;
+}
+
+namespace detail {
+
+double appendSegmentSamples(const PolynomialSegment<3>& segment, double spacing, bool include_first,
+                            std::vector<Vec3>& out) {
+  const double T = segment.duration();
+  // Speed estimate on 17 instants, with 10 % headroom, gives the first sample count; if a chord
+  // still exceeds `spacing` (a speed peak between the instants) the count grows and we retry.
+  double speed = 0.0;
+  for (int k = 0; k <= 16; ++k) speed = std::max(speed, segment.evaluate(T * k / 16.0, 1).norm());
+  int n = std::max(1, static_cast<int>(std::ceil(1.1 * speed * T / spacing)));
+  const std::size_t base = out.size();
+  for (int attempt = 0;; ++attempt) {
+    out.resize(base);
+    if (include_first) out.push_back(segment.evaluate(0.0));
+    Vec3 prev = segment.evaluate(0.0);
+    double gap = 0.0;
+    for (int k = 1; k <= n; ++k) {
+      const Vec3 p = segment.evaluate(T * k / n);
+      gap = std::max(gap, (p - prev).norm());
+      out.push_back(p);
+      prev = p;
+    }
+    if (gap <= spacing || attempt == 8) return gap;
+    n = static_cast<int>(std::ceil(n * 1.1 * gap / spacing)) + 1;
+  }
+}
+
+}  // namespace detail
+}  // namespace real

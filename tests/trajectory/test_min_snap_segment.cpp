@@ -1,0 +1,111 @@
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <limits>
+#include <random>
+
+#include <Eigen/Dense>
+
+#include <real/trajectory/min_snap_segment.hpp>
+
+#include "dense_min_snap.hpp"
+
+using real::BoundaryState;
+
+namespace {
+
+BoundaryState<3> randomBoundary(std::mt19937& rng) {
+  std::uniform_real_distribution<double> u(-3.0, 3.0);
+  BoundaryState<3> b;
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 3; ++c) b(r, c) = u(rng);
+  return b;
+}
+
+struct Problem {
+  BoundaryState<3> b0, b1;
+  double T;
+  real::PolynomialSegment<3> seg;
+};
+
+// A random boundary-value problem with duration in [t_min, t_max] and our segment for it.
+Problem randomProblem(std::mt19937& rng, double t_min, double t_max) {
+  Problem p;
+  p.b0 = randomBoundary(rng);
+  p.b1 = randomBoundary(rng);
+  p.T = std::uniform_real_distribution<double>(t_min, t_max)(rng);
+  p.seg = real::minSnapSegment<3>(p.b0, p.b1, p.T);
+  return p;
+}
+
+}  // namespace
+
+TEST_CASE("Minimum-snap segment meets its boundary conditions and its derivatives match finite differences",
+          "[traj][minsnap]") {
+  std::mt19937 rng(3);
+  for (int trial = 0; trial < 200; ++trial) {
+    const auto [b0, b1, T, seg] = randomProblem(rng, 0.2, 5.0);
+    REQUIRE(seg.duration() == T);
+    for (int d = 0; d < 4; ++d) {
+      // 1e-9 relative: the solve and Horner evaluation lose a few digits to cancellation of
+      // terms of size |b| T^k / T^k; observed errors are ~1e-13.
+      CHECK((seg.evaluate(0.0, d) - b0.row(d).transpose()).norm() <= 1e-9 * (1 + b0.row(d).norm()));
+      CHECK((seg.evaluate(T, d) - b1.row(d).transpose()).norm() <= 1e-9 * (1 + b1.row(d).norm()));
+    }
+    // Central differences of derivative d-1 against derivative d, d = 1..4, at interior
+    // instants, with h = 1e-4 T: the truncation error h^2/6 |x^(d+2)| is ~1e-8 |x^(d)| (each
+    // derivative scales by 1/T) and rounding eps |x^(d-1)| / h ~ 1e-12 / T, so 1e-5 relative
+    // is a safe bound.
+    const double h = 1e-4 * T;
+    for (double s : {0.13, 0.5, 0.91}) {
+      const double t = s * T;
+      for (int d = 1; d <= 4; ++d) {
+        const Eigen::Vector3d fd = (seg.evaluate(t + h, d - 1) - seg.evaluate(t - h, d - 1)) / (2 * h);
+        const Eigen::Vector3d exact = seg.evaluate(t, d);
+        CHECK((fd - exact).norm() <= 1e-5 * (1 + exact.norm()));
+      }
+    }
+    // The same solve through a shared per-duration inverse gives the same coefficients.
+    const real::MinSnapBoundaryInverse inverse(T);
+    CHECK((inverse.solve<3>(b0, b1).coefficients() - seg.coefficients()).norm() <=
+          1e-12 * (1 + seg.coefficients().norm()));
+  }
+}
+
+TEST_CASE("Minimum-snap segment is optimal against a dense degree-11 constrained least squares",
+          "[traj][minsnap]") {
+  std::mt19937 rng(5);
+  for (int trial = 0; trial < 50; ++trial) {
+    const auto [b0, b1, T, seg] = randomProblem(rng, 0.3, 4.0);
+    // The reference optimises over degree-11 polynomials: 4 more free coefficients per axis,
+    // so equality shows the 7th-order closed form is the optimum of eq. (2) on a larger space.
+    // The cost formula itself is checked against 4-point Gauss-Legendre quadrature (exact).
+    const real::test::DenseMinSnap ref = real::test::denseSingleSegment(b0, b1, T, 11);
+    // Equal within 1e-7 relative: both are exact optima of the same problem; the KKT solve of
+    // the reference in normalised time loses ~8 digits to conditioning.
+    CHECK(seg.snapCost() <= ref.cost * (1 + 1e-7) + 1e-9);
+    CHECK(seg.snapCost() == Approx(ref.cost).epsilon(1e-7));
+    CHECK(seg.snapCost() == Approx(real::test::quadratureSnapCost(seg)).epsilon(1e-9));
+    // Moving along the constraint null space (free directions) only raises the cost.
+    std::normal_distribution<double> n(0.0, 1.0);
+    for (int k = 0; k < 5; ++k) {
+      Eigen::VectorXd dir(ref.null_space.cols());
+      for (Eigen::Index i = 0; i < dir.size(); ++i) dir(i) = n(rng);
+      const Eigen::VectorXd step = ref.null_space * dir * 1e-2;
+      CHECK(ref.costAt(ref.coefficients + step) > ref.cost);
+    }
+  }
+}
+
+TEST_CASE("Minimum-snap inputs that are not finite are rejected by name", "[traj][minsnap]") {
+  BoundaryState<3> ok = BoundaryState<3>::Zero(), bad = BoundaryState<3>::Zero();
+  bad(1, 2) = std::numeric_limits<double>::quiet_NaN();
+  REQUIRE_THROWS_WITH(real::minSnapSegment<3>(bad, ok, 1.0),
+                      Catch::Contains("minSnapSegment start must be finite"));
+  REQUIRE_THROWS_WITH(real::minSnapSegment<3>(ok, bad, 1.0),
+                      Catch::Contains("minSnapSegment end must be finite"));
+  REQUIRE_THROWS_WITH(real::minSnapSegment<3>(ok, ok, 0.0),
+                      Catch::Contains("minSnapSegment duration must be > 0, got 0"));
+  REQUIRE_THROWS_WITH(real::MinSnapBoundaryInverse(std::numeric_limits<double>::infinity()),
+                      Catch::Contains("MinSnapBoundaryInverse duration must be > 0"));
+}

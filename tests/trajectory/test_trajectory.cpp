@@ -1,0 +1,124 @@
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <limits>
+#include <random>
+
+#include <real/trajectory/min_snap_segment.hpp>
+#include <real/trajectory/trajectory.hpp>
+
+using real::BoundaryState;
+using real::Vec3;
+
+namespace {
+
+// Two minimum-snap pieces sharing a random middle state: a continuous two-piece trajectory.
+real::Trajectory twoPieces(std::mt19937& rng, double t0) {
+  std::uniform_real_distribution<double> u(-2.0, 2.0);
+  BoundaryState<3> b[3];
+  for (auto& s : b)
+    for (int r = 0; r < 4; ++r)
+      for (int c = 0; c < 3; ++c) s(r, c) = u(rng);
+  b[0].row(1) << 1.2, 0.4, 0.1;  // moving, so the heading is defined at the start
+  real::Trajectory traj(t0);
+  traj.append(real::minSnapSegment<3>(b[0], b[1], 1.3), real::YawPlan::followVelocity(0.0));
+  traj.append(real::minSnapSegment<3>(b[1], b[2], 0.7),
+              real::YawPlan::fromProfile(real::smoothYaw(0.3, -2.9, 0.7)));
+  return traj;
+}
+
+}  // namespace
+
+TEST_CASE("Trajectory sampling matches finite differences across pieces, slices and ends",
+          "[traj][trajectory]") {
+  std::mt19937 rng(11);
+  const double t0 = 100.0;
+  const real::Trajectory traj = twoPieces(rng, t0);
+  REQUIRE(traj.startTime() == t0);
+  REQUIRE(traj.duration() == Approx(2.0));
+  // Central differences of p, v, a against v, a, j. h = 1e-5 s: truncation ~h^2 |x'''| < 1e-8,
+  // rounding ~1e-16 * 100 / 1e-5 = 1e-9 (absolute times near 100 s), so 1e-6 holds.
+  const double h = 1e-5;
+  for (double t = t0 + 0.01; t < traj.endTime() - 0.01; t += 0.0373) {
+    const real::FlatState s = traj.sample(t), a = traj.sample(t - h), b = traj.sample(t + h);
+    CHECK(s.time == t);
+    CHECK(((b.p_W - a.p_W) / (2 * h) - s.v_W).norm() < 1e-6 * (1 + s.v_W.norm()));
+    CHECK(((b.v_W - a.v_W) / (2 * h) - s.a_W).norm() < 1e-6 * (1 + s.a_W.norm()));
+    CHECK(((b.a_W - a.a_W) / (2 * h) - s.j_W).norm() < 1e-6 * (1 + s.j_W.norm()));
+    // Yaw rate against the difference of wrapped yaws (wrapped again: across +-pi).
+    const double dyaw = real::wrapAngle(b.yaw - a.yaw) / (2 * h);
+    CHECK(dyaw == Approx(s.yaw_rate).margin(1e-4 * (1 + std::abs(s.yaw_rate))));
+    CHECK(s.yaw > -M_PI);
+    CHECK(s.yaw <= M_PI);
+    if (t < t0 + 1.3) {  // the FollowVelocity piece: psi = atan2(v_y, v_x)
+      CHECK(s.yaw == Approx(std::atan2(s.v_W.y(), s.v_W.x())).margin(1e-12));
+    }
+  }
+  // Past the ends: clamped states with the clamped time.
+  const real::FlatState before = traj.sample(t0 - 5.0), first = traj.sample(t0);
+  CHECK(before.time == t0);
+  CHECK(before.p_W == first.p_W);
+  CHECK(before.v_W == first.v_W);
+  const real::FlatState after = traj.sample(traj.endTime() + 3.0), last = traj.sample(traj.endTime());
+  CHECK(after.time == traj.endTime());
+  CHECK(after.p_W == last.p_W);
+  CHECK(after.yaw == Approx(real::wrapAngle(-2.9)));
+  // A slice samples like the original on its span, and from(t) starts at t.
+  const real::Trajectory part = traj.slice(t0 + 0.4, t0 + 1.8);
+  REQUIRE(part.pieceCount() == 2);
+  CHECK(part.startTime() == Approx(t0 + 0.4));
+  CHECK(part.endTime() == Approx(t0 + 1.8));
+  for (double t = t0 + 0.4; t <= t0 + 1.8; t += 0.05) {
+    const real::FlatState x = traj.sample(t), y = part.sample(t);
+    // 1e-9: the Taylor shift of a degree-7 polynomial by < 1.3 s keeps ~12 digits.
+    CHECK((x.p_W - y.p_W).norm() < 1e-9);
+    CHECK((x.j_W - y.j_W).norm() < 1e-8);
+    CHECK(std::abs(real::wrapAngle(x.yaw - y.yaw)) < 1e-9);
+  }
+  CHECK(traj.from(t0 + 1.5).startTime() == Approx(t0 + 1.5));
+  // Sample points: consecutive chords within the spacing, ends included.
+  const real::PathSamples pts = traj.samplePoints(0.1);
+  CHECK(pts.max_gap <= 0.1);
+  CHECK(pts.points_W.front() == traj.sample(t0).p_W);
+  CHECK((pts.points_W.back() - traj.sample(traj.endTime()).p_W).norm() < 1e-12);
+  for (std::size_t i = 1; i < pts.points_W.size(); ++i)
+    CHECK((pts.points_W[i] - pts.points_W[i - 1]).norm() <= pts.max_gap);
+}
+
+TEST_CASE("Trajectory rejects discontinuous pieces and non-finite input by name", "[traj][trajectory]") {
+  std::mt19937 rng(12);
+  real::Trajectory traj = twoPieces(rng, 0.0);
+  BoundaryState<3> far = BoundaryState<3>::Zero();
+  far(0, 0) = 50.0;
+  REQUIRE_THROWS_WITH(traj.append(real::minSnapSegment<3>(far, far, 1.0), real::YawPlan::followVelocity(0)),
+                      Catch::Contains("position jumps"));
+  CHECK(traj.pieceCount() == 2);  // state intact
+  REQUIRE_THROWS_WITH(traj.sample(std::numeric_limits<double>::quiet_NaN()),
+                      Catch::Contains("Trajectory::sample t must be finite"));
+  REQUIRE_THROWS_WITH(real::Trajectory().sample(0.0), Catch::Contains("empty trajectory"));
+  REQUIRE_THROWS_WITH(real::Trajectory::hoverTurn(Vec3(0, 0, std::nan("")), 0, 1, 1.0, 0.0),
+                      Catch::Contains("hoverTurn p_W must be finite"));
+  REQUIRE_THROWS_WITH(real::Trajectory::hoverTurn(Vec3::Zero(), 0, 1, 0.0, 0.0),
+                      Catch::Contains("yaw_rate_max must be > 0, got 0"));
+  REQUIRE_THROWS_WITH(traj.appendYawTurn(1.0, 1.0), Catch::Contains("end at rest"));
+}
+
+TEST_CASE("A hover turn reaches its yaw the short way within the yaw-rate limit", "[traj][trajectory]") {
+  // From 3.0 to -3.0 rad the short way is +0.283 rad through pi, not -6 rad.
+  const real::Trajectory turn = real::Trajectory::hoverTurn(Vec3(1, 2, 3), 3.0, -3.0, 0.5, 7.0);
+  REQUIRE_FALSE(turn.empty());
+  const double delta = 2 * M_PI - 6.0;
+  CHECK(turn.duration() == Approx(35.0 / 16.0 * delta / 0.5));
+  double peak = 0.0;
+  for (double t = 7.0; t <= turn.endTime(); t += turn.duration() / 400) {
+    const real::FlatState s = turn.sample(t);
+    CHECK((s.p_W - Vec3(1, 2, 3)).norm() == 0.0);
+    CHECK(s.v_W.norm() == 0.0);
+    peak = std::max(peak, std::abs(s.yaw_rate));
+    CHECK(s.yaw_rate >= -1e-12);  // monotone: never turns back
+  }
+  // The peak sits at mid-time; the grid hits it to within rounding, so 1e-9 relative.
+  CHECK(peak <= 0.5 * (1 + 1e-9));
+  CHECK(peak == Approx(0.5).epsilon(1e-3));
+  CHECK(turn.sample(turn.endTime()).yaw == Approx(-3.0).margin(1e-12));
+}
