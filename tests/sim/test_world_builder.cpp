@@ -63,3 +63,68 @@ TEST_CASE("addBox rejects bad sizes and poses", "[sim][world_builder]") {
                       "addClosedRoom thickness must be > 0, got -1");
   CHECK(world.vertices.empty());  // nothing half-added
 }
+
+namespace {
+/// Signed volume by the divergence theorem: the analytic volume only when every triangle is
+/// wound counter-clockwise seen from outside.
+double signedVolume(const World& w, const Vec3& inside) {
+  double volume = 0.0;
+  for (const auto& t : w.triangles) {
+    const Vec3 &a = w.vertices[t(0)], &b = w.vertices[t(1)], &c = w.vertices[t(2)];
+    volume += (a - inside).dot((b - inside).cross(c - inside)) / 6.0;
+  }
+  return volume;
+}
+}  // namespace
+
+TEST_CASE("Curved primitives and planes are triangulated outward at their pose", "[sim][world_builder]") {
+  constexpr double kPi = 3.14159265358979323846;
+  Eigen::Isometry3d T_WS = Eigen::Isometry3d::Identity();
+  T_WS.linear() = Eigen::AngleAxisd(0.4, Vec3(1, 2, 3).normalized()).toRotationMatrix();
+  T_WS.translation() = Vec3(1, -2, 3);
+
+  World cyl;
+  real::sim::addCylinder(cyl, "c", T_WS, 0.5, 2.0, 16);
+  // An inscribed 16-gon prism: area (n / 2) r^2 sin(2 pi / n) times the length (1e-12: roundings).
+  CHECK(signedVolume(cyl, T_WS.translation()) == Approx(8 * 0.25 * std::sin(2 * kPi / 16) * 2.0).epsilon(1e-12));
+  for (const Vec3& v : cyl.vertices) {
+    const Vec3 p_S = T_WS.inverse() * v;
+    const double rho = std::hypot(p_S.x(), p_S.y());
+    CHECK((rho == Approx(0.5).margin(1e-12) || rho < 1e-12));
+    CHECK(std::abs(p_S.z()) == Approx(1.0));
+  }
+
+  World ball;
+  real::sim::addSphere(ball, "s", T_WS, 0.7, 32);
+  for (const Vec3& v : ball.vertices) CHECK((v - T_WS.translation()).norm() == Approx(0.7).epsilon(1e-12));
+  // Inscribed: below the true volume, by less than the 1 - cos(pi / 16) shrink applied three times.
+  const double v_true = 4.0 / 3.0 * kPi * std::pow(0.7, 3);
+  const double v_mesh = signedVolume(ball, T_WS.translation());
+  CHECK(v_mesh < v_true);
+  CHECK(v_mesh > v_true * std::pow(std::cos(kPi / 16), 3));
+
+  World plane;
+  real::sim::addPlane(plane, "p", T_WS, Eigen::Vector2d(2, 4));
+  REQUIRE(plane.triangles.size() == 2);
+  double area = 0.0;
+  for (const auto& t : plane.triangles) {
+    const Vec3 n = (plane.vertices[t(1)] - plane.vertices[t(0)]).cross(plane.vertices[t(2)] - plane.vertices[t(0)]);
+    area += 0.5 * n.norm();
+    CHECK(n.normalized().dot(T_WS.linear().col(2)) == Approx(1.0));  // faces S's +z
+  }
+  CHECK(area == Approx(8.0));
+}
+
+TEST_CASE("addMesh keeps the given triangles and rejects bad ones unchanged", "[sim][world_builder]") {
+  World world;
+  const std::vector<Vec3> v{Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0)};
+  real::sim::addMesh(world, "m", Eigen::Isometry3d(Eigen::Translation3d(0, 0, 2)), v, {Eigen::Vector3i(0, 1, 2)});
+  CHECK(world.vertices[2] == Vec3(0, 1, 2));
+  REQUIRE_THROWS_WITH(real::sim::addMesh(world, "bad", Eigen::Isometry3d::Identity(), v, {Eigen::Vector3i(0, 1, 3)}),
+                      "mesh 'bad' triangle 0 indexes (0, 1, 3) outside its 3 vertices");
+  REQUIRE_THROWS_WITH(real::sim::addMesh(world, "none", Eigen::Isometry3d::Identity(), v, {}), "mesh 'none' has no triangles");
+  REQUIRE_THROWS_WITH(real::sim::addCylinder(world, "c", Eigen::Isometry3d::Identity(), 1.0, 1.0, 2),
+                      "shape 'c' segments must be in 3..1024, got 2");
+  CHECK(world.vertices.size() == 3);
+  CHECK(world.shapes.size() == 1);
+}

@@ -1,8 +1,7 @@
 #pragma once
 
-#include <array>
-#include <utility>
 #include <string>
+#include <vector>
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -12,53 +11,53 @@
 
 namespace real::sim {
 
+/// Appending shapes to a World: each call triangulates one primitive in the world frame, appends
+/// its triangles to World::triangles (wound counter-clockwise seen from outside, i.e. outward
+/// normals) and records a Shape that points at them. The SDF loader, the built-in worlds and
+/// tests all build worlds this way.
+///
+/// Curved primitives are tessellated with their vertices on the true surface (an inscribed
+/// polygon), so the triangulated surface lies at most r (1 - cos(pi / segments)) inside it
+/// (0.5 % of r at 32 segments); Shape keeps the exact primitive for anyone who needs it.
+/// Every function throws real::Error naming the shape when a size is not positive or the pose
+/// is not finite, and then leaves the world unchanged.
+
+/// A box of edge lengths `size` [m] centred on the shape frame S (8 vertices, 12 triangles).
+void addBox(World& world, const std::string& name, const Eigen::Isometry3d& T_WS, const Vec3& size);
+
+/// A cylinder of `radius` and `length` [m] along S's z, centred on S, with closed caps.
+void addCylinder(World& world, const std::string& name, const Eigen::Isometry3d& T_WS, double radius,
+                 double length, int segments = 32);
+
+/// A sphere of `radius` [m] centred on S (a UV sphere of `segments` meridians, segments / 2 rings).
+void addSphere(World& world, const std::string& name, const Eigen::Isometry3d& T_WS, double radius,
+               int segments = 32);
+
+/// A plane through S's origin with normal S's z, as a finite rectangle of `size` (x, y) [m]
+/// centred on S (2 triangles, facing +z). SDF planes are infinite in Gazebo; a finite
+/// rectangle of the size the world gives is what a camera or collision check can see.
+void addPlane(World& world, const std::string& name, const Eigen::Isometry3d& T_WS,
+              const Eigen::Vector2d& size);
+
+/// A triangle mesh given in S: `vertices_S` [m] and index triples into them (kept as given).
+/// Throws real::Error naming the shape when it has no triangles, an index is out of range or a
+/// vertex is not finite.
+void addMesh(World& world, const std::string& name, const Eigen::Isometry3d& T_WS,
+             const std::vector<Vec3>& vertices_S, const std::vector<Eigen::Vector3i>& triangles);
+
 /// Appends a box of edge lengths `size` [m], centred at `center_W` and turned by `yaw` [rad]
-/// about +z, to `world`: 8 vertices, 12 triangles wound counter-clockwise seen from outside
-/// (outward normals), and a Shape of Kind::Box that records them. Meant for hand-built worlds in
-/// tests and built-in scenarios; loaded worlds come from the SDF loader.
+/// about +z, to `world` (named "box<index>" when `name` is empty). Meant for hand-built worlds
+/// in tests and built-in scenarios; loaded worlds come from the SDF loader.
 /// Throws real::Error on a non-finite centre or yaw, or a size that is not > 0 on every axis.
 inline void addBox(World& world, const Vec3& center_W, const Vec3& size, double yaw = 0.0,
                    const std::string& name = "") {
   detail::requireFinite(center_W, "addBox center_W");
   detail::requireFinite(yaw, "addBox yaw");
   for (int i = 0; i < 3; ++i) detail::requirePositive(size(i), "addBox size(" + std::to_string(i) + ")");
-
-  Shape shape;
-  shape.kind = Shape::Kind::Box;
-  shape.name = name.empty() ? "box" + std::to_string(world.shapes.size()) : name;
-  shape.T_WS = Eigen::Isometry3d::Identity();
-  shape.T_WS.translation() = center_W;
-  shape.T_WS.linear() = Eigen::AngleAxisd(yaw, Vec3::UnitZ()).toRotationMatrix();
-  shape.size = size;
-  shape.first_triangle = world.triangles.size();
-  shape.triangle_count = 12;
-
-  // Corner c has local coordinates (+-x, +-y, +-z) / 2 with bit 0 -> x, bit 1 -> y, bit 2 -> z.
-  const int base = static_cast<int>(world.vertices.size());
-  for (int c = 0; c < 8; ++c) {
-    const Vec3 local((c & 1 ? 0.5 : -0.5) * size.x(), (c & 2 ? 0.5 : -0.5) * size.y(),
-                     (c & 4 ? 0.5 : -0.5) * size.z());
-    world.vertices.push_back(shape.T_WS * local);
-  }
-  // Two triangles per face; each is then wound counter-clockwise seen from outside.
-  static constexpr std::array<std::array<int, 3>, 12> kFaces{{
-      {0, 2, 6}, {0, 6, 4},  // -x
-      {1, 5, 7}, {1, 7, 3},  // +x
-      {0, 4, 5}, {0, 5, 1},  // -y
-      {2, 3, 7}, {2, 7, 6},  // +y
-      {0, 1, 3}, {0, 3, 2},  // -z
-      {4, 6, 7}, {4, 7, 5},  // +z
-  }};
-  for (const auto& f : kFaces) {
-    Eigen::Vector3i tri(base + f[0], base + f[1], base + f[2]);
-    const Vec3& a = world.vertices[tri(0)];
-    const Vec3& b = world.vertices[tri(1)];
-    const Vec3& c = world.vertices[tri(2)];
-    const Vec3 outward = (a + b + c) / 3.0 - center_W;
-    if ((b - a).cross(c - a).dot(outward) < 0.0) std::swap(tri(1), tri(2));
-    world.triangles.push_back(tri);
-  }
-  world.shapes.push_back(shape);
+  Eigen::Isometry3d T_WS = Eigen::Isometry3d::Identity();
+  T_WS.translation() = center_W;
+  T_WS.linear() = Eigen::AngleAxisd(yaw, Vec3::UnitZ()).toRotationMatrix();
+  addBox(world, name.empty() ? "box" + std::to_string(world.shapes.size()) : name, T_WS, size);
 }
 
 /// Appends a closed room: six walls of `thickness` [m] whose inner faces bound `interior`

@@ -1,0 +1,316 @@
+// Gazebo SDF worlds into a World: libsdformat 12 for the SDF tree, assimp for mesh files.
+#include "real/sim/world_loader.hpp"
+
+#include <cctype>
+#include <filesystem>
+#include <map>
+#include <mutex>
+#include <sstream>
+
+#include <assimp/Importer.hpp>
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+#include <sdf/sdf.hh>
+
+#include "real/core/error.hpp"
+#include "real/sim/world_builder.hpp"
+
+namespace real::sim {
+namespace {
+
+namespace fs = std::filesystem;
+
+Eigen::Isometry3d toIsometry(const ignition::math::Pose3d& pose) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  const auto& q = pose.Rot();
+  T.linear() = Eigen::Quaterniond(q.W(), q.X(), q.Y(), q.Z()).normalized().toRotationMatrix();
+  T.translation() = Vec3(pose.Pos().X(), pose.Pos().Y(), pose.Pos().Z());
+  return T;
+}
+
+std::string joinErrors(const sdf::Errors& errors) {
+  std::ostringstream os;
+  for (std::size_t i = 0; i < errors.size(); ++i) {
+    const sdf::Error& e = errors[i];
+    os << (i ? "; " : "") << e.Message();
+    if (e.FilePath()) os << " [" << *e.FilePath() << (e.LineNumber() ? ":" + std::to_string(*e.LineNumber()) : "") << "]";
+  }
+  return os.str();
+}
+
+/// Removes terminal colour sequences (ESC [ ... m) from libsdformat's console text.
+std::string stripAnsi(const std::string& text) {
+  std::string out;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    if (text[i] == '\x1b' && i + 1 < text.size() && text[i + 1] == '[') {
+      while (i < text.size() && text[i] != 'm') ++i;
+      continue;
+    }
+    out += text[i];
+  }
+  return out;
+}
+
+/// Finds `model://NAME/rest` in the model folders; empty when absent.
+std::string findModelUri(const std::string& uri, const std::vector<std::string>& model_paths) {
+  const std::string scheme = "model://";
+  if (uri.rfind(scheme, 0) != 0) return {};
+  const std::string rest = uri.substr(scheme.size());
+  for (const std::string& dir : model_paths) {
+    const fs::path candidate = fs::path(dir) / rest;
+    std::error_code ec;
+    if (fs::exists(candidate, ec)) return candidate.string();
+  }
+  return {};
+}
+
+/// Serialises loads and installs our resolver as libsdformat's process-wide find callback
+/// (needed for includes nested inside included models) and captures its console output, both
+/// restored when the load ends.
+class SdfGlobalsGuard {
+ public:
+  SdfGlobalsGuard(std::function<std::string(const std::string&)> find, std::ostream* console)
+      : lock_(mutex()) {
+    sdf::ParserConfig& global = sdf::ParserConfig::GlobalConfig();
+    old_find_ = global.FindFileCallback();
+    global.SetFindCallback(std::move(find));
+    auto& stream = sdf::Console::Instance()->GetMsgStream();
+    old_console_ = stream.GetStream();
+    stream.SetStream(console);
+  }
+  ~SdfGlobalsGuard() {
+    sdf::ParserConfig::GlobalConfig().SetFindCallback(old_find_);
+    sdf::Console::Instance()->GetMsgStream().SetStream(old_console_);
+  }
+  SdfGlobalsGuard(const SdfGlobalsGuard&) = delete;
+  SdfGlobalsGuard& operator=(const SdfGlobalsGuard&) = delete;
+
+ private:
+  static std::mutex& mutex() {
+    static std::mutex m;
+    return m;
+  }
+  std::lock_guard<std::mutex> lock_;
+  std::function<std::string(const std::string&)> old_find_;
+  std::ostream* old_console_ = nullptr;
+};
+
+/// A mesh file read once: vertices in the file's frame (node transforms and unit applied).
+struct MeshData {
+  std::vector<Vec3> vertices;
+  std::vector<Eigen::Vector3i> triangles;
+};
+
+void collectNode(const aiScene& scene, const aiNode& node, const aiMatrix4x4& parent, MeshData& out) {
+  const aiMatrix4x4 T = parent * node.mTransformation;
+  for (unsigned m = 0; m < node.mNumMeshes; ++m) {
+    const aiMesh& mesh = *scene.mMeshes[node.mMeshes[m]];
+    const int base = static_cast<int>(out.vertices.size());
+    for (unsigned i = 0; i < mesh.mNumVertices; ++i) {
+      const aiVector3D p = T * mesh.mVertices[i];
+      out.vertices.emplace_back(p.x, p.y, p.z);
+    }
+    for (unsigned f = 0; f < mesh.mNumFaces; ++f) {
+      const aiFace& face = mesh.mFaces[f];
+      if (face.mNumIndices != 3) continue;  // points and lines left by aiProcess_Triangulate
+      out.triangles.emplace_back(base + static_cast<int>(face.mIndices[0]), base + static_cast<int>(face.mIndices[1]),
+                                 base + static_cast<int>(face.mIndices[2]));
+    }
+  }
+  for (unsigned c = 0; c < node.mNumChildren; ++c) collectNode(scene, *node.mChildren[c], T, out);
+}
+
+MeshData readMesh(const std::string& file, const std::string& element) {
+  Assimp::Importer importer;
+  // Gazebo uses Collada vertices as stored, whatever <up_axis> says (../shared/worlds/README.md).
+  importer.SetPropertyBool(AI_CONFIG_IMPORT_COLLADA_IGNORE_UP_DIRECTION, true);
+  const aiScene* scene = importer.ReadFile(file, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices);
+  if (scene == nullptr || scene->mRootNode == nullptr) {
+    throw Error("loadWorld: cannot read mesh '" + file + "' of " + element + ": " + importer.GetErrorString());
+  }
+  MeshData data;
+  collectNode(*scene, *scene->mRootNode, aiMatrix4x4(), data);
+  if (data.triangles.empty()) throw Error("loadWorld: mesh '" + file + "' of " + element + " has no triangles");
+  return data;
+}
+
+class Loader {
+ public:
+  Loader(std::string world_file, std::vector<std::string> model_paths)
+      : world_file_(std::move(world_file)), model_paths_(std::move(model_paths)) {}
+
+  World run() {
+    sdf::ParserConfig config;
+    for (const std::string& dir : model_paths_) config.AddURIPath("model://", dir);
+    auto find = [this](const std::string& uri) {
+      std::string found = findModelUri(uri, model_paths_);
+      if (found.empty()) unresolved_.push_back(uri);
+      return found;
+    };
+    config.SetFindCallback(find);
+
+    std::ostringstream console;
+    sdf::Root root;
+    sdf::Errors errors;
+    {
+      SdfGlobalsGuard guard(find, &console);
+      errors = root.Load(world_file_, config);
+    }
+    if (!errors.empty()) {
+      std::string what = "loadWorld: '" + world_file_ + "': " + joinErrors(errors);
+      if (!unresolved_.empty()) what += " (unresolved: " + unresolved_.front() + ")";
+      std::string details = stripAnsi(console.str());  // libsdformat's own diagnostics, e.g. the XML error
+      while (!details.empty() && std::isspace(static_cast<unsigned char>(details.back()))) details.pop_back();
+      if (!details.empty()) what += " | parser: " + details;
+      throw Error(what);
+    }
+    if (root.WorldCount() == 0) throw Error("loadWorld: '" + world_file_ + "' has no <world> element");
+    const sdf::World& sdf_world = *root.WorldByIndex(0);
+    world_.name = sdf_world.Name();
+    scanIgnored(sdf_world.Element(), sdf_world.Name());
+    for (uint64_t i = 0; i < sdf_world.ModelCount(); ++i) {
+      const sdf::Model& model = *sdf_world.ModelByIndex(i);
+      addModel(model, resolve(model.SemanticPose(), "model '" + model.Name() + "'"), model.Name());
+    }
+    if (world_.triangles.empty()) throw Error("loadWorld: '" + world_file_ + "' has no collision geometry");
+    return std::move(world_);
+  }
+
+ private:
+  Eigen::Isometry3d resolve(const sdf::SemanticPose& pose, const std::string& element) const {
+    ignition::math::Pose3d p;
+    const sdf::Errors errors = pose.Resolve(p);
+    if (!errors.empty()) throw Error("loadWorld: '" + world_file_ + "': pose of " + element + ": " + joinErrors(errors));
+    return toIsometry(p);
+  }
+
+  /// Lists the lights, actors and plugins that the simulator ignores.
+  void scanIgnored(const sdf::ElementPtr& element, const std::string& scope) {
+    if (!element) return;
+    for (sdf::ElementPtr child = element->GetFirstElement(); child; child = child->GetNextElement()) {
+      const std::string& tag = child->GetName();
+      const std::string name = child->HasAttribute("name") ? child->GetAttribute("name")->GetAsString() : "";
+      if (tag == "light" || tag == "actor" || tag == "plugin") {
+        world_.warnings.push_back(tag + " '" + scope + "::" + name + "' ignored (the simulator uses collision geometry only)");
+      } else if (tag == "model" || tag == "link") {
+        scanIgnored(child, scope + "::" + name);
+      }
+    }
+  }
+
+  void addModel(const sdf::Model& model, const Eigen::Isometry3d& T_WM, const std::string& scope) {
+    for (uint64_t i = 0; i < model.ModelCount(); ++i) {
+      const sdf::Model& nested = *model.ModelByIndex(i);
+      const std::string name = scope + "::" + nested.Name();
+      addModel(nested, T_WM * resolve(nested.SemanticPose(), "model '" + name + "'"), name);
+    }
+    for (uint64_t i = 0; i < model.LinkCount(); ++i) {
+      const sdf::Link& link = *model.LinkByIndex(i);
+      const std::string link_name = scope + "::" + link.Name();
+      const Eigen::Isometry3d T_WL = T_WM * resolve(link.SemanticPose(), "link '" + link_name + "'");
+      if (link.CollisionCount() == 0 && link.VisualCount() > 0) {
+        world_.warnings.push_back("link '" + link_name + "' has visuals but no collision: invisible to the simulator");
+      }
+      for (uint64_t c = 0; c < link.CollisionCount(); ++c) {
+        const sdf::Collision& collision = *link.CollisionByIndex(c);
+        const std::string name = link_name + "::" + collision.Name();
+        addCollision(collision, T_WL * resolve(collision.SemanticPose(), "collision '" + name + "'"), name);
+      }
+    }
+  }
+
+  void addCollision(const sdf::Collision& collision, const Eigen::Isometry3d& T_WS, const std::string& name) {
+    const std::string element = "collision '" + name + "'";
+    const sdf::Geometry* geometry = collision.Geom();
+    const sdf::GeometryType type = geometry ? geometry->Type() : sdf::GeometryType::EMPTY;
+    switch (type) {
+      case sdf::GeometryType::BOX: {
+        const auto s = geometry->BoxShape()->Size();
+        addBox(world_, name, T_WS, Vec3(s.X(), s.Y(), s.Z()));
+        return;
+      }
+      case sdf::GeometryType::CYLINDER:
+        addCylinder(world_, name, T_WS, geometry->CylinderShape()->Radius(), geometry->CylinderShape()->Length());
+        return;
+      case sdf::GeometryType::SPHERE:
+        addSphere(world_, name, T_WS, geometry->SphereShape()->Radius());
+        return;
+      case sdf::GeometryType::PLANE: {
+        const sdf::Plane& plane = *geometry->PlaneShape();
+        const auto n = plane.Normal();
+        const Vec3 n_S = Vec3(n.X(), n.Y(), n.Z()).normalized();
+        Eigen::Isometry3d T_SP = Eigen::Isometry3d::Identity();  // plane frame: z along the normal
+        T_SP.linear() = Eigen::Quaterniond::FromTwoVectors(Vec3::UnitZ(), n_S).toRotationMatrix();
+        addPlane(world_, name, T_WS * T_SP, Eigen::Vector2d(plane.Size().X(), plane.Size().Y()));
+        return;
+      }
+      case sdf::GeometryType::MESH:
+        addMeshGeometry(*geometry->MeshShape(), T_WS, name, element);
+        return;
+      default:
+        throw Error("loadWorld: '" + world_file_ + "': " + element + " has unsupported geometry" +
+                    (geometry && geometry->Element() && geometry->Element()->GetFirstElement()
+                         ? " <" + geometry->Element()->GetFirstElement()->GetName() + ">"
+                         : " (none)") +
+                    "; supported: box, cylinder, sphere, plane, mesh");
+    }
+  }
+
+  void addMeshGeometry(const sdf::Mesh& mesh, const Eigen::Isometry3d& T_WS, const std::string& name,
+                       const std::string& element) {
+    const std::string file = resolveMeshUri(mesh, element);
+    auto cached = meshes_.find(file);
+    if (cached == meshes_.end()) cached = meshes_.emplace(file, readMesh(file, "'" + world_file_ + "': " + element)).first;
+    const auto s = mesh.Scale();
+    const Vec3 scale(s.X(), s.Y(), s.Z());
+    detail::require(scale.allFinite() && (scale.array() != 0.0).all(),
+                    "loadWorld: '" + world_file_ + "': " + element + " mesh scale must be finite and non-zero, got " +
+                        detail::toString(scale));
+    std::vector<Vec3> vertices_S;
+    vertices_S.reserve(cached->second.vertices.size());
+    for (const Vec3& p : cached->second.vertices) vertices_S.push_back(p.cwiseProduct(scale));
+    addMesh(world_, name, T_WS, vertices_S, cached->second.triangles);
+    world_.shapes.back().size = scale;
+  }
+
+  std::string resolveMeshUri(const sdf::Mesh& mesh, const std::string& element) const {
+    const std::string uri = mesh.Uri();
+    std::string file;
+    if (uri.rfind("model://", 0) == 0) {
+      file = findModelUri(uri, model_paths_);
+    } else {
+      fs::path p = uri.rfind("file://", 0) == 0 ? fs::path(uri.substr(7)) : fs::path(uri);
+      if (p.is_relative() && !mesh.FilePath().empty()) p = fs::path(mesh.FilePath()).parent_path() / p;
+      std::error_code ec;
+      if (fs::exists(p, ec)) file = p.string();
+    }
+    if (file.empty()) {
+      std::string dirs;
+      for (const std::string& d : model_paths_) dirs += (dirs.empty() ? "" : ", ") + d;
+      throw Error("loadWorld: '" + world_file_ + "': " + element + " mesh '" + uri + "' not found (model paths: " +
+                  (dirs.empty() ? "none" : dirs) + ")");
+    }
+    return file;
+  }
+
+  std::string world_file_;
+  std::vector<std::string> model_paths_;
+  std::vector<std::string> unresolved_;
+  std::map<std::string, MeshData> meshes_;
+  World world_;
+};
+
+}  // namespace
+
+World loadWorld(const std::string& path, const std::vector<std::string>& model_paths) {
+  std::error_code ec;
+  detail::require(fs::is_regular_file(path, ec), "loadWorld: world file '" + path + "' does not exist");
+  std::vector<std::string> dirs;
+  for (const std::string& dir : model_paths) {
+    detail::require(fs::is_directory(dir, ec), "loadWorld: model path '" + dir + "' is not a directory");
+    dirs.push_back(fs::absolute(dir).string());
+  }
+  return Loader(fs::absolute(path).string(), std::move(dirs)).run();
+}
+
+}  // namespace real::sim
