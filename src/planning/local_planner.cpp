@@ -1,0 +1,210 @@
+#include "real/planning/local_planner.hpp"
+
+#include <cmath>
+#include <limits>
+
+#include "real/core/error.hpp"
+
+namespace real {
+
+// Why the sphere checks miss nothing (exactness at voxel level).
+//
+// Let s_0 .. s_n be the samples of one trajectory curve c, s_0 = c(start), s_n = c(end), and let
+// g = max_sample_gap bound the arc length of c between consecutive samples. Take any point p of
+// c; it lies on the arc between some s_k and s_{k+1}, whose length is at most g, so the arc
+// length from p to the nearer of the two, call it s, is at most g / 2, and the straight-line
+// distance |p - s| is at most the arc length. Now take any voxel whose closed cube Q comes
+// within the vehicle radius r of p. Distance to a set is 1-Lipschitz, so
+//     dist(s, Q) <= |s - p| + dist(p, Q) <= g / 2 + r = R.
+// MapView::isSphereFree(s, R) returns true only if every voxel whose cube is within R of s is
+// known Free inside V (map_view.hpp), so Q is Free. Hence: all sample spheres free => every
+// voxel within r of every point of c is Free, i.e. no occupied or unknown voxel is missed.
+// PeacockSamples::validate() rejects a declared gap smaller than a chord between samples (a
+// necessary condition of the arc bound; the bank's own sampling guarantees the arc bound).
+
+void LocalPlannerOptions::validate() const {
+  detail::requireNonNegative(gamma, "LocalPlannerOptions.gamma");
+  detail::requirePositive(lambda, "LocalPlannerOptions.lambda");
+  detail::requirePositive(vehicle_radius, "LocalPlannerOptions.vehicle_radius");
+  detail::requirePositive(yaw_rate_max, "LocalPlannerOptions.yaw_rate_max");
+}
+
+namespace {
+
+void validatePoints(const std::vector<Vec3>& points, double gap, const std::string& what) {
+  detail::require(points.size() >= 2, what + " must hold at least 2 samples, got " +
+                                          std::to_string(points.size()));
+  for (std::size_t k = 0; k < points.size(); ++k) {
+    detail::requireFinite(points[k], what + " sample " + std::to_string(k));
+    if (k > 0) {
+      const double chord = (points[k] - points[k - 1]).norm();
+      // The 1e-9 m slack absorbs rounding of a gap the bank computed from the same samples.
+      detail::require(chord <= gap + 1e-9,
+                      what + ": samples " + std::to_string(k - 1) + " and " + std::to_string(k) +
+                          " are " + detail::toString(chord) +
+                          " m apart, more than PeacockSamples.max_sample_gap " +
+                          detail::toString(gap));
+    }
+  }
+}
+
+/// Checks samples [from, end) of one trajectory; stops at the first blocked one.
+bool samplesFree(const MapView& map, const std::vector<Vec3>& points, std::size_t from,
+                 double radius, int& checks) {
+  for (std::size_t k = from; k < points.size(); ++k) {
+    ++checks;
+    if (!map.isSphereFree(points[k], radius)) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+void PeacockSamples::validate() const {
+  detail::require(pitch_count >= 1, "PeacockSamples.pitch_count must be >= 1, got " +
+                                        std::to_string(pitch_count));
+  detail::require(yaw_count >= 1,
+                  "PeacockSamples.yaw_count must be >= 1, got " + std::to_string(yaw_count));
+  detail::require(second_count >= 1, "PeacockSamples.second_count must be >= 1, got " +
+                                         std::to_string(second_count));
+  detail::requirePositive(max_sample_gap, "PeacockSamples.max_sample_gap");
+  const std::size_t entries = static_cast<std::size_t>(entryCount());
+  detail::require(first.size() == entries,
+                  "PeacockSamples.first must hold pitch_count * yaw_count = " +
+                      std::to_string(entries) + " entries, got " + std::to_string(first.size()));
+  const std::size_t seconds = entries * static_cast<std::size_t>(second_count);
+  detail::require(second_points_W.size() == seconds,
+                  "PeacockSamples.second_points_W must hold " + std::to_string(seconds) +
+                      " second steps, got " + std::to_string(second_points_W.size()));
+  for (std::size_t e = 0; e < entries; ++e) {
+    const std::string what = "PeacockSamples.first[" + std::to_string(e) + "]";
+    validatePoints(first[e].points_W, max_sample_gap, what + ".points_W");
+    detail::requireFinite(first[e].yaw_change, what + ".yaw_change");
+    detail::requireNonNegative(first[e].peak_yaw_rate, what + ".peak_yaw_rate");
+  }
+  for (std::size_t s = 0; s < seconds; ++s) {
+    validatePoints(second_points_W[s], max_sample_gap,
+                   "PeacockSamples.second_points_W[" + std::to_string(s) + "]");
+  }
+}
+
+LocalPlanner::LocalPlanner(const LocalPlannerOptions& options) : options_(options) {
+  options_.validate();
+}
+
+LocalPlanResult LocalPlanner::plan(const MapView& map, const PeacockSamples& bank,
+                                   const std::vector<Vec3>& f_new_W,
+                                   const FrontierInViewQuery& f_map_in_view) const {
+  bank.validate();
+  for (std::size_t k = 0; k < f_new_W.size(); ++k) {
+    detail::requireFinite(f_new_W[k], "LocalPlanner::plan F_new cell " + std::to_string(k));
+  }
+  detail::require(static_cast<bool>(f_map_in_view),
+                  "LocalPlanner::plan needs an f_map_in_view callback, got an empty one");
+
+  const int rows = bank.pitch_count, cols = bank.yaw_count, B = bank.second_count;
+  const double radius = options_.vehicle_radius + 0.5 * bank.max_sample_gap;
+
+  LocalPlanResult result;
+  result.Lambda = Eigen::MatrixXd::Zero(rows, cols);
+  result.Gamma = Eigen::MatrixXd::Ones(rows, cols);
+  result.clear_second_steps = Eigen::MatrixXi::Zero(rows, cols);
+  result.frontier_cells = Eigen::MatrixXi::Zero(rows, cols);
+  result.states.assign(static_cast<std::size_t>(rows * cols), EntryState::FirstStepBlocked);
+
+  // Λ: collision matrix. The start sample is shared by every first step (the current position):
+  // it is checked once and skipped wherever it recurs exactly.
+  const Vec3 start_W = bank.first.front().points_W.front();
+  const bool start_free = map.isSphereFree(start_W, radius);
+  result.sphere_checks = 1;
+  for (int i = 0; i < rows; ++i) {
+    for (int j = 0; j < cols; ++j) {
+      const std::size_t e = static_cast<std::size_t>(i * cols + j);
+      const FirstStepSamples& first = bank.first[e];
+      if (first.peak_yaw_rate > options_.yaw_rate_max) {
+        result.states[e] = EntryState::YawRateExceeded;
+        continue;
+      }
+      const bool shares_start = first.points_W.front() == start_W;
+      if (shares_start && !start_free) continue;  // FirstStepBlocked
+      if (!samplesFree(map, first.points_W, shares_start ? 1 : 0, radius,
+                       result.sphere_checks)) {
+        continue;  // FirstStepBlocked; its second steps cannot count
+      }
+      const Vec3& end_W = first.points_W.back();
+      int clear = 0;
+      for (int b = 0; b < B; ++b) {
+        const auto& second = bank.second_points_W[e * static_cast<std::size_t>(B) +
+                                                  static_cast<std::size_t>(b)];
+        const std::size_t from = second.front() == end_W ? 1 : 0;
+        if (samplesFree(map, second, from, radius, result.sphere_checks)) ++clear;
+      }
+      result.clear_second_steps(i, j) = clear;
+      result.Lambda(i, j) = options_.lambda * clear;
+      result.states[e] = clear > 0 ? EntryState::Clear : EntryState::NoClearSecondStep;
+    }
+  }
+
+  // Γ: every F_new cell votes for the first step whose end point is nearest (brute force over
+  // the few dozen ends; ties go to the lowest linear index).
+  for (const Vec3& p_f : f_new_W) {
+    double best = std::numeric_limits<double>::infinity();
+    int best_e = 0;
+    for (int e = 0; e < rows * cols; ++e) {
+      const double d2 = (bank.first[static_cast<std::size_t>(e)].points_W.back() - p_f)
+                            .squaredNorm();
+      if (d2 < best) {
+        best = d2;
+        best_e = e;
+      }
+    }
+    ++result.frontier_cells(best_e / cols, best_e % cols);
+  }
+  result.Gamma.array() += options_.gamma * result.frontier_cells.cast<double>().array();
+
+  // G_L = Λ ⊙ Γ, eq. (5), and its argmax with smooth deterministic ties.
+  result.G_L = result.Lambda.cwiseProduct(result.Gamma);
+  double best_score = 0.0, best_yaw = 0.0, best_climb = 0.0;
+  for (int e = 0; e < rows * cols; ++e) {
+    const int i = e / cols, j = e % cols;
+    const double score = result.G_L(i, j);
+    if (!(score > 0.0)) continue;
+    const FirstStepSamples& first = bank.first[static_cast<std::size_t>(e)];
+    const double yaw = std::abs(first.yaw_change);
+    const double climb = std::abs(first.points_W.back().z() - first.points_W.front().z());
+    const bool better =
+        !result.chosen || score > best_score ||
+        (score == best_score && (yaw < best_yaw || (yaw == best_yaw && climb < best_climb)));
+    if (better) {
+      result.chosen = EntryIndex{i, j};
+      best_score = score;
+      best_yaw = yaw;
+      best_climb = climb;
+    }
+  }
+
+  if (f_new_W.empty()) {
+    if (!result.chosen) {
+      result.status = LocalPlanStatus::CollisionAhead;
+    } else if (!f_map_in_view()) {
+      result.status = LocalPlanStatus::DeadEnd;
+    } else {
+      result.status = LocalPlanStatus::TrajectoryChosen;
+    }
+  } else {
+    result.status = result.chosen ? LocalPlanStatus::TrajectoryChosen : LocalPlanStatus::Blocked;
+  }
+  return result;
+}
+
+std::string toString(LocalPlanStatus status) {
+  switch (status) {
+    case LocalPlanStatus::TrajectoryChosen: return "TrajectoryChosen";
+    case LocalPlanStatus::CollisionAhead: return "CollisionAhead";
+    case LocalPlanStatus::DeadEnd: return "DeadEnd";
+    case LocalPlanStatus::Blocked: return "Blocked";
+  }
+  return "unknown";
+}
+
+}  // namespace real
