@@ -4,6 +4,7 @@
 #include <limits>
 
 #include "real/core/error.hpp"
+#include "sphere_checker.hpp"
 
 namespace real {
 
@@ -16,8 +17,9 @@ namespace real {
 // distance |p - s| is at most the arc length. Now take any voxel whose closed cube Q comes
 // within the vehicle radius r of p. Distance to a set is 1-Lipschitz, so
 //     dist(s, Q) <= |s - p| + dist(p, Q) <= g / 2 + r = R.
-// MapView::isSphereFree(s, R) returns true only if every voxel whose cube is within R of s is
-// known Free inside V (map_view.hpp), so Q is Free. Hence: all sample spheres free => every
+// A sphere test (detail::SphereChecker, or MapView::isSphereFree with
+// use_map_sphere_queries) returns true only if every voxel whose closed cube is within R of s is
+// known Free inside V (map_view.hpp's definition), so Q is Free. Hence: all sample spheres free => every
 // voxel within r of every point of c is Free, i.e. no occupied or unknown voxel is missed.
 // PeacockSamples::validate() rejects a declared gap smaller than a chord between samples (a
 // necessary condition of the arc bound; the bank's own sampling guarantees the arc bound).
@@ -31,31 +33,49 @@ void LocalPlannerOptions::validate() const {
 
 namespace {
 
-void validatePoints(const std::vector<Vec3>& points, double gap, const std::string& what) {
-  detail::require(points.size() >= 2, what + " must hold at least 2 samples, got " +
-                                          std::to_string(points.size()));
+/// `what()` names the trajectory; it is called only to build a message.
+template <typename Name>
+void validatePoints(const std::vector<Vec3>& points, double gap, const Name& what) {
+  if (points.size() < 2) {
+    throw Error(what() + " must hold at least 2 samples, got " + std::to_string(points.size()));
+  }
+  // Messages are built only on failure: this runs over every sample of every plan.
   for (std::size_t k = 0; k < points.size(); ++k) {
-    detail::requireFinite(points[k], what + " sample " + std::to_string(k));
-    if (k > 0) {
-      const double chord = (points[k] - points[k - 1]).norm();
-      // The 1e-9 m slack absorbs rounding of a gap the bank computed from the same samples.
-      detail::require(chord <= gap + 1e-9,
-                      what + ": samples " + std::to_string(k - 1) + " and " + std::to_string(k) +
-                          " are " + detail::toString(chord) +
-                          " m apart, more than PeacockSamples.max_sample_gap " +
-                          detail::toString(gap));
+    if (!points[k].allFinite()) {
+      detail::requireFinite(points[k], what() + " sample " + std::to_string(k));
+    }
+    if (k == 0) continue;
+    const double chord = (points[k] - points[k - 1]).norm();
+    // The 1e-9 m slack absorbs rounding of a gap the bank computed from the same samples.
+    if (!(chord <= gap + 1e-9)) {
+      throw Error(what() + ": samples " + std::to_string(k - 1) + " and " + std::to_string(k) +
+                  " are " + detail::toString(chord) +
+                  " m apart, more than PeacockSamples.max_sample_gap " + detail::toString(gap));
     }
   }
 }
 
 /// Checks samples [from, end) of one trajectory; stops at the first blocked one.
-bool samplesFree(const MapView& map, const std::vector<Vec3>& points, std::size_t from,
-                 double radius, int& checks) {
+bool samplesFree(detail::SphereChecker& spheres, const std::vector<Vec3>& points,
+                 std::size_t from) {
   for (std::size_t k = from; k < points.size(); ++k) {
-    ++checks;
-    if (!map.isSphereFree(points[k], radius)) return false;
+    if (!spheres.isFree(points[k])) return false;
   }
   return true;
+}
+
+/// The bounding box of every sample of the bank.
+Aabb sampleBounds(const PeacockSamples& bank) {
+  Aabb box{bank.first.front().points_W.front(), bank.first.front().points_W.front()};
+  const auto grow = [&](const std::vector<Vec3>& points) {
+    for (const Vec3& p : points) {
+      box.min = box.min.cwiseMin(p);
+      box.max = box.max.cwiseMax(p);
+    }
+  };
+  for (const auto& f : bank.first) grow(f.points_W);
+  for (const auto& s : bank.second_points_W) grow(s);
+  return box;
 }
 
 }  // namespace
@@ -76,15 +96,21 @@ void PeacockSamples::validate() const {
   detail::require(second_points_W.size() == seconds,
                   "PeacockSamples.second_points_W must hold " + std::to_string(seconds) +
                       " second steps, got " + std::to_string(second_points_W.size()));
+  const auto name = [](const char* field, std::size_t k) {
+    return std::string("PeacockSamples.") + field + "[" + std::to_string(k) + "]";
+  };
   for (std::size_t e = 0; e < entries; ++e) {
-    const std::string what = "PeacockSamples.first[" + std::to_string(e) + "]";
-    validatePoints(first[e].points_W, max_sample_gap, what + ".points_W");
-    detail::requireFinite(first[e].yaw_change, what + ".yaw_change");
-    detail::requireNonNegative(first[e].peak_yaw_rate, what + ".peak_yaw_rate");
+    const FirstStepSamples& f = first[e];
+    validatePoints(f.points_W, max_sample_gap, [&] { return name("first", e) + ".points_W"; });
+    if (!std::isfinite(f.yaw_change)) {
+      detail::requireFinite(f.yaw_change, name("first", e) + ".yaw_change");
+    }
+    if (!(f.peak_yaw_rate >= 0.0) || !std::isfinite(f.peak_yaw_rate)) {
+      detail::requireNonNegative(f.peak_yaw_rate, name("first", e) + ".peak_yaw_rate");
+    }
   }
-  for (std::size_t s = 0; s < seconds; ++s) {
-    validatePoints(second_points_W[s], max_sample_gap,
-                   "PeacockSamples.second_points_W[" + std::to_string(s) + "]");
+  for (std::size_t k = 0; k < seconds; ++k) {
+    validatePoints(second_points_W[k], max_sample_gap, [&] { return name("second_points_W", k); });
   }
 }
 
@@ -115,8 +141,8 @@ LocalPlanResult LocalPlanner::plan(const MapView& map, const PeacockSamples& ban
   // Λ: collision matrix. The start sample is shared by every first step (the current position):
   // it is checked once and skipped wherever it recurs exactly.
   const Vec3 start_W = bank.first.front().points_W.front();
-  const bool start_free = map.isSphereFree(start_W, radius);
-  result.sphere_checks = 1;
+  detail::SphereChecker spheres(map, radius, sampleBounds(bank), options_.use_map_sphere_queries);
+  const bool start_free = spheres.isFree(start_W);
   for (int i = 0; i < rows; ++i) {
     for (int j = 0; j < cols; ++j) {
       const std::size_t e = static_cast<std::size_t>(i * cols + j);
@@ -127,8 +153,7 @@ LocalPlanResult LocalPlanner::plan(const MapView& map, const PeacockSamples& ban
       }
       const bool shares_start = first.points_W.front() == start_W;
       if (shares_start && !start_free) continue;  // FirstStepBlocked
-      if (!samplesFree(map, first.points_W, shares_start ? 1 : 0, radius,
-                       result.sphere_checks)) {
+      if (!samplesFree(spheres, first.points_W, shares_start ? 1 : 0)) {
         continue;  // FirstStepBlocked; its second steps cannot count
       }
       const Vec3& end_W = first.points_W.back();
@@ -137,13 +162,15 @@ LocalPlanResult LocalPlanner::plan(const MapView& map, const PeacockSamples& ban
         const auto& second = bank.second_points_W[e * static_cast<std::size_t>(B) +
                                                   static_cast<std::size_t>(b)];
         const std::size_t from = second.front() == end_W ? 1 : 0;
-        if (samplesFree(map, second, from, radius, result.sphere_checks)) ++clear;
+        if (samplesFree(spheres, second, from)) ++clear;
       }
       result.clear_second_steps(i, j) = clear;
       result.Lambda(i, j) = options_.lambda * clear;
       result.states[e] = clear > 0 ? EntryState::Clear : EntryState::NoClearSecondStep;
     }
   }
+
+  result.sphere_checks = spheres.checks();
 
   // Γ: every F_new cell votes for the first step whose end point is nearest (brute force over
   // the few dozen ends; ties go to the lowest linear index).

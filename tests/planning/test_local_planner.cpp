@@ -270,6 +270,10 @@ TEST_CASE("Random maps: Lambda equals a brute-force reference and the chosen ste
     for (int k = 0; k < 50; ++k) f_new.emplace_back(ux(rng), uy(rng), uz(rng));
 
     const auto r = LocalPlanner().plan(map, fan.samples, f_new, kInView);
+    LocalPlannerOptions via_map;
+    via_map.use_map_sphere_queries = true;
+    const auto r_map = LocalPlanner(via_map).plan(map, fan.samples, f_new, kInView);
+    CHECK(r_map.G_L == r.G_L);  // both sphere queries implement map_view.hpp's definition
     // 3 voxels of ring outside V cover every sphere (R < 0.9 m) reaching out of it.
     const auto blocked = nonFreeVoxels(map, 3);
     const auto referenceClear = [&](const std::vector<Vec3>& pts) {

@@ -33,6 +33,12 @@ struct LocalPlannerOptions {
   /// along the velocity, so it is treated like a blocked one: Λ = 0, state YawRateExceeded,
   /// never chosen, and not collision-checked (it cannot win, checking it would only cost time).
   double yaw_rate_max = 1.0;
+  /// How sample spheres are checked; both give the same answer (map_view.hpp's definition).
+  /// false: each voxel near the bank is read once with MapView::occupancy into a local array
+  /// and every sphere is tested there (fast for any backend whose voxel read is cheap).
+  /// true: MapView::isSphereFree per sample (for a backend with a faster sphere query of its own,
+  /// e.g. a distance field).
+  bool use_map_sphere_queries = false;
 
   /// Throws real::Error naming the first bad field and its value.
   void validate() const;
@@ -108,7 +114,7 @@ struct LocalPlanResult {
   Eigen::MatrixXi clear_second_steps;  ///< n_c per entry (0 unless state is Clear)
   Eigen::MatrixXi frontier_cells;      ///< n_f: F_new cells assigned to each entry
   std::vector<EntryState> states;      ///< per entry, linear index i * yaw_count + j
-  int sphere_checks = 0;               ///< MapView::isSphereFree calls made (for profiling)
+  int sphere_checks = 0;               ///< sample spheres tested (for profiling)
 
   EntryState state(int pitch, int yaw) const {
     return states[static_cast<std::size_t>(pitch * Lambda.cols() + yaw)];
@@ -124,9 +130,9 @@ using FrontierInViewQuery = std::function<bool()>;
 /// Peacock bank by G_L = Λ ⊙ Γ (eq. 5) and picks the best one.
 ///
 /// "Clear" means every point of the trajectory curve keeps `vehicle_radius` from every voxel
-/// that is not known Free inside V (unknown is never clear). It is decided with
-/// MapView::isSphereFree on spheres of radius vehicle_radius + max_sample_gap / 2 at every
-/// sample, which provably misses no voxel (local_planner.cpp). Work is shared: the start point,
+/// that is not known Free inside V (unknown is never clear). It is decided by testing the
+/// sphere of radius vehicle_radius + max_sample_gap / 2 at every sample, in MapView's sense of
+/// a free sphere, which provably misses no voxel (local_planner.cpp). Work is shared: the start point,
 /// common to all first steps, is checked once; the second steps of a first step are checked
 /// only when it is clear and skip their first sample when it is that first step's (checked)
 /// end; every check stops at the first blocked sample.
