@@ -1,0 +1,145 @@
+#include "real/sim/pose_estimator.hpp"
+
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "real/core/error.hpp"
+
+namespace real::sim {
+namespace {
+
+// Odometry edges never get a zero sigma (a keyframe after pure hovering would otherwise be a
+// hard constraint that Ceres cannot whiten).
+constexpr double kMinSigmaP = 1e-4;    // [m]
+constexpr double kMinSigmaYaw = 1e-5;  // [rad]
+
+}  // namespace
+
+void PoseEstimatorOptions::validate() const {
+  detail::requireNonNegative(position_noise_per_metre, "PoseEstimatorOptions.position_noise_per_metre");
+  detail::requireNonNegative(position_noise_per_radian, "PoseEstimatorOptions.position_noise_per_radian");
+  detail::requireNonNegative(yaw_noise_per_metre, "PoseEstimatorOptions.yaw_noise_per_metre");
+  detail::requireNonNegative(yaw_noise_per_radian, "PoseEstimatorOptions.yaw_noise_per_radian");
+  detail::requirePositive(keyframe_distance, "PoseEstimatorOptions.keyframe_distance");
+  detail::requirePositive(keyframe_yaw, "PoseEstimatorOptions.keyframe_yaw");
+  detail::requirePositive(loop_distance, "PoseEstimatorOptions.loop_distance");
+  detail::requirePositive(loop_yaw, "PoseEstimatorOptions.loop_yaw");
+  detail::requireNonNegative(loop_min_separation, "PoseEstimatorOptions.loop_min_separation");
+  detail::requireNonNegative(loop_cooldown, "PoseEstimatorOptions.loop_cooldown");
+  detail::requirePositive(loop_position_noise, "PoseEstimatorOptions.loop_position_noise");
+  detail::requirePositive(loop_yaw_noise, "PoseEstimatorOptions.loop_yaw_noise");
+  graph.validate();
+}
+
+PoseEstimator::PoseEstimator(const Pose4& start, double time, std::uint64_t seed,
+                             const PoseEstimatorOptions& options, LineOfSight line_of_sight)
+    : options_(options), line_of_sight_(std::move(line_of_sight)), rng_(seed) {
+  options.validate();
+  start.validate("PoseEstimator start");
+  detail::requireFinite(time, "PoseEstimator time");
+  time_ = time;
+  truth_ = Pose4{start.p_W, wrapAngle(start.yaw)};
+  estimate_ = truth_;
+  anchor_ = truth_;
+  keyframes_.push_back(Keyframe{0, time, truth_, truth_, 0.0});
+}
+
+PoseUpdate PoseEstimator::update(double time, const Pose4& truth_in) {
+  truth_in.validate("PoseEstimator::update truth");
+  detail::requireFinite(time, "PoseEstimator::update time");
+  detail::require(time >= time_, "PoseEstimator::update time " + detail::toString(time) +
+                                     " lies before the previous update at " + detail::toString(time_));
+  const Pose4 truth{truth_in.p_W, wrapAngle(truth_in.yaw)};
+  const Pose4 motion = relativePose(truth_, truth);  // true motion in the previous body frame
+  const double distance = motion.p_W.norm();
+  const double turned = std::abs(motion.yaw);
+  time_ = time;
+  truth_ = truth;
+  path_length_ += distance;
+  yaw_turned_ += turned;
+  since_distance_ += distance;
+  since_yaw_ += turned;
+
+  PoseUpdate out;
+  if (options_.perfect_odometry) {
+    estimate_ = truth;
+  } else {
+    const auto& o = options_;
+    const double var_p = o.position_noise_per_metre * o.position_noise_per_metre * distance +
+                         o.position_noise_per_radian * o.position_noise_per_radian * turned;
+    const double var_yaw = o.yaw_noise_per_metre * o.yaw_noise_per_metre * distance +
+                           o.yaw_noise_per_radian * o.yaw_noise_per_radian * turned;
+    // Always four draws per update, so the random sequence does not depend on the motion.
+    const Vec3 dp(rng_.normal(), rng_.normal(), rng_.normal());
+    const double dyaw = rng_.normal();
+    const Pose4 measured{motion.p_W + std::sqrt(var_p) * dp, motion.yaw + std::sqrt(var_yaw) * dyaw};
+    estimate_ = composePose(estimate_, measured);
+    edge_var_p_ += var_p;
+    edge_var_yaw_ += var_yaw;
+  }
+
+  if (since_distance_ >= options_.keyframe_distance || since_yaw_ >= options_.keyframe_yaw) {
+    out.new_keyframe = true;
+    Keyframe kf{keyframes_.size(), time, truth, estimate_, path_length_};
+    keyframes_.push_back(kf);
+    edges_.push_back(PoseGraphEdge{kf.id - 1, kf.id, relativePose(anchor_, estimate_),
+                                   std::max(kMinSigmaP, std::sqrt(edge_var_p_)),
+                                   std::max(kMinSigmaYaw, std::sqrt(edge_var_yaw_))});
+    since_distance_ = since_yaw_ = edge_var_p_ = edge_var_yaw_ = 0.0;
+
+    const std::optional<std::size_t> earlier =
+        options_.perfect_odometry || !options_.loop_closure ? std::nullopt : findLoop(kf);
+    if (earlier) {
+      const Keyframe& old = keyframes_[*earlier];
+      Pose4 measured = relativePose(old.truth, truth);
+      measured.p_W += options_.loop_position_noise * Vec3(rng_.normal(), rng_.normal(), rng_.normal());
+      measured.yaw = wrapAngle(measured.yaw + options_.loop_yaw_noise * rng_.normal());
+      edges_.push_back(PoseGraphEdge{*earlier, kf.id, measured, options_.loop_position_noise,
+                                     options_.loop_yaw_noise});
+      std::vector<Pose4> initial;
+      initial.reserve(keyframes_.size());
+      for (const Keyframe& k : keyframes_) initial.push_back(k.estimate);
+      const PoseGraphResult solved = optimizePoseGraph(initial, edges_, 0, options_.graph);
+      for (std::size_t i = 0; i < keyframes_.size(); ++i) {
+        const Pose4& after = solved.poses[i];
+        if (after.p_W != initial[i].p_W || after.yaw != initial[i].yaw) {
+          out.corrections.push_back(KeyframeCorrection{i, keyframes_[i].time, initial[i], after});
+        }
+        keyframes_[i].estimate = after;
+      }
+      const Pose4& before = initial.back();
+      const Pose4& after = keyframes_.back().estimate;
+      const double c_yaw = wrapAngle(after.yaw - before.yaw);
+      const Pose4 rotated = composePose(Pose4{Vec3::Zero(), c_yaw}, Pose4{before.p_W, 0.0});
+      out.current_correction = Pose4{after.p_W - rotated.p_W, c_yaw};
+      estimate_ = after;
+      LoopClosure loop{*earlier, kf.id, time, measured, truth.p_W};
+      loops_.push_back(loop);
+      out.loop = loop;
+      last_loop_path_ = path_length_;
+      any_loop_ = true;
+    }
+    anchor_ = estimate_;
+  }
+  out.estimate = estimate_;
+  return out;
+}
+
+std::optional<std::size_t> PoseEstimator::findLoop(const Keyframe& current) const {
+  if (any_loop_ && current.path_length - last_loop_path_ < options_.loop_cooldown) return std::nullopt;
+  std::optional<std::size_t> best;
+  double best_distance = std::numeric_limits<double>::infinity();
+  for (const Keyframe& k : keyframes_) {
+    if (current.path_length - k.path_length < options_.loop_min_separation) break;  // ids grow with path
+    const double d = (k.truth.p_W - current.truth.p_W).norm();
+    if (d > options_.loop_distance || d >= best_distance) continue;
+    if (std::abs(wrapAngle(k.truth.yaw - current.truth.yaw)) > options_.loop_yaw) continue;
+    if (line_of_sight_ && !line_of_sight_(current.truth.p_W, k.truth.p_W)) continue;
+    best = k.id;
+    best_distance = d;
+  }
+  return best;
+}
+
+}  // namespace real::sim
