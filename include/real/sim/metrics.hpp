@@ -1,0 +1,105 @@
+#pragma once
+
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "real/core/types.hpp"
+#include "real/sim/run_record.hpp"
+
+namespace real::sim {
+
+/// Options of the run metrics (issue 8, item 7).
+struct MetricsOptions {
+  double stuck_time = 300.0;   ///< [s] no coverage progress for this long is "stuck" (IV.B: 5 min)
+  /// [fraction of the explorable volume] a coverage increase smaller than this since the last
+  /// progress is not progress (a voxel flickering at a wall must not keep a run alive).
+  double min_progress = 1e-3;
+
+  /// Throws real::Error naming the first bad field.
+  void validate() const;
+};
+
+/// Percentiles of one planning mode's compute times.
+struct LatencyStats {
+  std::size_t count = 0;
+  double p50_ms = 0.0;
+  double p99_ms = 0.0;
+  double mean_ms = 0.0;
+  double max_ms = 0.0;
+};
+
+/// The q-th percentile (q in [0, 100]) with linear interpolation between closest ranks: the
+/// value at rank q / 100 * (n - 1) of the sorted samples (NumPy's default, "type 7").
+/// Throws real::Error on no samples, a non-finite sample or q outside [0, 100].
+double percentile(std::vector<double> samples, double q);
+/// count, p50, p99, mean and max of `samples_ms` (all zero for no samples).
+LatencyStats latencyStats(const std::vector<double>& samples_ms);
+
+/// Everything a run is judged by (IV.B and issue 8, item 7).
+struct Metrics {
+  std::optional<double> exploration_time_s;   ///< when the planner reported finished
+  std::optional<double> t90_s, t95_s, t99_s;  ///< first recorded time coverage reached 90/95/99 %
+  double coverage = 0.0;                      ///< last recorded coverage [0, 1]
+  double explorable_volume_m3 = 0.0;
+  double explored_volume_m3 = 0.0;            ///< last recorded
+  double path_length_m = 0.0;
+  double mean_speed_mps = 0.0;                ///< path length / (end time - start time)
+  int collisions = 0;
+  bool stuck = false;                         ///< no coverage progress for stuck_time at the end
+  std::optional<double> pose_rmse_m;          ///< APE RMSE of estimated vs true positions
+  int loop_closures = 0;
+  std::map<std::string, LatencyStats> planning_latency;  ///< per planning mode
+  double sim_time_s = 0.0;                    ///< end time - start time
+};
+
+/// Accumulates a run's measurements as the simulation loop produces them. Times must not
+/// decrease within each kind of record. Every value is a plain sum or comparison in call order,
+/// so the same calls give bit-identical metrics.
+class MetricsRecorder {
+ public:
+  /// `explorable_volume_m3` from GroundTruth::explorableVolume(); `start_time` [s] of the run.
+  explicit MetricsRecorder(double explorable_volume_m3, double start_time = 0.0,
+                           const MetricsOptions& options = {});
+
+  /// Coverage (GroundTruth::coverage) at time t.
+  void recordCoverage(double t, double coverage, double explored_volume_m3);
+  /// True and estimated position at time t (one APE sample).
+  void recordPose(double t, const Vec3& p_true_W, const Vec3& p_est_W);
+  /// The vehicle's cumulative path length [m] at time t (Vehicle::pathLength()).
+  void recordPathLength(double t, double path_length_m);
+  /// One planning call of `mode` ("local", "global", "loop_closing", ...) that took `ms`.
+  void recordPlanning(const std::string& mode, double ms);
+  void recordCollision(double t);
+  void recordLoopClosure(double t);
+  /// The planner reported exploration finished at time t (the first report counts).
+  void recordFinished(double t);
+
+  /// The stuck rule at time t: no coverage progress (>= min_progress) for stuck_time.
+  bool stuck(double t) const;
+  /// The metrics of the run ended at `end_time` (>= every recorded time).
+  Metrics summary(double end_time) const;
+  /// Copies summary(end_time) into the matching RunRecord fields, sets the outcome
+  /// (Collision > Complete > Stuck > Timeout) and the local / global planning times
+  /// (modes "local" and every other mode, respectively).
+  void fill(RunRecord& record, double end_time) const;
+
+ private:
+  void requireTime(double t, double& last, const char* what) const;
+
+  MetricsOptions options_;
+  double explorable_volume_m3_;
+  double start_time_;
+  double last_coverage_time_, last_pose_time_, last_path_time_, last_event_time_;
+  double coverage_ = 0.0, explored_volume_m3_ = 0.0;
+  double progress_coverage_ = 0.0, progress_time_;
+  std::optional<double> finished_, t90_, t95_, t99_;
+  double squared_error_sum_ = 0.0;
+  std::size_t pose_samples_ = 0;
+  double path_length_ = 0.0;
+  int collisions_ = 0, loop_closures_ = 0;
+  std::map<std::string, std::vector<double>> planning_ms_;
+};
+
+}  // namespace real::sim

@@ -1,0 +1,133 @@
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include "real/sim/metrics.hpp"
+
+using real::Vec3;
+using real::sim::MetricsOptions;
+using real::sim::MetricsRecorder;
+using real::sim::RunRecord;
+
+namespace {
+
+// Reference: sort, then interpolate between the two closest ranks of q / 100 * (n - 1).
+double sortedPercentile(std::vector<double> v, double q) {
+  std::sort(v.begin(), v.end());
+  const double rank = q / 100.0 * static_cast<double>(v.size() - 1);
+  const auto lo = static_cast<std::size_t>(std::floor(rank));
+  const std::size_t hi = std::min(lo + 1, v.size() - 1);
+  return v[lo] + (rank - static_cast<double>(lo)) * (v[hi] - v[lo]);
+}
+
+}  // namespace
+
+TEST_CASE("Percentiles match a sorted-array reference", "[sim][metrics]") {
+  std::mt19937_64 rng(9);
+  std::lognormal_distribution<double> latency(1.0, 0.8);  // skewed like planning times
+  for (std::size_t n : {1u, 2u, 7u, 100u, 1001u}) {
+    std::vector<double> v(n);
+    for (double& x : v) x = latency(rng);
+    for (double q : {0.0, 1.0, 50.0, 90.0, 99.0, 99.9, 100.0}) {
+      CAPTURE(n, q);
+      // Same interpolation arithmetic on the same two order statistics: bit-identical.
+      REQUIRE(real::sim::percentile(v, q) == sortedPercentile(v, q));
+    }
+  }
+  const std::vector<double> ten{7, 1, 10, 3, 2, 9, 4, 6, 8, 5};
+  CHECK(real::sim::percentile(ten, 50) == Approx(5.5).epsilon(1e-15));
+  CHECK(real::sim::percentile(ten, 99) == Approx(9.91).epsilon(1e-15));  // rank 8.91: 9 + 0.91
+  const auto stats = real::sim::latencyStats(ten);
+  CHECK(stats.count == 10);
+  CHECK(stats.mean_ms == 5.5);
+  CHECK(stats.max_ms == 10.0);
+  REQUIRE_THROWS_WITH(real::sim::percentile({}, 50), "percentile of no samples");
+  REQUIRE_THROWS_WITH(real::sim::percentile(ten, 101), "percentile q must lie in [0, 100], got 101");
+}
+
+TEST_CASE("MetricsRecorder summarises a scripted run", "[sim][metrics]") {
+  MetricsRecorder rec(120.0, 10.0);  // the run starts at t = 10 s
+  const std::vector<std::pair<double, double>> coverage{{11, 0.2}, {20, 0.5}, {30, 0.89}, {31, 0.9},
+                                                        {40, 0.949}, {50, 0.97}, {60, 0.995}};
+  for (const auto& [t, c] : coverage) rec.recordCoverage(t, c, 120.0 * c);
+  double sq = 0.0;
+  for (int k = 0; k < 5; ++k) {
+    const Vec3 truth(k, 0, 1), est(k + 0.1 * k, 0.2, 1);
+    rec.recordPose(10.0 + k, truth, est);
+    sq += (est - truth).squaredNorm();
+  }
+  rec.recordPathLength(60.0, 75.0);
+  rec.recordLoopClosure(30.0);
+  rec.recordLoopClosure(45.0);
+  rec.recordFinished(61.0);
+  rec.recordFinished(62.0);  // only the first report counts
+  for (double ms : {5.0, 1.0, 3.0}) rec.recordPlanning("local", ms);
+  rec.recordPlanning("global", 40.0);
+  rec.recordPlanning("loop_closing", 60.0);
+
+  const auto m = rec.summary(70.0);
+  CHECK(*m.exploration_time_s == 51.0);
+  CHECK(*m.t90_s == 21.0);  // first sample at or above 0.90, measured from the start
+  CHECK(*m.t95_s == 40.0);
+  CHECK(*m.t99_s == 50.0);
+  CHECK(m.coverage == 0.995);
+  CHECK(m.explored_volume_m3 == 120.0 * 0.995);
+  CHECK(m.explorable_volume_m3 == 120.0);
+  CHECK(m.sim_time_s == 60.0);
+  CHECK(m.path_length_m == 75.0);
+  CHECK(m.mean_speed_mps == 75.0 / 60.0);
+  CHECK(*m.pose_rmse_m == std::sqrt(sq / 5.0));
+  CHECK(m.loop_closures == 2);
+  CHECK(m.collisions == 0);
+  CHECK_FALSE(m.stuck);
+  REQUIRE(m.planning_latency.count("local"));
+  CHECK(m.planning_latency.at("local").p50_ms == 3.0);
+
+  RunRecord record;
+  rec.fill(record, 70.0);
+  CHECK(record.outcome == RunRecord::Outcome::Complete);
+  CHECK(record.local_planning_ms == std::vector<double>{5.0, 1.0, 3.0});
+  CHECK(record.global_planning_ms == std::vector<double>{40.0, 60.0});  // "global" then "loop_closing"
+  CHECK(*record.pose_rmse_m == *m.pose_rmse_m);
+  rec.recordCollision(65.0);
+  rec.fill(record, 70.0);
+  CHECK(record.outcome == RunRecord::Outcome::Collision);  // a crash outranks finishing
+}
+
+TEST_CASE("Stuck means no coverage progress for 300 s of simulated time", "[sim][metrics]") {
+  MetricsRecorder rec(10.0);
+  rec.recordCoverage(50.0, 0.3, 3.0);
+  rec.recordCoverage(100.0, 0.5, 5.0);  // the last real progress
+  // Flicker below min_progress (1e-3) is not progress.
+  for (int k = 1; k <= 30; ++k) rec.recordCoverage(100.0 + 10 * k, 0.5 + 0.0009 * (k % 2), 5.0);
+  CHECK_FALSE(rec.stuck(399.9));
+  CHECK(rec.stuck(400.0));
+  RunRecord record;
+  rec.fill(record, 400.0);
+  CHECK(record.outcome == RunRecord::Outcome::Stuck);
+  rec.recordCoverage(401.0, 0.502, 5.02);  // progress again
+  CHECK_FALSE(rec.stuck(700.0));
+  CHECK(rec.stuck(701.0));
+  MetricsRecorder idle(10.0);
+  CHECK(idle.stuck(300.0));  // never any coverage: stuck 300 s after the start
+  rec.fill(record, 500.0);
+  CHECK(record.outcome == RunRecord::Outcome::Timeout);
+}
+
+TEST_CASE("MetricsRecorder rejects bad records", "[sim][metrics]") {
+  MetricsOptions bad;
+  bad.stuck_time = 0.0;
+  REQUIRE_THROWS_WITH(MetricsRecorder(1.0, 0.0, bad), "MetricsOptions.stuck_time must be > 0, got 0");
+  MetricsRecorder rec(1.0);
+  rec.recordCoverage(5.0, 0.1, 0.1);
+  REQUIRE_THROWS_WITH(rec.recordCoverage(4.0, 0.2, 0.2),
+                      "MetricsRecorder::recordCoverage t = 4 lies before the previous record at 5");
+  REQUIRE_THROWS_WITH(rec.recordCoverage(6.0, 1.5, 0.2),
+                      "MetricsRecorder::recordCoverage coverage must lie in [0, 1], got 1.5");
+  REQUIRE_THROWS_WITH(rec.recordPose(6.0, Vec3(NAN, 0, 0), Vec3::Zero()),
+                      Catch::StartsWith("MetricsRecorder::recordPose p_true_W must be finite"));
+  REQUIRE_THROWS_WITH(rec.summary(4.0), "MetricsRecorder::summary end_time = 4 lies before the last record at 5");
+  CHECK(rec.summary(5.0).coverage == 0.1);  // state kept after the rejected calls
+}
