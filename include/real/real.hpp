@@ -8,6 +8,10 @@
 #include "real/map/depth_image.hpp"
 #include "real/map/grid_map.hpp"
 #include "real/map/map_view.hpp"
+#include "real/planning/astar.hpp"
+#include "real/planning/global_planner.hpp"
+#include "real/planning/loop_closing.hpp"
+#include "real/planning/pose_graph.hpp"
 #include "real/version.hpp"
 
 namespace real {

@@ -1,0 +1,236 @@
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "real/core/error.hpp"
+#include "real/core/types.hpp"
+#include "real/map/map_view.hpp"
+#include "real/planning/astar.hpp"
+#include "real/planning/pose_graph.hpp"
+
+namespace real {
+
+/// One frontier cluster C_w of F_map as the global planner needs it (III.F): its centre p_w and
+/// its size S_w. The map layer's cluster type converts to this.
+struct FrontierTarget {
+  int id = 0;                    ///< the caller's identifier, reported back in the plan
+  Vec3 centre_W = Vec3::Zero();  ///< [m] centre p_w (may lie in unknown space)
+  double size = 0.0;             ///< S_w, e.g. the number of frontier voxels (> 0)
+};
+
+/// How the costs l_tot from the start to every paired node are found. Both give the same costs
+/// (tested); one Dijkstra settles every paired node in one pass, while A* per cluster repeats
+/// the search W times. BM_GlobalPlan measures the default.
+enum class GlobalSearch {
+  SingleDijkstra,   ///< one Dijkstra from the start, stopped when every paired node is settled
+  AStarPerCluster,  ///< one A* per paired node, as the paper describes
+};
+
+/// Options of the global exploration planner (III.F).
+struct GlobalPlannerOptions {
+  /// [1/m] zeta of eq. 6: each metre of path scales the gain by exp(-zeta). With S_w counted in
+  /// voxels, 0.1 means a cluster 10 m farther away must be e ~ 2.7 times larger to win.
+  double zeta = 0.1;
+  /// [m] radius of the line-of-sight capsule from a node towards a cluster centre. Thin on
+  /// purpose: it asks whether the camera can see the cluster, not whether the vehicle fits.
+  double sight_radius = 0.1;
+  /// [m] the last part of the sight line before the centre that is not checked, because the
+  /// centre of a cluster of frontier voxels may lie in the unknown space they border. Default:
+  /// 1.5 voxels of the paper's 0.3 m map.
+  double sight_stop_distance = 0.45;
+  GlobalSearch search = GlobalSearch::SingleDijkstra;
+
+  void validate() const {
+    detail::requireNonNegative(zeta, "GlobalPlannerOptions.zeta");
+    detail::requireNonNegative(sight_radius, "GlobalPlannerOptions.sight_radius");
+    detail::requireNonNegative(sight_stop_distance, "GlobalPlannerOptions.sight_stop_distance");
+  }
+};
+
+/// Expected outcomes of a global planning step.
+enum class GlobalPlanStatus {
+  Ok,                  ///< a path to the best cluster (eq. 6) was chosen
+  NoReachableCluster,  ///< no cluster is paired with a reachable node: exploration is finished
+  StartNotConnected,   ///< the current position sees no node through clear space
+};
+
+/// Why a cluster is or is not a candidate.
+enum class CandidateStatus {
+  Reachable,     ///< paired with a node that the start reaches; `gain` holds eq. 6
+  NoNodeInSight, ///< no node within r_max has line of sight to the centre
+  Unreachable,   ///< paired, but the paired node is not connected to the start
+};
+
+/// One cluster's pairing and gain, kept for inspection.
+struct GlobalCandidate {
+  int cluster_id = 0;
+  CandidateStatus status = CandidateStatus::NoNodeInSight;
+  std::size_t node = 0;        ///< n_w (valid unless NoNodeInSight)
+  double sight_length = 0.0;   ///< [m] |p_nw - p_w|, the pairing cost
+  double path_length = 0.0;    ///< [m] l_tot: graph path from the current position to n_w
+  double gain = 0.0;           ///< G_G = S_w exp(-zeta l_tot), eq. 6 (0 unless Reachable)
+};
+
+/// The result of a global planning step.
+struct GlobalPlan {
+  GlobalPlanStatus status = GlobalPlanStatus::NoReachableCluster;
+  int target_cluster_id = 0;       ///< the chosen C_w (when Ok)
+  Vec3 target_centre_W = Vec3::Zero();
+  GraphPath path;                  ///< xi_G: current position, then graph nodes up to n_w
+  double final_yaw = 0.0;          ///< [rad] heading at n_w that faces the cluster centre
+  std::vector<GlobalCandidate> candidates;  ///< one per input cluster, in input order
+  std::size_t sight_queries = 0;  ///< line-of-sight queries made while pairing
+};
+
+namespace detail {
+
+/// Line of sight from a node at p_W to a cluster centre c_W: the capsule of `radius` around the
+/// segment from p_W to the point `stop` metres short of c_W is free. A node closer than `stop`
+/// to the centre sees it when the ball of `radius` at the node is free.
+inline bool hasLineOfSight(const MapView& map, const Vec3& p_W, const Vec3& c_W, double radius,
+                           double stop) {
+  const Vec3 d = c_W - p_W;
+  const double len = d.norm();
+  if (len <= stop) return map.isSphereFree(p_W, radius);
+  return map.isCapsuleFree(p_W, c_W - d * (stop / len), radius);
+}
+
+}  // namespace detail
+
+/// Heading that looks from p_W at target_W in the horizontal plane; `fallback` when the target
+/// is straight above or below.
+inline double yawFacing(const Vec3& p_W, const Vec3& target_W, double fallback) {
+  const Vec3 d = target_W - p_W;
+  if (std::hypot(d.x(), d.y()) < 1e-9) return fallback;
+  return std::atan2(d.y(), d.x());
+}
+
+/// One global planning step (III.F, eq. 6):
+///  1. pair every cluster C_w with the node n_w within r_max of p_w whose line of sight to p_w
+///     (detail::hasLineOfSight) is shortest;
+///  2. find l_tot from the current position (joined to its visible nodes) to every n_w;
+///  3. choose xi_G = argmax S_w exp(-zeta l_tot); ties go to the earlier cluster in the input.
+/// The path ends at n_w (the centre itself may lie in unknown space) with the yaw facing p_w.
+/// Throws real::Error for invalid options, a non-finite state, or a cluster with a non-finite
+/// centre or a size that is not > 0.
+inline GlobalPlan planGlobal(const MapView& map, const PoseGraph& graph, const FlatState& current,
+                             const std::vector<FrontierTarget>& clusters,
+                             const GlobalPlannerOptions& options = {}) {
+  options.validate();
+  current.validate("planGlobal current");
+  for (std::size_t w = 0; w < clusters.size(); ++w) {
+    const std::string what = "FrontierTarget " + std::to_string(clusters[w].id);
+    detail::requireFinite(clusters[w].centre_W, what + " centre_W");
+    detail::requirePositive(clusters[w].size, what + " size");
+  }
+  GlobalPlan plan;
+  plan.candidates.resize(clusters.size());
+
+  // 1. Pairing: nearest node first, so the first node with line of sight is the answer.
+  const double r_max = graph.options().r_max;
+  std::vector<std::size_t> paired;
+  for (std::size_t w = 0; w < clusters.size(); ++w) {
+    GlobalCandidate& c = plan.candidates[w];
+    c.cluster_id = clusters[w].id;
+    const Vec3& p_w = clusters[w].centre_W;
+    std::vector<std::pair<double, std::size_t>> near;
+    for (std::size_t k : graph.nodesWithin(p_w, r_max)) {
+      near.emplace_back((graph.node(k).p_W - p_w).squaredNorm(), k);
+    }
+    std::sort(near.begin(), near.end());
+    for (const auto& [d2, k] : near) {
+      ++plan.sight_queries;
+      if (detail::hasLineOfSight(map, graph.node(k).p_W, p_w, options.sight_radius,
+                                 options.sight_stop_distance)) {
+        c.status = CandidateStatus::Unreachable;
+        c.node = k;
+        c.sight_length = std::sqrt(d2);
+        paired.push_back(k);
+        break;
+      }
+    }
+  }
+
+  // 2. Costs from the current position.
+  const std::vector<PoseEdge> links = graph.connectPosition(map, current.p_W);
+  if (links.empty()) {
+    plan.status = GlobalPlanStatus::StartNotConnected;
+    return plan;
+  }
+  std::vector<GraphPath> astar_paths;
+  ShortestPathTree tree;
+  if (options.search == GlobalSearch::SingleDijkstra) {
+    tree = shortestPathTree(graph, current.p_W, links, paired);
+  }
+  std::size_t best = clusters.size();
+  double best_gain = -1.0;
+  for (std::size_t w = 0; w < clusters.size(); ++w) {
+    GlobalCandidate& c = plan.candidates[w];
+    if (c.status == CandidateStatus::NoNodeInSight) continue;
+    double cost = std::numeric_limits<double>::infinity();
+    if (options.search == GlobalSearch::SingleDijkstra) {
+      if (tree.reachable(c.node)) cost = tree.distance(c.node);
+    } else {
+      const GraphPath p = findPathFrom(graph, current.p_W, links, c.node);
+      if (p.status == PathStatus::Found) cost = p.length;
+    }
+    if (!std::isfinite(cost)) continue;
+    c.status = CandidateStatus::Reachable;
+    c.path_length = cost;
+    c.gain = clusters[w].size * std::exp(-options.zeta * cost);  // eq. 6
+    if (c.gain > best_gain) {
+      best_gain = c.gain;
+      best = w;
+    }
+  }
+  if (best == clusters.size()) {
+    plan.status = GlobalPlanStatus::NoReachableCluster;
+    return plan;
+  }
+
+  // 3. The chosen path xi_G and the yaw that faces the cluster on arrival.
+  const std::size_t n_w = plan.candidates[best].node;
+  plan.path = options.search == GlobalSearch::SingleDijkstra
+                  ? tree.pathTo(graph, n_w)
+                  : findPathFrom(graph, current.p_W, links, n_w);
+  plan.status = GlobalPlanStatus::Ok;
+  plan.target_cluster_id = clusters[best].id;
+  plan.target_centre_W = clusters[best].centre_W;
+  plan.final_yaw = yawFacing(graph.node(n_w).p_W, clusters[best].centre_W, current.yaw);
+  return plan;
+}
+
+/// Why a global flight must stop (III.F).
+enum class GlobalFlightAbort {
+  Continue,            ///< keep following xi_G
+  CollisionPredicted,  ///< the Peacock check (or a re-check of the path) predicts a collision
+  NewFrontierInView,   ///< F_new appeared inside the sensor's field of view
+};
+
+/// The paper's abort test for a global flight (III.F): "immediately stopped to proceed with
+/// the local exploration again when F_new is generated within sensor FoV or a possible
+/// collision is detected". `new_frontier_in_fov` is the number of voxels of this frame's F_new
+/// inside the field of view; `collision_predicted` is the caller's collision check of the
+/// remaining trajectory (e.g. isPathClear below or the Peacock bank). Collision wins.
+inline GlobalFlightAbort globalFlightAbort(std::size_t new_frontier_in_fov,
+                                           bool collision_predicted) {
+  if (collision_predicted) return GlobalFlightAbort::CollisionPredicted;
+  if (new_frontier_in_fov > 0) return GlobalFlightAbort::NewFrontierInView;
+  return GlobalFlightAbort::Continue;
+}
+
+/// Whether every straight segment of a waypoint path is still clear by `radius` [m].
+inline bool isPathClear(const MapView& map, const std::vector<Vec3>& waypoints_W, double radius) {
+  if (waypoints_W.size() == 1) return map.isSphereFree(waypoints_W.front(), radius);
+  for (std::size_t i = 1; i < waypoints_W.size(); ++i) {
+    if (!map.isCapsuleFree(waypoints_W[i - 1], waypoints_W[i], radius)) return false;
+  }
+  return true;
+}
+
+}  // namespace real

@@ -1,0 +1,196 @@
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include <real/map/grid_map.hpp>
+#include <real/planning/global_planner.hpp>
+
+#include "fixtures.hpp"
+
+using real::CandidateStatus;
+using real::GlobalPlanStatus;
+using real::Occupancy;
+using real::Vec3;
+
+namespace {
+
+/// A free 22 x 4 x 2.4 m corridor with nodes every metre along its axis, x = 1 ... 21.
+struct Corridor {
+  real::GridMap map{real::Aabb{Vec3(0, 0, 0), Vec3(22, 4, 2.4)}, 0.3};
+  real::PoseGraph graph;
+  Corridor() {
+    map.fill(Occupancy::Free);
+    for (int x = 1; x <= 21; ++x) graph.addNode(map, Vec3(x, 2, 1.2), 0.0, x);
+  }
+};
+
+real::FlatState at(const Vec3& p) {
+  real::FlatState s;
+  s.p_W = p;
+  return s;
+}
+
+}  // namespace
+
+TEST_CASE("Global gain trades cluster size against path length as eq. 6 says",
+          "[planning][global]") {
+  Corridor c;
+  const std::vector<real::FrontierTarget> clusters = {
+      {1, Vec3(4, 3.5, 1.2), 10.0},    // small, 3 m away along the graph
+      {2, Vec3(19, 3.5, 1.2), 100.0},  // large, 18 m away
+  };
+  // Hand computation: each centre pairs with the node straight below it (1.5 m, the nearest),
+  // and l_tot is the distance along the corridor from x = 1.
+  const double l1 = 3.0, l2 = 18.0;
+  for (const double zeta : {0.05, 0.5}) {
+    real::GlobalPlannerOptions o;
+    o.zeta = zeta;
+    const real::GlobalPlan plan = real::planGlobal(c.map, c.graph, at(Vec3(1, 2, 1.2)), clusters, o);
+    REQUIRE(plan.status == GlobalPlanStatus::Ok);
+    REQUIRE(plan.candidates.size() == 2);
+    const double g1 = 10.0 * std::exp(-zeta * l1), g2 = 100.0 * std::exp(-zeta * l2);
+    // Lengths are sums of at most 18 unit edges: exact to rounding.
+    CHECK(plan.candidates[0].path_length == Approx(l1).margin(1e-9));
+    CHECK(plan.candidates[1].path_length == Approx(l2).margin(1e-9));
+    CHECK(plan.candidates[0].node == 3);
+    CHECK(plan.candidates[1].node == 18);
+    CHECK(plan.candidates[0].sight_length == Approx(1.5));
+    CHECK(plan.candidates[0].gain == Approx(g1).epsilon(1e-12));
+    CHECK(plan.candidates[1].gain == Approx(g2).epsilon(1e-12));
+    // zeta = 0.05: 8.6 vs 40.7, the large cluster; zeta = 0.5: 2.2 vs 0.012, the near one.
+    const int expected = g1 > g2 ? 1 : 2;
+    CHECK(expected == (zeta == 0.05 ? 2 : 1));
+    CHECK(plan.target_cluster_id == expected);
+    const std::size_t n_w = expected == 1 ? 3 : 18;
+    CHECK(plan.path.nodes.back() == n_w);
+    CHECK(plan.path.waypoints_W.front() == Vec3(1, 2, 1.2));
+    CHECK(plan.path.waypoints_W.back() == c.graph.node(n_w).p_W);
+    CHECK(real::isPathClear(c.map, plan.path.waypoints_W, c.graph.options().vehicle_radius));
+    CHECK(plan.final_yaw == Approx(std::atan2(1.5, 0.0)));  // the centres sit at +y
+  }
+}
+
+TEST_CASE("Pairing takes the nearest node with line of sight, even if the centre is unknown",
+          "[planning][global]") {
+  real::GridMap map(real::Aabb{Vec3(0, 0, 0), Vec3(10, 6, 2.4)}, 0.3);
+  map.fill(Occupancy::Free);
+  map.setBox(real::Aabb{Vec3(4.5, 0.0, 0.0), Vec3(5.1, 3.0, 2.4)}, Occupancy::Occupied);  // wall
+  map.setBox(real::Aabb{Vec3(8.7, 0.0, 0.0), Vec3(10, 2.0, 2.4)}, Occupancy::Unknown);    // pocket
+  real::PoseGraph g;
+  g.addNode(map, Vec3(4, 1, 1.2), 0.0, 0.0);    // 0: 2 m from the centre, but behind the wall
+  g.addNode(map, Vec3(4, 4.5, 1.2), 0.0, 1.0);  // 1: round the wall's end
+  g.addNode(map, Vec3(6, 4.5, 1.2), 0.0, 2.0);  // 2: 3.5 m from the centre, clear view
+  REQUIRE(g.hasEdge(0, 1));
+  REQUIRE(g.hasEdge(1, 2));
+  const real::FrontierTarget behind{7, Vec3(6, 1, 1.2), 50.0};
+  const real::FrontierTarget in_unknown{8, Vec3(8.85, 1.0, 1.2), 50.0};  // 0.15 m deep
+
+  real::GlobalPlan plan = real::planGlobal(map, g, at(Vec3(4, 1, 1.2)), {behind, in_unknown});
+  REQUIRE(plan.status == GlobalPlanStatus::Ok);
+  CHECK(plan.candidates[0].node == 2);
+  CHECK(plan.candidates[0].sight_length == Approx(3.5));
+  CHECK(plan.candidates[0].path_length == Approx(3.5 + 2.0));
+  // The unknown centre: node 2 sees it once the last 0.45 m are left unchecked.
+  CHECK(plan.candidates[1].status == CandidateStatus::Reachable);
+  CHECK(plan.candidates[1].node == 2);
+
+  real::GlobalPlannerOptions strict;
+  strict.sight_stop_distance = 0.0;  // now the sight line must reach into unknown space
+  plan = real::planGlobal(map, g, at(Vec3(4, 1, 1.2)), {behind, in_unknown}, strict);
+  CHECK(plan.candidates[0].status == CandidateStatus::Reachable);
+  CHECK(plan.candidates[1].status == CandidateStatus::NoNodeInSight);
+}
+
+TEST_CASE("Global planner reports unreachable clusters, exploration finished and a lost start",
+          "[planning][global]") {
+  real::GridMap map(real::Aabb{Vec3(0, 0, 0), Vec3(12, 4, 2.4)}, 0.3);
+  map.fill(Occupancy::Free);
+  map.setBox(real::Aabb{Vec3(5.7, 0.0, 0.0), Vec3(6.3, 4.0, 2.4)}, Occupancy::Occupied);  // sealed
+  real::PoseGraph g;
+  for (double x : {1.0, 3.0, 5.0, 7.0, 9.0, 11.0}) g.addNode(map, Vec3(x, 2, 1.2), 0.0, x);
+  const real::FrontierTarget near{1, Vec3(3, 3, 1.2), 5.0};
+  const real::FrontierTarget sealed{2, Vec3(9, 3, 1.2), 500.0};  // huge but behind the wall
+
+  real::GlobalPlan plan = real::planGlobal(map, g, at(Vec3(1, 2, 1.2)), {sealed, near});
+  REQUIRE(plan.status == GlobalPlanStatus::Ok);
+  CHECK(plan.candidates[0].status == CandidateStatus::Unreachable);
+  CHECK(plan.candidates[0].gain == 0.0);
+  CHECK(plan.target_cluster_id == 1);
+
+  plan = real::planGlobal(map, g, at(Vec3(1, 2, 1.2)), {sealed});
+  CHECK(plan.status == GlobalPlanStatus::NoReachableCluster);
+  plan = real::planGlobal(map, g, at(Vec3(1, 2, 1.2)), {});
+  CHECK(plan.status == GlobalPlanStatus::NoReachableCluster);
+  CHECK(plan.candidates.empty());
+  map.setBox(real::Aabb{Vec3(0, 0, 0), Vec3(2, 4, 2.4)}, Occupancy::Unknown);
+  plan = real::planGlobal(map, g, at(Vec3(0.5, 2, 1.2)), {near});
+  CHECK(plan.status == GlobalPlanStatus::StartNotConnected);
+}
+
+TEST_CASE("One Dijkstra and one A star per cluster give the same plan", "[planning][global]") {
+  const real_test::OpenSpace map(real::Aabb{Vec3(0, 0, 0), Vec3(30, 30, 3)});
+  std::mt19937 rng(99);
+  real::PoseGraphOptions go;
+  go.r_max = 3.0;
+  real::PoseGraph g(go);
+  for (const Vec3& p : real_test::randomPoints(rng, 400, Vec3(1, 1, 1), Vec3(29, 29, 2))) {
+    g.addNode(map, p, 0.0, 0.0);
+  }
+  std::vector<real::FrontierTarget> clusters;
+  int id = 0;
+  std::uniform_real_distribution<double> size(1.0, 200.0);
+  for (const Vec3& p : real_test::randomPoints(rng, 30, Vec3(1, 1, 1), Vec3(29, 29, 2))) {
+    clusters.push_back({id++, p, size(rng)});
+  }
+  real::GlobalPlannerOptions a, b;
+  a.search = real::GlobalSearch::SingleDijkstra;
+  b.search = real::GlobalSearch::AStarPerCluster;
+  const real::FlatState s = at(g.node(0).p_W);
+  const real::GlobalPlan pa = real::planGlobal(map, g, s, clusters, a);
+  const real::GlobalPlan pb = real::planGlobal(map, g, s, clusters, b);
+  REQUIRE(pa.status == GlobalPlanStatus::Ok);
+  REQUIRE(pb.status == GlobalPlanStatus::Ok);
+  std::size_t reachable = 0;
+  for (std::size_t w = 0; w < clusters.size(); ++w) {
+    REQUIRE(pa.candidates[w].status == pb.candidates[w].status);
+    if (pa.candidates[w].status != CandidateStatus::Reachable) continue;
+    ++reachable;
+    CHECK(pa.candidates[w].path_length == Approx(pb.candidates[w].path_length).margin(1e-9));
+  }
+  CHECK(reachable > 10);
+  CHECK(pa.target_cluster_id == pb.target_cluster_id);
+  CHECK(pa.path.length == Approx(pb.path.length).margin(1e-9));
+}
+
+TEST_CASE("Global planner rejects bad input naming it", "[planning][global]") {
+  Corridor c;
+  const real::FlatState s = at(Vec3(1, 2, 1.2));
+  REQUIRE_THROWS_WITH(real::planGlobal(c.map, c.graph, s, {{4, Vec3(NAN, 0, 0), 1.0}}),
+                      Catch::Contains("FrontierTarget 4 centre_W must be finite"));
+  REQUIRE_THROWS_WITH(real::planGlobal(c.map, c.graph, s, {{5, Vec3(3, 3, 1), 0.0}}),
+                      Catch::Contains("FrontierTarget 5 size must be > 0, got 0"));
+  real::GlobalPlannerOptions o;
+  o.zeta = -1.0;
+  REQUIRE_THROWS_WITH(real::planGlobal(c.map, c.graph, s, {}, o),
+                      Catch::Contains("GlobalPlannerOptions.zeta must be >= 0, got -1"));
+  real::FlatState bad = s;
+  bad.yaw = NAN;
+  REQUIRE_THROWS_WITH(real::planGlobal(c.map, c.graph, bad, {}),
+                      Catch::Contains("planGlobal current.yaw must be finite"));
+}
+
+TEST_CASE("Global flight aborts on a predicted collision or new frontier in view",
+          "[planning][global]") {
+  using real::GlobalFlightAbort;
+  CHECK(real::globalFlightAbort(0, false) == GlobalFlightAbort::Continue);
+  CHECK(real::globalFlightAbort(3, false) == GlobalFlightAbort::NewFrontierInView);
+  CHECK(real::globalFlightAbort(0, true) == GlobalFlightAbort::CollisionPredicted);
+  CHECK(real::globalFlightAbort(3, true) == GlobalFlightAbort::CollisionPredicted);
+  Corridor c;
+  const std::vector<Vec3> path = {Vec3(1, 2, 1.2), Vec3(5, 2, 1.2), Vec3(9, 2, 1.2)};
+  CHECK(real::isPathClear(c.map, path, 0.4));
+  c.map.set(c.map.voxelOf(Vec3(7, 2.2, 1.2)), Occupancy::Occupied);
+  CHECK_FALSE(real::isPathClear(c.map, path, 0.4));
+}
