@@ -19,6 +19,9 @@ catch_discover_tests(real_tests)
 if(REAL_BUILD_SIM AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/sim")
   add_subdirectory(sim)
 endif()
+if(REAL_BUILD_SIM AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/tools/CMakeLists.txt")
+  add_subdirectory(tools)
+endif()
 
 # A separate project finds the *installed* package and links real::real (docs/embedding.md).
 add_test(NAME install.consumer_project

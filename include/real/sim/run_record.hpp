@@ -1,12 +1,14 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "real/core/types.hpp"
+#include "real/map/map_view.hpp"
 
 namespace real::sim {
 
@@ -70,6 +72,9 @@ struct RunRecord {
   std::vector<Vec3> graph_nodes;                ///< final pose-graph node positions (planner frame)
   std::vector<std::pair<int, int>> graph_edges;  ///< indices into graph_nodes
   std::vector<Vec3> loop_closure_points;        ///< true positions where loop closures happened
+
+  /// The planner's map at the end of the run, for topdown.png and map.bt; null writes neither.
+  std::shared_ptr<const MapView> map;
 };
 
 inline const char* toString(RunRecord::Outcome o) {

@@ -1,0 +1,58 @@
+# Tests of real-explore's code (tools/real-explore), in their own executable.
+if(NOT TARGET real_explore_lib)
+  return()
+endif()
+
+# The tool with a synthetic simulation loop (synthetic_run.cpp): exercises run and bench end to
+# end (argument errors, exit statuses, every output file, child processes) without real::sim.
+add_executable(real_explore_synthetic synthetic_main.cpp synthetic_run.cpp)
+target_link_libraries(real_explore_synthetic PRIVATE real_explore_lib)
+real_set_warnings(real_explore_synthetic)
+
+file(GLOB REAL_TOOL_TEST_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp")
+add_executable(real_tool_tests ${REAL_TOOL_TEST_SOURCES} synthetic_run.cpp)
+target_link_libraries(real_tool_tests PRIVATE real_explore_lib real_catch_main)
+target_include_directories(real_tool_tests SYSTEM PRIVATE ${REAL_STB_INCLUDE_DIR})
+target_compile_definitions(real_tool_tests PRIVATE
+  REAL_EXPLORE_SYNTHETIC="$<TARGET_FILE:real_explore_synthetic>"
+  REAL_TOOL_TEST_DIR="${CMAKE_CURRENT_BINARY_DIR}/work"
+  REAL_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+add_dependencies(real_tool_tests real_explore_synthetic)
+real_set_warnings(real_tool_tests)
+catch_discover_tests(real_tool_tests)
+
+# Bad arguments give exit status 2 and a message naming the flag and value: checked on the
+# synthetic tool always, and on the real executable once it is built.
+set(REAL_TOOL_BAD_ARGS
+  "vmax|run|--vmax|abc|--vmax.*'abc'"
+  "vmax_negative|run|--vmax|-1|--vmax.*'-1'"
+  "planner|run|--planner|astar|--planner.*'astar'"
+  "bounds|run|--bounds|0,0,0,1,1|--bounds.*'0,0,0,1,1'"
+  "start|run|--start|1,2,x,0|--start.*'1,2,x,0'"
+  "seed|run|--seed|-3|--seed.*'-3'"
+  "scenario|run|--scenario|/nonexistent/scenario.yaml|--scenario.*'/nonexistent/scenario.yaml'"
+  "unknown_flag|run|--speed|2|--speed"
+  "bench_runs|bench|--runs|0|--runs.*'0'"
+  "bench_planners|bench|--planners|real,foo|--planners.*'foo'")
+set(REAL_TOOL_EXES real_explore_synthetic)
+if(TARGET real-explore)
+  list(APPEND REAL_TOOL_EXES real-explore)
+endif()
+foreach(exe IN LISTS REAL_TOOL_EXES)
+  foreach(case IN LISTS REAL_TOOL_BAD_ARGS)
+    string(REPLACE "|" ";" parts "${case}")
+    list(GET parts 0 name)
+    list(GET parts -1 regex)
+    list(SUBLIST parts 1 3 args)
+    string(REPLACE ";" "|" args "${args}")
+    add_test(NAME tool.${exe}.bad_argument.${name}
+      COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:${exe}> "-DARGS=${args}" -DEXPECT_STATUS=2
+        "-DEXPECT_STDERR=${regex}" -P ${CMAKE_CURRENT_SOURCE_DIR}/check_exit.cmake)
+  endforeach()
+endforeach()
+if(TARGET real-explore)
+  # Until the lead replaces the placeholder loop, a run reports it and exits with status 2.
+  add_test(NAME tool.real-explore.help
+    COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:real-explore> "-DARGS=run|--help" -DEXPECT_STATUS=0
+      "-DEXPECT_STDOUT=--model-path" -P ${CMAKE_CURRENT_SOURCE_DIR}/check_exit.cmake)
+endif()

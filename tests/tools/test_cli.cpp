@@ -1,0 +1,169 @@
+#include <catch2/catch.hpp>
+
+#include <fstream>
+
+#include "real-explore/cli.hpp"
+#include "real/core/error.hpp"
+#include "tool_test_util.hpp"
+
+using namespace real;
+using namespace real::tool;
+using Catch::Matchers::Contains;
+
+namespace {
+
+CommandLine parse(std::vector<std::string> args) {
+  args.insert(args.begin(), "real-explore");
+  return parseCommandLine(args);
+}
+
+}  // namespace
+
+TEST_CASE("No arguments run the built-in maze with defaults into a named folder", "[tool][cli]") {
+  const CommandLine cl = parse({});
+  REQUIRE(cl.kind == CommandLine::Kind::Run);
+  CHECK(cl.run.usesBuiltinWorld());
+  CHECK(cl.run.planner == "real");
+  CHECK(cl.run.v_max == 1.5);
+  CHECK(cl.run.seed == 1);
+  CHECK_FALSE(cl.run.quiet);
+  CHECK(cl.run.out_dir == "real-explore-builtin_maze-real-v1.5-s1");
+}
+
+TEST_CASE("Every run flag lands in RunRequest", "[tool][cli]") {
+  const auto dir = test::freshDir("cli_flags");
+  std::filesystem::create_directories(dir / "small_maze" / "models");
+  std::filesystem::create_directories(dir / "more_models");
+  std::ofstream(dir / "small_maze" / "scenario.yaml") << "world: x\n";
+  std::ofstream(dir / "planner.yaml") << "{}\n";
+  const CommandLine cl =
+      parse({"run", "--scenario", (dir / "small_maze" / "scenario.yaml").string(), "--model-path",
+             (dir / "small_maze" / "models").string(), "--model-path", (dir / "more_models").string(), "--bounds",
+             "0,0,0,24,28,3", "--start", "2,2,1,0.5", "--vmax", "0.75", "--planner", "nbvp", "--seed", "7",
+             "--max-time", "300", "--config", (dir / "planner.yaml").string(), "--perfect-odometry", "--quiet"});
+  REQUIRE(cl.kind == CommandLine::Kind::Run);
+  const RunRequest& r = cl.run;
+  CHECK(r.scenario_path == (dir / "small_maze" / "scenario.yaml").string());
+  REQUIRE(r.model_paths.size() == 2);
+  CHECK(r.model_paths[1] == (dir / "more_models").string());
+  REQUIRE(r.bounds);
+  CHECK(r.bounds->min == Vec3(0, 0, 0));
+  CHECK(r.bounds->max == Vec3(24, 28, 3));
+  REQUIRE(r.start);
+  CHECK(r.start->p_W == Vec3(2, 2, 1));
+  CHECK(r.start->yaw == 0.5);
+  CHECK(r.v_max == 0.75);
+  CHECK(r.planner == "nbvp");
+  CHECK(r.seed == 7);
+  CHECK(r.max_time_s == 300.0);
+  CHECK(r.config_path == (dir / "planner.yaml").string());
+  CHECK(r.perfect_odometry);
+  CHECK(r.quiet);
+  // The world is named after the scenario's folder.
+  CHECK(r.out_dir == "real-explore-small_maze-nbvp-v0.75-s7");
+}
+
+TEST_CASE("Bad values name the flag and the value", "[tool][cli]") {
+  const std::vector<std::pair<std::vector<std::string>, std::vector<std::string>>> cases{
+      {{"run", "--vmax", "abc"}, {"--vmax", "'abc'"}},
+      {{"run", "--vmax", "0"}, {"--vmax", "'0'"}},
+      {{"run", "--vmax", "nan"}, {"--vmax", "'nan'"}},
+      {{"run", "--vmax", "1.5x"}, {"--vmax", "'1.5x'"}},
+      {{"run", "--planner", "astar"}, {"--planner", "'astar'", "nearest-frontier"}},
+      {{"run", "--seed", "-1"}, {"--seed", "'-1'"}},
+      {{"run", "--seed", "1.5"}, {"--seed", "'1.5'"}},
+      {{"run", "--max-time", "-5"}, {"--max-time", "'-5'"}},
+      {{"run", "--bounds", "0,0,0,1,1"}, {"--bounds", "'0,0,0,1,1'"}},
+      {{"run", "--bounds", "0,0,0,1,1,-1"}, {"--bounds", "'0,0,0,1,1,-1'", "max > min"}},
+      {{"run", "--start", "1,2,3"}, {"--start", "'1,2,3'"}},
+      {{"run", "--bounds", "0,0,0,5,5,3", "--start", "6,1,1,0"}, {"--start", "'6,1,1,0'", "outside"}},
+      {{"run", "--scenario", "/nonexistent/scenario.yaml"}, {"--scenario", "'/nonexistent/scenario.yaml'"}},
+      {{"run", "--world", "/nonexistent.world"}, {"--world", "'/nonexistent.world'"}},
+      {{"run", "--model-path", "/nonexistent"}, {"--model-path", "'/nonexistent'"}},
+      {{"run", "--config", "/nonexistent.yaml"}, {"--config", "'/nonexistent.yaml'"}},
+      {{"run", "--speed", "2"}, {"--speed"}},
+      {{"walk"}, {"walk"}},
+      {{"bench", "--runs", "0"}, {"--runs", "'0'"}},
+      {{"bench", "--jobs", "two"}, {"--jobs", "'two'"}},
+      {{"bench", "--vmax", "1,x"}, {"--vmax", "'x'"}},
+      {{"bench", "--vmax", "1,,2"}, {"--vmax", "''"}},
+      {{"bench", "--planners", "real,foo"}, {"--planners", "'foo'"}},
+      {{"bench", "--planners", "real,real"}, {"--planners", "'real,real'"}},
+  };
+  for (const auto& [args, needles] : cases) {
+    INFO(args.back());
+    try {
+      parse(args);
+      FAIL("no error for " + args.back());
+    } catch (const Error& e) {
+      for (const std::string& n : needles) CHECK_THAT(e.what(), Contains(n));
+    }
+  }
+}
+
+TEST_CASE("A world file alone needs bounds and start", "[tool][cli]") {
+  const auto dir = test::freshDir("cli_world");
+  std::ofstream(dir / "maze.world") << "<sdf/>\n";
+  const std::string world = (dir / "maze.world").string();
+  REQUIRE_THROWS_WITH(parse({"run", "--world", world}), Contains("--world") && Contains("--bounds"));
+  const CommandLine cl = parse({"run", "--world", world, "--bounds", "0,0,0,5,5,3", "--start", "1,1,1,0"});
+  CHECK(cl.run.out_dir == "real-explore-maze-real-v1.5-s1");
+}
+
+TEST_CASE("Bench flags parse into lists and defaults", "[tool][cli]") {
+  const CommandLine d = parse({"bench"});
+  REQUIRE(d.kind == CommandLine::Kind::Bench);
+  CHECK(d.bench.v_max_list == std::vector<double>{0.75, 1.5, 2.5});
+  CHECK(d.bench.planners == std::vector<std::string>{"real", "real-nolc"});
+  CHECK(d.bench.runs == 10);
+  CHECK(d.bench.jobs == 1);
+  CHECK(d.bench.out_dir == "real-explore-bench-builtin_maze");
+
+  const CommandLine cl = parse({"bench", "--vmax", "0.75,2.5", "--planners", "nbvp,real", "--runs", "3",
+                                "--jobs", "2", "--out", "sweep", "--max-time", "60", "--perfect-odometry"});
+  CHECK(cl.bench.v_max_list == std::vector<double>{0.75, 2.5});
+  CHECK(cl.bench.planners == std::vector<std::string>{"nbvp", "real"});
+  CHECK(cl.bench.runs == 3);
+  CHECK(cl.bench.jobs == 2);
+  CHECK(cl.bench.out_dir == "sweep");
+  CHECK(cl.bench.base.max_time_s == 60.0);
+  CHECK(cl.bench.base.perfect_odometry);
+}
+
+TEST_CASE("toRunArguments reproduces the request", "[tool][cli]") {
+  const auto dir = test::freshDir("cli_roundtrip");
+  std::ofstream(dir / "w.world") << "<sdf/>\n";
+  RunRequest r;
+  r.world_path = (dir / "w.world").string();
+  r.model_paths = {dir.string()};
+  Aabb b;
+  b.min = Vec3(-1.25, 0.1, 0);
+  b.max = Vec3(10.0 / 3.0, 7, 2.75);
+  r.bounds = b;
+  r.start = StartPose{Vec3(0.3, 0.7, 1.1), -2.0 / 3.0};
+  r.v_max = 0.1 + 0.2;  // not exactly representable in few digits
+  r.planner = "real-nolc";
+  r.seed = 12345678901ull;
+  r.max_time_s = 99.5;
+  r.perfect_odometry = true;
+  r.out_dir = (dir / "out dir").string();
+  r.quiet = true;
+  std::vector<std::string> args = toRunArguments(r);
+  args.insert(args.begin(), "real-explore");
+  const RunRequest q = parseCommandLine(args).run;
+  CHECK(q.world_path == r.world_path);
+  CHECK(q.model_paths == r.model_paths);
+  CHECK(q.bounds->min == r.bounds->min);
+  CHECK(q.bounds->max == r.bounds->max);
+  CHECK(q.start->p_W == r.start->p_W);
+  CHECK(q.start->yaw == r.start->yaw);
+  CHECK(q.v_max == r.v_max);
+  CHECK(q.planner == r.planner);
+  CHECK(q.seed == r.seed);
+  CHECK(q.max_time_s == r.max_time_s);
+  CHECK(q.perfect_odometry);
+  CHECK(q.out_dir == r.out_dir);
+  CHECK(q.quiet);
+  CHECK_FALSE(q.scenario_path);
+  CHECK_FALSE(q.config_path);
+}

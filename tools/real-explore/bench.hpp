@@ -1,0 +1,68 @@
+#pragma once
+
+#include <filesystem>
+#include <optional>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "real-explore/canvas.hpp"
+#include "real-explore/cli.hpp"
+#include "real-explore/report.hpp"
+
+namespace real::tool {
+
+/// One run of a sweep: what to run and where its outputs go (relative to the bench folder).
+struct BenchJob {
+  RunRequest request;
+  std::string run_dir;  ///< "runs/<planner>-v<vmax>-s<seed>"
+};
+/// Every (planner, v_max, seed 1..runs) of `bench`, planners outermost, seeds innermost.
+std::vector<BenchJob> benchJobs(const BenchRequest& bench);
+
+/// One row of results.csv: the run's metrics.json, or only what was asked when the run left
+/// no metrics.json (status "error": it crashed or rejected its input; see its log.txt).
+struct BenchRow {
+  RunMetrics metrics;
+  bool has_metrics = false;
+  int exit_status = 0;
+  std::string run_dir;
+
+  /// Complete, with an exploration time: the only runs whose T_exp enters the mean.
+  bool succeeded() const;
+};
+/// The row for `job` after its process ended with `exit_status`, reading its metrics.json.
+BenchRow benchRow(const BenchJob& job, int exit_status, const std::filesystem::path& bench_dir);
+
+/// results.csv's header: metrics.json's keys with planning_ms flattened
+/// (planning_ms_local_p50, ...), then exit_status and run_dir.
+const std::vector<std::string>& resultsColumns();
+void writeResultsCsv(const std::filesystem::path& file, const std::vector<BenchRow>& rows);
+
+/// Sample mean and standard deviation (n - 1 in the denominator; 0 for one value).
+struct MeanStd {
+  double mean = 0.0, std = 0.0;
+  std::size_t n = 0;
+};
+MeanStd meanStd(const std::vector<double>& values);
+
+/// table.md: the paper's Table II form (docs/usage.md says how failures are shown) and a
+/// second table over completed runs only.
+std::string tableMarkdown(const std::vector<BenchRow>& rows, const std::vector<std::string>& planners,
+                          const std::vector<double>& v_max_list, int runs);
+
+/// The median run of each planner at `v_max` by exploration time (failed runs count as
+/// infinitely long, ties broken by seed): index (n - 1) / 2 of the sorted runs.
+std::optional<BenchRow> medianRun(const std::vector<BenchRow>& rows, const std::string& planner, double v_max);
+
+/// ape.png: one panel per v_max, the median run of each planner (timeline.csv of its folder).
+Canvas drawBenchApe(const std::vector<BenchRow>& rows, const std::vector<std::string>& planners,
+                    const std::vector<double>& v_max_list, const std::filesystem::path& bench_dir);
+
+/// `bench`: runs every job as a child `executable run ... --quiet`, then writes results.csv,
+/// table.md and ape.png into bench.out_dir. Returns 0, or 2 when every run rejected its input
+/// (the first run's message is printed).
+int runBench(const BenchRequest& bench, const std::string& executable, std::ostream& out, std::ostream& err,
+             bool out_is_terminal);
+
+}  // namespace real::tool

@@ -1,0 +1,310 @@
+#include "real-explore/cli.hpp"
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <sstream>
+
+#include <CLI/CLI.hpp>
+
+#include "real/core/error.hpp"
+
+namespace real::tool {
+namespace {
+
+namespace fs = std::filesystem;
+
+[[noreturn]] void bad(const std::string& flag, const std::string& what, const std::string& value) {
+  throw Error(flag + " must be " + what + ", got '" + value + "'");
+}
+
+std::optional<double> toNumber(const std::string& text) {
+  const char* begin = text.c_str();
+  char* end = nullptr;
+  errno = 0;
+  const double v = std::strtod(begin, &end);
+  if (text.empty() || end != begin + text.size() || errno == ERANGE || !std::isfinite(v)) return std::nullopt;
+  return v;
+}
+
+double parseNumber(const std::string& flag, const std::string& text, const std::string& what) {
+  const auto v = toNumber(text);
+  if (!v) bad(flag, what, text);
+  return *v;
+}
+
+double parsePositive(const std::string& flag, const std::string& text) {
+  const double v = parseNumber(flag, text, "a number > 0");
+  if (!(v > 0.0)) bad(flag, "a number > 0", text);
+  return v;
+}
+
+long long parseInteger(const std::string& flag, const std::string& text, long long min,
+                       const std::string& what) {
+  const char* begin = text.c_str();
+  char* end = nullptr;
+  errno = 0;
+  const long long v = std::strtoll(begin, &end, 10);
+  if (text.empty() || end != begin + text.size() || errno == ERANGE || v < min) {
+    bad(flag, what, text);
+  }
+  return v;
+}
+
+std::vector<std::string> splitCommas(const std::string& text) {
+  std::vector<std::string> parts;
+  std::string part;
+  std::istringstream in(text);
+  while (std::getline(in, part, ',')) parts.push_back(part);
+  if (!text.empty() && text.back() == ',') parts.emplace_back();
+  return parts;
+}
+
+std::vector<double> parseNumbers(const std::string& flag, const std::string& text, std::size_t n,
+                                 const std::string& what) {
+  const std::vector<std::string> parts = splitCommas(text);
+  if (parts.size() != n) bad(flag, what, text);
+  std::vector<double> values;
+  for (const std::string& p : parts) {
+    const auto v = toNumber(p);
+    if (!v) bad(flag, what, text);  // name the whole value: which part is wrong is then visible
+    values.push_back(*v);
+  }
+  return values;
+}
+
+std::string requireFile(const std::string& flag, const std::string& path) {
+  if (!fs::is_regular_file(path)) throw Error(flag + " names no readable file: '" + path + "'");
+  return path;
+}
+
+std::string requirePlanner(const std::string& flag, const std::string& name) {
+  const auto& names = plannerNames();
+  if (std::find(names.begin(), names.end(), name) == names.end()) {
+    std::string list;
+    for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
+    bad(flag, "one of " + list, name);
+  }
+  return name;
+}
+
+/// Options of the world and vehicle, shared by run and bench; strings until validated.
+struct WorldFlags {
+  std::string scenario, world, bounds, start, max_time, config;
+  std::vector<std::string> model_paths;
+  bool perfect_odometry = false;
+  CLI::Option* scenario_opt = nullptr;
+  CLI::Option* world_opt = nullptr;
+  CLI::Option* bounds_opt = nullptr;
+  CLI::Option* start_opt = nullptr;
+  CLI::Option* max_time_opt = nullptr;
+  CLI::Option* config_opt = nullptr;
+
+  void add(CLI::App& app) {
+    scenario_opt = app.add_option("--scenario", scenario, "scenario.yaml: world, bounds, start, sensor");
+    world_opt = app.add_option("--world", world, "SDF world file (overrides the scenario's world)");
+    app.add_option("--model-path", model_paths, "directory searched for model:// URIs (repeatable)")
+        ->allow_extra_args(false);
+    bounds_opt = app.add_option("--bounds", bounds, "exploration volume xmin,ymin,zmin,xmax,ymax,zmax [m]");
+    start_opt = app.add_option("--start", start, "start pose x,y,z,yaw [m, rad]");
+    max_time_opt = app.add_option("--max-time", max_time, "simulated seconds before timeout (default 1200)");
+    config_opt = app.add_option("--config", config, "planner options YAML");
+    app.add_flag("--perfect-odometry", perfect_odometry, "estimated pose = true pose (no drift)");
+  }
+
+  void apply(RunRequest& r) const {
+    if (scenario_opt->count()) r.scenario_path = requireFile("--scenario", scenario);
+    if (world_opt->count()) r.world_path = requireFile("--world", world);
+    for (const std::string& dir : model_paths) {
+      if (!fs::is_directory(dir)) throw Error("--model-path names no directory: '" + dir + "'");
+      r.model_paths.push_back(dir);
+    }
+    if (bounds_opt->count()) {
+      const auto v = parseNumbers("--bounds", bounds, 6, "xmin,ymin,zmin,xmax,ymax,zmax (6 numbers)");
+      Aabb box;
+      box.min = Vec3(v[0], v[1], v[2]);
+      box.max = Vec3(v[3], v[4], v[5]);
+      if (!(box.max.array() > box.min.array()).all()) {
+        bad("--bounds", "xmin,ymin,zmin,xmax,ymax,zmax with max > min on every axis", bounds);
+      }
+      r.bounds = box;
+    }
+    if (start_opt->count()) {
+      const auto v = parseNumbers("--start", start, 4, "x,y,z,yaw (4 numbers)");
+      r.start = StartPose{Vec3(v[0], v[1], v[2]), v[3]};
+      if (r.bounds && !r.bounds->contains(r.start->p_W)) {
+        throw Error("--start '" + start + "' lies outside --bounds '" + bounds + "'");
+      }
+    }
+    if (r.world_path && !r.scenario_path && (!r.bounds || !r.start)) {
+      throw Error("--world '" + *r.world_path +
+                  "' without --scenario needs --bounds and --start (a world file has neither)");
+    }
+    if (max_time_opt->count()) r.max_time_s = parsePositive("--max-time", max_time);
+    if (config_opt->count()) r.config_path = requireFile("--config", config);
+    r.perfect_odometry = perfect_odometry;
+  }
+};
+
+std::string exact(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+}  // namespace
+
+const std::vector<std::string>& plannerNames() {
+  static const std::vector<std::string> names{"real", "real-nolc", "nearest-frontier", "nbvp"};
+  return names;
+}
+
+std::string formatNumber(double value) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%g", value);
+  return buf;
+}
+
+std::string worldName(const RunRequest& r) {
+  if (r.world_path) return fs::path(*r.world_path).stem().string();
+  if (r.scenario_path) {
+    const fs::path p = fs::absolute(*r.scenario_path).lexically_normal();
+    if (p.filename() == "scenario.yaml" && p.has_parent_path() &&
+        !p.parent_path().filename().empty()) {
+      return p.parent_path().filename().string();
+    }
+    return p.stem().string();
+  }
+  return "builtin_maze";
+}
+
+std::string defaultRunDir(const RunRequest& r) {
+  return "real-explore-" + worldName(r) + "-" + r.planner + "-v" + formatNumber(r.v_max) + "-s" +
+         std::to_string(r.seed);
+}
+
+std::string defaultBenchDir(const RunRequest& base) { return "real-explore-bench-" + worldName(base); }
+
+CommandLine parseCommandLine(const std::vector<std::string>& args_in) {
+  std::vector<std::string> args = args_in;
+  if (args.size() <= 1) args = {args.empty() ? "real-explore" : args[0], "run"};
+  const std::string& command = args[1];
+  if (command != "run" && command != "bench" && !command.empty() && command[0] != '-') {
+    throw Error("unknown command '" + command + "': use 'run' or 'bench'");
+  }
+
+  CLI::App app{"real-explore: autonomous exploration with REAL in a headless simulator"};
+  app.require_subcommand(1, 1);
+
+  CLI::App* run = app.add_subcommand("run", "one exploration run");
+  WorldFlags run_world;
+  run_world.add(*run);
+  std::string vmax, planner = "real", seed, out;
+  bool quiet = false;
+  CLI::Option* vmax_opt = run->add_option("--vmax", vmax, "maximum speed v_max [m/s] (default 1.5)");
+  run->add_option("--planner", planner, "real, real-nolc, nearest-frontier or nbvp (default real)");
+  CLI::Option* seed_opt = run->add_option("--seed", seed, "random seed (default 1)");
+  CLI::Option* out_opt = run->add_option("--out", out, "output folder (default real-explore-<world>-<planner>-v<vmax>-s<seed>)");
+  run->add_flag("--quiet", quiet, "print nothing but errors");
+
+  CLI::App* bench = app.add_subcommand("bench", "a sweep: planners x speeds x seeds, as child processes");
+  WorldFlags bench_world;
+  bench_world.add(*bench);
+  std::string b_vmax, b_planners, b_runs, b_jobs, b_out;
+  bool b_quiet = false;
+  CLI::Option* b_vmax_opt = bench->add_option("--vmax", b_vmax, "speeds [m/s] (default 0.75,1.5,2.5)");
+  CLI::Option* b_planners_opt = bench->add_option("--planners", b_planners, "planners (default real,real-nolc)");
+  CLI::Option* b_runs_opt = bench->add_option("--runs", b_runs, "seeds 1..N per planner and speed (default 10)");
+  CLI::Option* b_jobs_opt = bench->add_option("--jobs", b_jobs, "runs in parallel (default 1)");
+  CLI::Option* b_out_opt = bench->add_option("--out", b_out, "output folder (default real-explore-bench-<world>)");
+  bench->add_flag("--quiet", b_quiet, "print nothing but errors");
+
+  std::vector<std::string> rest(args.rbegin(), args.rend() - 1);  // CLI11 wants them reversed
+  CommandLine cl;
+  try {
+    app.parse(rest);
+  } catch (const CLI::CallForHelp&) {
+    cl.kind = CommandLine::Kind::Help;
+    cl.help = run->parsed() ? run->help() : bench->parsed() ? bench->help() : app.help();
+    return cl;
+  } catch (const CLI::ParseError& e) {
+    throw Error(std::string("bad command line: ") + e.what());
+  }
+
+  if (run->parsed()) {
+    cl.kind = CommandLine::Kind::Run;
+    RunRequest& r = cl.run;
+    run_world.apply(r);
+    if (vmax_opt->count()) r.v_max = parsePositive("--vmax", vmax);
+    r.planner = requirePlanner("--planner", planner);
+    if (seed_opt->count()) {
+      r.seed = static_cast<std::uint64_t>(parseInteger("--seed", seed, 0, "an integer >= 0"));
+    }
+    r.quiet = quiet;
+    r.out_dir = out_opt->count() ? out : defaultRunDir(r);
+    if (r.out_dir.empty()) bad("--out", "a folder name", out);
+    return cl;
+  }
+
+  cl.kind = CommandLine::Kind::Bench;
+  BenchRequest& b = cl.bench;
+  bench_world.apply(b.base);
+  if (b_vmax_opt->count()) {
+    b.v_max_list.clear();
+    for (const std::string& v : splitCommas(b_vmax)) b.v_max_list.push_back(parsePositive("--vmax", v));
+    if (b.v_max_list.empty()) bad("--vmax", "a list of numbers > 0", b_vmax);
+  }
+  if (b_planners_opt->count()) {
+    b.planners.clear();
+    for (const std::string& p : splitCommas(b_planners)) {
+      requirePlanner("--planners", p);
+      if (std::find(b.planners.begin(), b.planners.end(), p) != b.planners.end()) {
+        bad("--planners", "a list without repetitions", b_planners);
+      }
+      b.planners.push_back(p);
+    }
+    if (b.planners.empty()) bad("--planners", "a list of planners", b_planners);
+  }
+  if (b_runs_opt->count()) b.runs = static_cast<int>(parseInteger("--runs", b_runs, 1, "an integer >= 1"));
+  if (b.runs > 100000) bad("--runs", "at most 100000", b_runs);
+  if (b_jobs_opt->count()) b.jobs = static_cast<int>(parseInteger("--jobs", b_jobs, 1, "an integer >= 1"));
+  if (b.jobs > 1024) bad("--jobs", "at most 1024", b_jobs);
+  b.quiet = b_quiet;
+  b.out_dir = b_out_opt->count() ? b_out : defaultBenchDir(b.base);
+  if (b.out_dir.empty()) bad("--out", "a folder name", b_out);
+  return cl;
+}
+
+std::vector<std::string> toRunArguments(const RunRequest& r) {
+  std::vector<std::string> a{"run"};
+  const auto add = [&a](const std::string& flag, const std::string& value) {
+    a.push_back(flag);
+    a.push_back(value);
+  };
+  if (r.scenario_path) add("--scenario", *r.scenario_path);
+  if (r.world_path) add("--world", *r.world_path);
+  for (const std::string& dir : r.model_paths) add("--model-path", dir);
+  if (r.bounds) {
+    const Aabb& b = *r.bounds;
+    add("--bounds", exact(b.min.x()) + "," + exact(b.min.y()) + "," + exact(b.min.z()) + "," +
+                        exact(b.max.x()) + "," + exact(b.max.y()) + "," + exact(b.max.z()));
+  }
+  if (r.start) {
+    const StartPose& s = *r.start;
+    add("--start", exact(s.p_W.x()) + "," + exact(s.p_W.y()) + "," + exact(s.p_W.z()) + "," + exact(s.yaw));
+  }
+  add("--vmax", exact(r.v_max));
+  add("--planner", r.planner);
+  add("--seed", std::to_string(r.seed));
+  add("--max-time", exact(r.max_time_s));
+  if (r.config_path) add("--config", *r.config_path);
+  if (r.perfect_odometry) a.push_back("--perfect-odometry");
+  add("--out", r.out_dir);
+  if (r.quiet) a.push_back("--quiet");
+  return a;
+}
+
+}  // namespace real::tool

@@ -1,0 +1,83 @@
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "real/core/types.hpp"
+
+namespace real::tool {
+
+/// Where the vehicle starts: position and heading in the world frame W.
+struct StartPose {
+  Vec3 p_W = Vec3::Zero();  ///< [m]
+  double yaw = 0.0;         ///< [rad] about +z
+};
+
+/// The planners `--planner` accepts, in the order the help text lists them.
+const std::vector<std::string>& plannerNames();
+
+/// One exploration run, as `real-explore run` was asked for it. Every value is validated by
+/// parseCommandLine(); the simulation loop can rely on it (files exist, numbers finite, ...).
+struct RunRequest {
+  std::optional<std::string> scenario_path;  ///< --scenario: a scenario.yaml
+  std::optional<std::string> world_path;     ///< --world: an SDF world (overrides the scenario's)
+  std::vector<std::string> model_paths;      ///< --model-path, repeatable: model:// search dirs
+  std::optional<Aabb> bounds;                ///< [m] --bounds: exploration volume V
+  std::optional<StartPose> start;            ///< --start x,y,z,yaw
+  double v_max = 1.5;                        ///< [m/s] --vmax
+  std::string planner = "real";              ///< --planner, one of plannerNames()
+  std::uint64_t seed = 1;                    ///< --seed: drift and sensor noise seed
+  double max_time_s = 1200.0;                ///< [s] --max-time, simulated seconds
+  std::optional<std::string> config_path;    ///< --config: planner options YAML
+  bool perfect_odometry = false;             ///< --perfect-odometry: no drift
+  std::string out_dir;                       ///< --out, or defaultRunDir() when absent
+  bool quiet = false;                        ///< --quiet: nothing but errors
+
+  /// Built-in maze when neither --scenario nor --world is given.
+  bool usesBuiltinWorld() const { return !scenario_path && !world_path; }
+};
+
+/// A sweep over planners x speeds x seeds 1..runs, as `real-explore bench` was asked for it.
+struct BenchRequest {
+  RunRequest base;  ///< the world options shared by every run (v_max, planner, seed, out unused)
+  std::vector<double> v_max_list{0.75, 1.5, 2.5};            ///< [m/s] --vmax a,b,c
+  std::vector<std::string> planners{"real", "real-nolc"};    ///< --planners a,b
+  int runs = 10;                                             ///< --runs N: seeds 1..N
+  int jobs = 1;                                              ///< --jobs J: runs at once
+  std::string out_dir;                                       ///< --out, or defaultBenchDir()
+  bool quiet = false;                                        ///< --quiet
+};
+
+/// The world's short name used in folder names and metrics.json: the scenario's folder name
+/// for `.../NAME/scenario.yaml`, else the file's stem; "builtin_maze" without a world.
+std::string worldName(const RunRequest& request);
+
+/// `real-explore-<world>-<planner>-v<vmax>-s<seed>`, e.g. `real-explore-small_maze-real-v1.5-s1`.
+std::string defaultRunDir(const RunRequest& request);
+/// `real-explore-bench-<world>`.
+std::string defaultBenchDir(const RunRequest& base);
+
+/// `%g` without locale surprises: 1.5 -> "1.5", 0.75 -> "0.75", 2 -> "2".
+std::string formatNumber(double value);
+
+/// What the command line asked for.
+struct CommandLine {
+  enum class Kind { Run, Bench, Help };
+  Kind kind = Kind::Help;
+  RunRequest run;      ///< when kind == Run
+  BenchRequest bench;  ///< when kind == Bench
+  std::string help;    ///< when kind == Help: the text to print
+};
+
+/// Parses `real-explore [run|bench] ...` (argv[0] is the program name). No arguments at all
+/// means `run` with defaults. Throws real::Error whose message names the flag and the bad
+/// value ("--vmax must be a number > 0, got 'abc'"); the caller maps that to exit status 2.
+CommandLine parseCommandLine(const std::vector<std::string>& args);
+
+/// The `run` arguments that reproduce `request` (for bench's child processes); parsing them
+/// gives back an equal request.
+std::vector<std::string> toRunArguments(const RunRequest& request);
+
+}  // namespace real::tool

@@ -1,0 +1,93 @@
+#pragma once
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "real/sim/run_record.hpp"
+
+namespace real::tool {
+
+/// Exit statuses of real-explore (docs/usage.md).
+enum ExitStatus : int {
+  kExitComplete = 0,        ///< run: exploration complete; bench: the sweep ran (see its table)
+  kExitInternal = 1,        ///< an unexpected failure of the tool itself
+  kExitBadInput = 2,        ///< bad arguments or files; the message names the problem
+  kExitCollision = 3,       ///< run: the vehicle collided
+  kExitStuckOrTimeout = 4,  ///< run: stuck (no progress) or out of simulated time
+};
+
+/// The exit status of a run that ended with `outcome`.
+int exitStatus(sim::RunRecord::Outcome outcome);
+
+/// Percentile p in [0, 100] of `values` with linear interpolation between closest ranks:
+/// with the values sorted x_0 <= ... <= x_{n-1} and h = (n - 1) p / 100, the result is
+/// x_floor(h) + (h - floor(h)) (x_floor(h)+1 - x_floor(h)) (Hyndman & Fan type 7, NumPy's
+/// default). So p = 0 is the minimum, p = 100 the maximum, p = 50 the usual median.
+/// Empty input gives nullopt. Throws real::Error for p outside [0, 100] or a non-finite value.
+std::optional<double> percentile(std::vector<double> values, double p);
+
+/// Compute-time percentiles of the planning calls [ms]; null when there was no call.
+struct PlanningPercentiles {
+  std::optional<double> local_p50, local_p99, global_p50, global_p99;
+};
+
+/// Exactly the contents of metrics.json (issue 9); nullopt is written as null.
+struct RunMetrics {
+  std::string status;  ///< "complete", "stuck", "collision", "timeout"
+  std::string planner;
+  std::string world;
+  std::uint64_t seed = 0;
+  double v_max = 0.0;  ///< [m/s]
+  std::optional<double> exploration_time_s;
+  std::optional<double> t90_s, t95_s, t99_s;
+  double coverage = 0.0;
+  double explorable_volume_m3 = 0.0;
+  double explored_volume_m3 = 0.0;
+  double path_length_m = 0.0;
+  double mean_speed_mps = 0.0;
+  int collisions = 0;
+  std::optional<double> pose_rmse_m;
+  int loop_closures = 0;
+  PlanningPercentiles planning_ms;
+  double sim_time_s = 0.0;
+  double wall_time_s = 0.0;
+};
+
+/// The keys of metrics.json in the order they are written.
+const std::vector<std::string>& metricsKeys();
+
+RunMetrics metricsOf(const sim::RunRecord& record);
+/// metrics.json's object, keys in metricsKeys() order.
+nlohmann::ordered_json toJson(const RunMetrics& metrics);
+/// Throws real::Error naming the key when one is missing, extra, or of the wrong type.
+RunMetrics metricsFromJson(const nlohmann::json& json);
+/// Reads a metrics.json; throws real::Error naming the file when it cannot be read or parsed.
+RunMetrics readMetrics(const std::filesystem::path& file);
+
+/// TUM trajectory: one line `t x y z qx qy qz qw` per pose, the quaternion a rotation by yaw
+/// about +z (qx = qy = 0, qz = sin(yaw/2), qw = cos(yaw/2)). evo_ape reads it.
+void writeTum(const std::filesystem::path& file, const std::vector<sim::TimedPose>& poses);
+/// Reads a TUM file (any unit quaternion; yaw is its heading). Lines starting with '#' skipped.
+std::vector<sim::TimedPose> readTum(const std::filesystem::path& file);
+
+/// events.csv: header `t,kind,detail,x,y,z`, one row per event; detail quoted when needed.
+void writeEvents(const std::filesystem::path& file, const std::vector<sim::RunEvent>& events);
+/// timeline.csv: header `t,coverage,ape_m`, the samples behind coverage.png and bench's ape.png.
+void writeTimeline(const std::filesystem::path& file, const std::vector<sim::TimelineSample>& samples);
+std::vector<sim::TimelineSample> readTimeline(const std::filesystem::path& file);
+
+/// A CSV field, quoted (with "" for ") when it holds a comma, quote or line break.
+std::string csvField(const std::string& text);
+/// Splits one CSV line into fields, undoing csvField().
+std::vector<std::string> splitCsvLine(const std::string& line);
+
+/// Writes every output of a run into `dir` (created): metrics.json, trajectory_gt.tum,
+/// trajectory_est.tum, events.csv, timeline.csv, coverage.png, and when record.map is set
+/// topdown.png and map.bt. Throws real::Error naming the file that could not be written.
+void writeRunOutputs(const sim::RunRecord& record, const std::filesystem::path& dir);
+
+}  // namespace real::tool

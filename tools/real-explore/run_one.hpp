@@ -1,0 +1,24 @@
+#pragma once
+
+#include <functional>
+
+#include "real-explore/cli.hpp"
+#include "real-explore/progress.hpp"
+#include "real/sim/run_record.hpp"
+
+namespace real::tool {
+
+/// The simulation loop's signature: run one exploration as `request` says (world, bounds,
+/// start, v_max, planner, seed, max time, config, odometry), call `progress` as it goes, and
+/// return everything measured. Throws real::Error for bad input files (exit status 2). It
+/// writes nothing: the tool writes request.out_dir from the returned RunRecord (report.hpp).
+using RunOneFn = std::function<sim::RunRecord(const RunRequest& request, const ProgressCallback& progress)>;
+
+/// The loop the real-explore executable calls (defined in tools/real-explore/run_one.cpp).
+sim::RunRecord runOne(const RunRequest& request, const ProgressCallback& progress);
+
+/// Placeholder until the simulation loop exists: always throws
+/// real::Error("simulation loop not built yet ..."), which the tool reports with exit status 2.
+sim::RunRecord runOnePlaceholder(const RunRequest& request, const ProgressCallback& progress);
+
+}  // namespace real::tool
