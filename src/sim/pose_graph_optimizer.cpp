@@ -98,6 +98,11 @@ PoseGraphResult optimizePoseGraph(const std::vector<Pose4>& initial,
     if (problem.HasParameterBlock(x[fixed].data())) problem.SetParameterBlockConstant(x[fixed].data());
     ceres::Solver::Options solver;
     solver.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+    // Eigen's simplicial Cholesky is single-threaded and independent of which BLAS the system
+    // links into SuiteSparse (a threaded BLAS would change summation order between runs).
+    if (ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::EIGEN_SPARSE)) {
+      solver.sparse_linear_algebra_library_type = ceres::EIGEN_SPARSE;
+    }
     solver.max_num_iterations = options.max_iterations;
     solver.function_tolerance = options.function_tolerance;
     solver.num_threads = 1;  // bit-reproducible
