@@ -4,7 +4,7 @@ if(NOT TARGET real_explore_lib)
 endif()
 
 # The tool with a synthetic simulation loop (synthetic_run.cpp): exercises run and bench end to
-# end (argument errors, exit statuses, every output file, child processes) without real::sim.
+# end (argument errors, exit statuses, every output file, child processes) before the real loop exists.
 add_executable(real_explore_synthetic synthetic_main.cpp synthetic_run.cpp)
 target_link_libraries(real_explore_synthetic PRIVATE real_explore_lib)
 real_set_warnings(real_explore_synthetic)

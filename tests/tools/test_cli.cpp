@@ -110,6 +110,15 @@ TEST_CASE("A world file alone needs bounds and start", "[tool][cli]") {
   CHECK(cl.run.out_dir == "real-explore-maze-real-v1.5-s1");
 }
 
+TEST_CASE("Built-in worlds are named builtin colon name", "[tool][cli]") {
+  const CommandLine cl = parse({"run", "--world", "builtin:beams", "--seed", "2"});
+  CHECK(cl.run.builtinWorldName() == std::string("beams"));
+  CHECK(cl.run.out_dir == "real-explore-builtin_beams-real-v1.5-s2");
+  CHECK(parse({}).run.builtinWorldName() == std::string("maze"));
+  REQUIRE_THROWS_WITH(parse({"run", "--world", "builtin:cave"}),
+                      Contains("--world") && Contains("'builtin:cave'") && Contains("builtin:maze"));
+}
+
 TEST_CASE("Bench flags parse into lists and defaults", "[tool][cli]") {
   const CommandLine d = parse({"bench"});
   REQUIRE(d.kind == CommandLine::Kind::Bench);

@@ -11,6 +11,7 @@
 #include <CLI/CLI.hpp>
 
 #include "real/core/error.hpp"
+#include "real/sim/builtin_worlds.hpp"
 
 namespace real::tool {
 namespace {
@@ -81,6 +82,21 @@ std::string requireFile(const std::string& flag, const std::string& path) {
   return path;
 }
 
+constexpr const char* kBuiltinPrefix = "builtin:";
+
+/// A world file, or builtin:<name> with a name real::sim::builtinWorld() knows.
+std::string requireWorld(const std::string& world) {
+  if (world.rfind(kBuiltinPrefix, 0) != 0) return requireFile("--world", world);
+  const std::string name = world.substr(std::string(kBuiltinPrefix).size());
+  const auto names = sim::builtinWorldNames();
+  if (std::find(names.begin(), names.end(), name) == names.end()) {
+    std::string list;
+    for (const auto& n : names) list += (list.empty() ? "builtin:" : ", builtin:") + n;
+    bad("--world", "a world file or one of " + list, world);
+  }
+  return world;
+}
+
 std::string requirePlanner(const std::string& flag, const std::string& name) {
   const auto& names = plannerNames();
   if (std::find(names.begin(), names.end(), name) == names.end()) {
@@ -105,7 +121,7 @@ struct WorldFlags {
 
   void add(CLI::App& app) {
     scenario_opt = app.add_option("--scenario", scenario, "scenario.yaml: world, bounds, start, sensor");
-    world_opt = app.add_option("--world", world, "SDF world file (overrides the scenario's world)");
+    world_opt = app.add_option("--world", world, "SDF world file, or builtin:maze / builtin:beams (overrides the scenario's world)");
     app.add_option("--model-path", model_paths, "directory searched for model:// URIs (repeatable)")
         ->allow_extra_args(false);
     bounds_opt = app.add_option("--bounds", bounds, "exploration volume xmin,ymin,zmin,xmax,ymax,zmax [m]");
@@ -117,7 +133,7 @@ struct WorldFlags {
 
   void apply(RunRequest& r) const {
     if (scenario_opt->count()) r.scenario_path = requireFile("--scenario", scenario);
-    if (world_opt->count()) r.world_path = requireFile("--world", world);
+    if (world_opt->count()) r.world_path = requireWorld(world);
     for (const std::string& dir : model_paths) {
       if (!fs::is_directory(dir)) throw Error("--model-path names no directory: '" + dir + "'");
       r.model_paths.push_back(dir);
@@ -139,7 +155,7 @@ struct WorldFlags {
         throw Error("--start '" + start + "' lies outside --bounds '" + bounds + "'");
       }
     }
-    if (r.world_path && !r.scenario_path && (!r.bounds || !r.start)) {
+    if (r.world_path && !r.builtinWorldName() && !r.scenario_path && (!r.bounds || !r.start)) {
       throw Error("--world '" + *r.world_path +
                   "' without --scenario needs --bounds and --start (a world file has neither)");
     }
@@ -168,7 +184,16 @@ std::string formatNumber(double value) {
   return buf;
 }
 
+std::optional<std::string> RunRequest::builtinWorldName() const {
+  if (usesBuiltinWorld()) return std::string("maze");
+  if (world_path && world_path->rfind(kBuiltinPrefix, 0) == 0) {
+    return world_path->substr(std::string(kBuiltinPrefix).size());
+  }
+  return std::nullopt;
+}
+
 std::string worldName(const RunRequest& r) {
+  if (const auto builtin = r.builtinWorldName()) return "builtin_" + *builtin;
   if (r.world_path) return fs::path(*r.world_path).stem().string();
   if (r.scenario_path) {
     const fs::path p = fs::absolute(*r.scenario_path).lexically_normal();
@@ -178,7 +203,7 @@ std::string worldName(const RunRequest& r) {
     }
     return p.stem().string();
   }
-  return "builtin_maze";
+  return "builtin_maze";  // not reached: no scenario and no world is the built-in maze
 }
 
 std::string defaultRunDir(const RunRequest& r) {

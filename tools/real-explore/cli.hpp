@@ -22,7 +22,7 @@ const std::vector<std::string>& plannerNames();
 /// parseCommandLine(); the simulation loop can rely on it (files exist, numbers finite, ...).
 struct RunRequest {
   std::optional<std::string> scenario_path;  ///< --scenario: a scenario.yaml
-  std::optional<std::string> world_path;     ///< --world: an SDF world (overrides the scenario's)
+  std::optional<std::string> world_path;     ///< --world: an SDF world file (overrides the scenario's) or "builtin:<name>"
   std::vector<std::string> model_paths;      ///< --model-path, repeatable: model:// search dirs
   std::optional<Aabb> bounds;                ///< [m] --bounds: exploration volume V
   std::optional<StartPose> start;            ///< --start x,y,z,yaw
@@ -37,6 +37,9 @@ struct RunRequest {
 
   /// Built-in maze when neither --scenario nor --world is given.
   bool usesBuiltinWorld() const { return !scenario_path && !world_path; }
+  /// The real::sim::builtinWorld() name to run: "maze" without --scenario and --world, NAME
+  /// for --world builtin:NAME, nullopt when the world comes from a file.
+  std::optional<std::string> builtinWorldName() const;
 };
 
 /// A sweep over planners x speeds x seeds 1..runs, as `real-explore bench` was asked for it.
@@ -51,7 +54,8 @@ struct BenchRequest {
 };
 
 /// The world's short name used in folder names and metrics.json: the scenario's folder name
-/// for `.../NAME/scenario.yaml`, else the file's stem; "builtin_maze" without a world.
+/// for `.../NAME/scenario.yaml`, else the file's stem; "builtin_<name>" for a built-in world
+/// ("builtin_maze" without --scenario and --world).
 std::string worldName(const RunRequest& request);
 
 /// `real-explore-<world>-<planner>-v<vmax>-s<seed>`, e.g. `real-explore-small_maze-real-v1.5-s1`.

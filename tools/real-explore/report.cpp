@@ -9,6 +9,7 @@
 #include "real-explore/map_file.hpp"
 #include "real-explore/pictures.hpp"
 #include "real/core/error.hpp"
+#include "real/sim/metrics.hpp"
 
 namespace real::tool {
 namespace {
@@ -82,17 +83,11 @@ int exitStatus(sim::RunRecord::Outcome outcome) {
 }
 
 std::optional<double> percentile(std::vector<double> values, double p) {
-  detail::require(p >= 0.0 && p <= 100.0, "percentile p must lie in [0, 100], got " + detail::toString(p));
-  for (double v : values) detail::requireFinite(v, "percentile value");
-  if (values.empty()) return std::nullopt;
-  const double h = static_cast<double>(values.size() - 1) * p / 100.0;
-  const auto k = static_cast<std::size_t>(std::floor(h));
-  const double frac = h - static_cast<double>(k);
-  std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(k), values.end());
-  const double lo = values[k];
-  if (frac == 0.0 || k + 1 >= values.size()) return lo;
-  const double hi = *std::min_element(values.begin() + static_cast<std::ptrdiff_t>(k) + 1, values.end());
-  return lo + frac * (hi - lo);
+  if (values.empty()) {
+    detail::require(p >= 0.0 && p <= 100.0, "percentile p must lie in [0, 100], got " + detail::toString(p));
+    return std::nullopt;
+  }
+  return sim::percentile(std::move(values), p);
 }
 
 const std::vector<std::string>& metricsKeys() {

@@ -27,7 +27,8 @@ int exitStatus(sim::RunRecord::Outcome outcome);
 /// with the values sorted x_0 <= ... <= x_{n-1} and h = (n - 1) p / 100, the result is
 /// x_floor(h) + (h - floor(h)) (x_floor(h)+1 - x_floor(h)) (Hyndman & Fan type 7, NumPy's
 /// default). So p = 0 is the minimum, p = 100 the maximum, p = 50 the usual median.
-/// Empty input gives nullopt. Throws real::Error for p outside [0, 100] or a non-finite value.
+/// Empty input gives nullopt, else real::sim::percentile (the same definition the simulator's
+/// metrics use). Throws real::Error for p outside [0, 100] or a non-finite value.
 std::optional<double> percentile(std::vector<double> values, double p);
 
 /// Compute-time percentiles of the planning calls [ms]; null when there was no call.
