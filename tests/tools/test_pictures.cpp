@@ -50,7 +50,8 @@ TEST_CASE("Column projection agrees with a brute-force scan", "[tool][pictures]"
         const int s = state(rng);  // mostly unknown, some free, few occupied: all three column kinds
         map.set(VoxelIndex(x, y, z), s < 6 ? Occupancy::Unknown : s < 9 ? Occupancy::Free : Occupancy::Occupied);
       }
-  const ColumnGrid g = projectColumns(map);
+  // Band z in [0.4, 1.2]: voxel centres 0.45, 0.75, 1.05 (layers 1..3 of 0..4).
+  const ColumnGrid g = projectColumns(map, 0.4, 1.2);
   CHECK(g.nx == hi.x() - lo.x() + 1);
   CHECK(g.ny == hi.y() - lo.y() + 1);
   int kinds[3] = {0, 0, 0};
@@ -58,6 +59,8 @@ TEST_CASE("Column projection agrees with a brute-force scan", "[tool][pictures]"
     for (int y = lo.y(); y <= hi.y(); ++y) {
       bool any_occ = false, any_free = false;
       for (int z = lo.z(); z <= hi.z(); ++z) {
+        const double zc = map.centerOf(VoxelIndex(x, y, z)).z();
+        if (zc < 0.4 || zc > 1.2) continue;
         any_occ |= map.occupancy(VoxelIndex(x, y, z)) == Occupancy::Occupied;
         any_free |= map.occupancy(VoxelIndex(x, y, z)) == Occupancy::Free;
       }
@@ -71,12 +74,34 @@ TEST_CASE("Column projection agrees with a brute-force scan", "[tool][pictures]"
   CHECK(g.at(hi.x() + 1, lo.y()) == Occupancy::Unknown);
 }
 
+TEST_CASE("A floor and a ceiling do not make the topdown occupied", "[tool][pictures]") {
+  // A corridor 10 x 4 x 3 m fully known: floor and ceiling layers occupied, a wall block in
+  // the middle occupied at every height, the rest free.
+  GridMap map(box(0, 0, 0, 10, 4, 3), 0.3);
+  map.fill(Occupancy::Free);
+  map.setBox(box(0, 0, 0, 10, 4, 0.3), Occupancy::Occupied);
+  map.setBox(box(0, 0, 2.7, 10, 4, 3), Occupancy::Occupied);
+  map.setBox(box(4.5, 0, 0, 5.5, 2, 3), Occupancy::Occupied);
+  const auto [z_lo, z_hi] = topdownBand(map.bounds());
+  CHECK(z_lo == Approx(0.5));
+  CHECK(z_hi == Approx(2.5));
+  const ColumnGrid g = projectColumns(map, z_lo, z_hi);
+  const auto column = [&](double x, double y) { return g.at(static_cast<int>(x / 0.3), static_cast<int>(y / 0.3)); };
+  CHECK(column(2.0, 3.0) == Occupancy::Free);
+  CHECK(column(5.0, 1.0) == Occupancy::Occupied);
+  CHECK(column(5.0, 3.0) == Occupancy::Free);
+  // Over the whole height every column would read occupied.
+  const ColumnGrid all = projectColumns(map, 0.0, 3.0);
+  CHECK(std::count(all.cells.begin(), all.cells.end(), Occupancy::Occupied) == static_cast<long>(all.cells.size()));
+}
+
 TEST_CASE("Topdown pixels show the map state at their world position", "[tool][pictures]") {
-  // V = 10 x 8 m. Left half free, a wall block occupied at 2 <= x < 3, 1 <= y < 7 (only in the
-  // upper layer: a column is occupied if any voxel is), right half unknown.
+  // V = 10 x 8 x 2 m. Left half free, a wall block occupied at 2 <= x < 3, 1 <= y < 7 only in
+  // 1.0..1.5 m (inside the projected band 0.5..1.5 m: a column is occupied if any voxel of the
+  // band is), right half unknown.
   GridMap map(box(0, 0, 0, 10, 8, 2), 0.25);
   map.setBox(box(0, 0, 0, 5, 8, 2), Occupancy::Free);
-  map.setBox(box(2, 1, 1.5, 3, 7, 2), Occupancy::Occupied);
+  map.setBox(box(2, 1, 1.0, 3, 7, 1.5), Occupancy::Occupied);
   sim::RunRecord r;  // no paths: the map alone
   r.planner = "real";
   const Canvas c = drawTopdown(map, r);

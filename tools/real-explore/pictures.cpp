@@ -16,7 +16,7 @@ constexpr double kMapMaxWidth = 1000.0;   // [px]
 constexpr double kMapMaxHeight = 820.0;   // [px]
 constexpr double kMargin = 70.0;          // [px] left of the map (tick labels)
 constexpr double kTitleBand = 70.0;       // [px] above the map
-constexpr double kBottomBand = 90.0;      // [px] below the map (ticks, scale bar)
+constexpr double kBottomBand = 110.0;     // [px] below the map (ticks, scale bar, note)
 constexpr double kLegendWidth = 270.0;    // [px] right of the map
 
 std::string fmt(const char* format, double v) {
@@ -56,8 +56,16 @@ Occupancy ColumnGrid::at(int ix, int iy) const {
   return cells[static_cast<std::size_t>(j) * nx + i];
 }
 
-ColumnGrid projectColumns(const MapView& map) {
-  const VoxelIndex lo = map.minVoxel(), hi = map.maxVoxel();
+std::pair<double, double> topdownBand(const Aabb& bounds) {
+  const double margin = std::min(0.5, 0.25 * bounds.size().z());
+  return {bounds.min.z() + margin, bounds.max.z() - margin};
+}
+
+ColumnGrid projectColumns(const MapView& map, double z_lo, double z_hi) {
+  VoxelIndex lo = map.minVoxel(), hi = map.maxVoxel();
+  const double res = map.resolution();
+  lo.z() = std::max(lo.z(), static_cast<int>(std::ceil(z_lo / res - 0.5)));   // centre >= z_lo
+  hi.z() = std::min(hi.z(), static_cast<int>(std::floor(z_hi / res - 0.5)));  // centre <= z_hi
   ColumnGrid g;
   g.ix0 = lo.x();
   g.iy0 = lo.y();
@@ -93,11 +101,12 @@ TopdownFrame topdownFrame(const Aabb& bounds) {
 Canvas drawTopdown(const MapView& map, const sim::RunRecord& r) {
   const TopdownFrame f = topdownFrame(map.bounds());
   const int width = static_cast<int>(f.left + f.width_px + 30 + kLegendWidth + 20);
-  const int height = static_cast<int>(std::max(f.top + f.height_px + kBottomBand, f.top + 420.0));
+  const int height = static_cast<int>(std::max(f.top + f.height_px + kBottomBand, f.top + 275.0));  // legend: 252 px
   Canvas c(width, height, palette::kWhite);
 
   // The map, one pixel at a time from its column.
-  const ColumnGrid g = projectColumns(map);
+  const auto [z_lo, z_hi] = topdownBand(map.bounds());
+  const ColumnGrid g = projectColumns(map, z_lo, z_hi);
   const double res = map.resolution();
   for (int j = static_cast<int>(f.top); j < static_cast<int>(f.top + f.height_px); ++j) {
     for (int i = static_cast<int>(f.left); i < static_cast<int>(f.left + f.width_px); ++i) {
@@ -108,19 +117,22 @@ Canvas drawTopdown(const MapView& map, const sim::RunRecord& r) {
   }
   c.rect(f.left - 2, f.top - 2, f.left + f.width_px + 2, f.top + f.height_px + 2, 2.0, palette::kFrame);
 
-  // Metre ticks along the bottom and left edges.
+  // Metre ticks along the bottom and left edges, at least ~60 px apart.
   const Aabb& b = map.bounds();
-  const double step = niceStep(b.size().x(), 8);
-  for (double x : ticks(b.min.x(), b.max.x(), 8)) {
+  const auto tickTarget = [](double pixels) { return std::clamp(static_cast<int>(pixels / 60.0), 2, 8); };
+  const int nx = tickTarget(f.width_px), ny = tickTarget(f.height_px);
+  const char* x_format = niceStep(b.size().x(), nx) < 1.0 ? "%.1f" : "%.0f";
+  const char* y_format = niceStep(b.size().y(), ny) < 1.0 ? "%.1f" : "%.0f";
+  for (double x : ticks(b.min.x(), b.max.x(), nx)) {
     const Vec2 p = f.toPixel(Vec3(x, b.min.y(), 0));
     c.line({p.x(), p.y() + 2}, {p.x(), p.y() + 8}, 1.5, palette::kFrame);
-    const std::string s = fmt(step < 1 ? "%.1f" : "%.0f", x);
+    const std::string s = fmt(x_format, x);
     c.text(p.x() - 0.5 * Canvas::textWidth(s, 2), p.y() + 12, s, 2, palette::kText);
   }
-  for (double y : ticks(b.min.y(), b.max.y(), 8)) {
+  for (double y : ticks(b.min.y(), b.max.y(), ny)) {
     const Vec2 p = f.toPixel(Vec3(b.min.x(), y, 0));
     c.line({p.x() - 8, p.y()}, {p.x() - 2, p.y()}, 1.5, palette::kFrame);
-    const std::string s = fmt(step < 1 ? "%.1f" : "%.0f", y);
+    const std::string s = fmt(y_format, y);
     c.text(p.x() - 12 - Canvas::textWidth(s, 2), p.y() - 7, s, 2, palette::kText);
   }
 
@@ -166,7 +178,11 @@ Canvas drawTopdown(const MapView& map, const sim::RunRecord& r) {
   c.fillRect(x0, y0, x1, y0 + 6, palette::kText);
   c.fillRect(x0, y0 - 6, x0 + 2, y0 + 12, palette::kText);
   c.fillRect(x1 - 2, y0 - 6, x1, y0 + 12, palette::kText);
-  c.text(x1 + 12, y0 - 4, fmt("%g m", bar_m) + "   (axes in metres, x right, y up)", 2, palette::kText);
+  c.text(x1 + 12, y0 - 4, fmt("%g m", bar_m), 2, palette::kText);
+  c.text(x0, y0 + 26,
+         "axes in metres (x right, y up); the map seen from above between z = " + fmt("%.3g", z_lo) +
+             fmt(" and %.3g m", z_hi),
+         2, palette::kText);
   return c;
 }
 

@@ -9,8 +9,8 @@
 
 namespace real::tool {
 
-/// The map seen from above: per (x, y) column of voxels, Occupied if any voxel in it is
-/// occupied, else Free if any is free, else Unknown.
+/// The map seen from above: per (x, y) column of voxels whose centres lie in a height band,
+/// Occupied if any of them is occupied, else Free if any is free, else Unknown.
 struct ColumnGrid {
   int ix0 = 0, iy0 = 0;  ///< voxel index of column (0, 0)
   int nx = 0, ny = 0;    ///< columns per axis
@@ -19,7 +19,12 @@ struct ColumnGrid {
   /// State of the column of voxel indices (ix, iy); Unknown outside the grid.
   Occupancy at(int ix, int iy) const;
 };
-ColumnGrid projectColumns(const MapView& map);
+/// Projects the voxels of `map` with centre height in [z_lo, z_hi] [m].
+ColumnGrid projectColumns(const MapView& map, double z_lo, double z_hi);
+
+/// The height band topdown.png projects: V without its bottom and top `min(0.5 m, height / 4)`,
+/// so that a floor or ceiling (seen in every column) does not turn the whole picture occupied.
+std::pair<double, double> topdownBand(const Aabb& bounds);
 
 /// Where the map lands in topdown.png: world x grows right, world y grows up, `pixels_per_m`
 /// pixels per metre, V's corner (min.x, max.y) at pixel position (left, top).
