@@ -18,7 +18,8 @@ add_library(real_explore_lib STATIC
   real-explore/plot.cpp
   real-explore/pictures.cpp
   real-explore/bench.cpp
-  real-explore/process.cpp)
+  real-explore/process.cpp
+  real-explore/scenario_request.cpp)
 target_include_directories(real_explore_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_include_directories(real_explore_lib SYSTEM PRIVATE ${REAL_STB_INCLUDE_DIR})
 target_compile_features(real_explore_lib PUBLIC cxx_std_17)

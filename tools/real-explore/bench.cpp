@@ -10,6 +10,7 @@
 
 #include "real-explore/pictures.hpp"
 #include "real-explore/process.hpp"
+#include "real-explore/scenario_request.hpp"
 #include "real/core/error.hpp"
 
 namespace real::tool {
@@ -279,6 +280,12 @@ int runBench(const BenchRequest& bench, const std::string& executable, std::ostr
              bool out_is_terminal) {
   const fs::path dir = bench.out_dir;
   const std::vector<BenchJob> jobs = benchJobs(bench);
+  try {
+    if (!jobs.empty()) resolveScenario(jobs.front().request);  // a bad scenario fails once, not N times
+  } catch (const Error& e) {
+    err << "real-explore: " << e.what() << '\n';
+    return kExitBadInput;
+  }
   std::vector<ChildSpec> specs;
   for (const BenchJob& job : jobs) {
     std::error_code ec;
