@@ -221,7 +221,7 @@ CommandLine parseCommandLine(const std::vector<std::string>& args_in) {
     throw Error("unknown command '" + command + "': use 'run' or 'bench'");
   }
 
-  CLI::App app{"real-explore: autonomous exploration with REAL in a headless simulator"};
+  CLI::App app{"real-explore: autonomous exploration with REAL in a headless simulator", "real-explore"};
   app.require_subcommand(1, 1);
 
   CLI::App* run = app.add_subcommand("run", "one exploration run");
