@@ -1,5 +1,6 @@
 #include "real/sim/pose_estimator.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -103,9 +104,7 @@ PoseUpdate PoseEstimator::update(double time, const Pose4& truth_in) {
       const PoseGraphResult solved = optimizePoseGraph(initial, edges_, 0, options_.graph);
       for (std::size_t i = 0; i < keyframes_.size(); ++i) {
         const Pose4& after = solved.poses[i];
-        if (after.p_W != initial[i].p_W || after.yaw != initial[i].yaw) {
-          out.corrections.push_back(KeyframeCorrection{i, keyframes_[i].time, initial[i], after});
-        }
+        out.corrections.push_back(KeyframeCorrection{i, keyframes_[i].time, initial[i], after});
         keyframes_[i].estimate = after;
       }
       const Pose4& before = initial.back();
@@ -124,6 +123,16 @@ PoseUpdate PoseEstimator::update(double time, const Pose4& truth_in) {
   }
   out.estimate = estimate_;
   return out;
+}
+
+Pose4 correctPastPose(const PoseUpdate& update, double time, const Pose4& pose) {
+  const auto& c = update.corrections;
+  // The latest keyframe taken at or before `time` (keyframe times do not decrease with id).
+  const auto after = std::upper_bound(c.begin(), c.end(), time,
+                                      [](double t, const KeyframeCorrection& k) { return t < k.time; });
+  if (after == c.begin()) return pose;  // before keyframe 0, or no loop closure
+  const KeyframeCorrection& k = *(after - 1);
+  return composePose(k.after, relativePose(k.before, pose));
 }
 
 std::optional<std::size_t> PoseEstimator::findLoop(const Keyframe& current) const {

@@ -171,12 +171,11 @@ TEST_CASE("A loop closure lowers the pose error", "[sim][pose_estimator]") {
         // The error just before the closure (the previous update's) against right after it.
         before2 += (estimate_before.p_W - previous.p_W).squaredNorm();
         after2 += (u.estimate.p_W - truth.p_W).squaredNorm();
-        // The reported corrections: ascending ids, never the fixed keyframe 0, ending with
-        // the current keyframe whose corrected pose is the new estimate.
-        REQUIRE(!u.corrections.empty());
-        CHECK(u.corrections.front().id > 0);
-        for (std::size_t c = 1; c < u.corrections.size(); ++c) CHECK(u.corrections[c].id > u.corrections[c - 1].id);
-        CHECK(u.corrections.back().id == est.keyframes().size() - 1);
+        // The reported corrections: every keyframe in id order, the fixed keyframe 0 unmoved,
+        // ending with the current keyframe whose corrected pose is the new estimate.
+        REQUIRE(u.corrections.size() == est.keyframes().size());
+        for (std::size_t c = 0; c < u.corrections.size(); ++c) CHECK(u.corrections[c].id == c);
+        CHECK(u.corrections.front().after.p_W == u.corrections.front().before.p_W);
         CHECK(u.corrections.back().after.p_W == u.estimate.p_W);
         // current_correction maps the pre-closure estimate of this keyframe onto the new one.
         const Pose4 mapped = real::sim::composePose(u.current_correction, u.corrections.back().before);
@@ -237,4 +236,40 @@ TEST_CASE("PoseEstimator rejects bad input and keeps its state", "[sim][pose_est
                       Catch::StartsWith("PoseEstimator::update truth.p_W must be finite"));
   CHECK(est.estimate().p_W == kept.p_W);
   CHECK(est.pathLength() == 1.0);
+}
+
+TEST_CASE("Past estimated poses follow the loop closure's correction", "[sim][pose_estimator]") {
+  // Planner nodes are made from the estimate at their time; correctPastPose moves them with
+  // their keyframe. After the first closure of the 1.25-lap square the corrected history
+  // must be much closer to the truth than the history as it was estimated.
+  const auto flight = real::sim::test::squareFlight(20.0, 1.25);
+  double raw2 = 0.0, fixed2 = 0.0;
+  for (int seed = 0; seed < 50; ++seed) {
+    PoseEstimator est(flight.front().pose, 0.0, static_cast<std::uint64_t>(seed));
+    std::vector<std::pair<double, Pose4>> history;
+    std::size_t i = 1;
+    for (; i < flight.size(); ++i) {
+      const auto u = est.update(flight[i].t, flight[i].pose);
+      if (!u.loop) {
+        history.emplace_back(flight[i].t, u.estimate);
+        CHECK(real::sim::correctPastPose(u, flight[i].t, u.estimate).p_W == u.estimate.p_W);  // no loop: as is
+        continue;
+      }
+      // A keyframe's own pre-closure estimate maps onto its corrected one.
+      const auto& k = u.corrections[u.corrections.size() / 2];
+      CHECK((real::sim::correctPastPose(u, k.time, k.before).p_W - k.after.p_W).norm() < 1e-9);
+      for (std::size_t h = 0; h < history.size(); ++h) {
+        const Pose4& truth = flight[h + 1].pose;
+        raw2 += (history[h].second.p_W - truth.p_W).squaredNorm();
+        fixed2 += (real::sim::correctPastPose(u, history[h].first, history[h].second).p_W - truth.p_W).squaredNorm();
+      }
+      break;
+    }
+    REQUIRE(i < flight.size());  // the loop closed
+  }
+  // Uncorrected the history is a random walk from the start; corrected it is pinned at both
+  // ends, a Brownian bridge, whose mean squared error over the path is 1/3 of the free walk's
+  // (t (T - t) / T against t, averaged). Measured 0.29; 0.45 leaves room for 50 seeds' noise.
+  CHECK(fixed2 < 0.45 * raw2);
+  CHECK(fixed2 > 0.1 * raw2);  // and not better than a pinned random walk can be
 }

@@ -75,14 +75,22 @@ struct PoseUpdate {
   Pose4 estimate;                 ///< the estimated body pose T_WB the planner sees now
   bool new_keyframe = false;
   std::optional<LoopClosure> loop;  ///< set when this update closed a loop
-  /// Every keyframe whose estimate the loop closure moved (empty without one), in id order:
-  /// what the caller forwards to the planner's pose-correction hook.
+  /// Every keyframe's estimate before and after the loop closure's optimisation (empty
+  /// without one), in id order (keyframe 0 is fixed, so its two are equal). Forward it to the
+  /// planner's pose-correction hook through correctPastPose().
   std::vector<KeyframeCorrection> corrections;
   /// The world-frame 4-DoF correction C of the current pose: estimate_after =
   /// composePose(C, estimate_before) (rotate by C.yaw about the world origin, then translate by
   /// C.p_W). Identity without a loop closure.
   Pose4 current_correction;
 };
+
+/// Where a pose the estimator reported at `time` (before `update`'s loop closure) lies after
+/// it: moved rigidly with the latest keyframe taken at or before `time`,
+/// after_k * (before_k^-1 * pose), so its pose relative to that keyframe is kept. Unchanged
+/// when `update` closed no loop. This is how a planner's graph nodes, stamped with the time they
+/// were made, follow the estimator's correction (PoseGraph::applyPoseCorrections).
+Pose4 correctPastPose(const PoseUpdate& update, double time, const Pose4& pose);
 
 /// Line of sight between two true positions (the camera at a sees b); empty = always visible.
 using LineOfSight = std::function<bool(const Vec3& a_W, const Vec3& b_W)>;
