@@ -89,7 +89,7 @@ struct PoseUpdate {
 /// it: moved rigidly with the latest keyframe taken at or before `time`,
 /// after_k * (before_k^-1 * pose), so its pose relative to that keyframe is kept. Unchanged
 /// when `update` closed no loop. This is how a planner's graph nodes, stamped with the time they
-/// were made, follow the estimator's correction (PoseGraph::applyPoseCorrections).
+/// were made, follow the estimator's correction (PoseGraph::updateNodePoses).
 Pose4 correctPastPose(const PoseUpdate& update, double time, const Pose4& pose);
 
 /// Line of sight between two true positions (the camera at a sees b); empty = always visible.
