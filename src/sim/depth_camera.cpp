@@ -173,7 +173,7 @@ DepthImage DepthCamera::render(const Eigen::Isometry3d& T_WC) {
   for (int v0 = 0; v0 < cam.height; v0 += kTileH) {
     for (int u0 = 0; u0 < cam.width; u0 += kTileW) {
       RTCRayHit8 packet;
-      int valid[8];
+      alignas(32) int valid[8];  // Embree requires the packet and its mask 32-byte aligned
       double norms[8];
       for (int k = 0; k < 8; ++k) {
         const int u = u0 + k % kTileW, v = v0 + k / kTileW;

@@ -173,6 +173,18 @@ TEST_CASE("DepthCamera noise is seeded Gaussian with the configured sigma", "[si
   // sample sigma's relative standard error is 1 / sqrt(2 n) = 0.5 % (bound: 10 of them).
   CHECK(std::abs(mean) < 2e-3);
   CHECK(sd == Approx(0.05).epsilon(0.05));
+
+  // Depth-dependent noise only: sigma = k d^2 = 0.01 * 9 = 0.09 m at 3 m (same bounds as above).
+  options.noise_sigma = 0.0;
+  options.noise_sigma_quadratic = 0.01;
+  const real::DepthImage iq = DepthCamera(world, options).render(T_WC);
+  sum = sq = 0;
+  for (float d : iq.depth) {
+    sum += d - 3.0;
+    sq += (d - 3.0) * (d - 3.0);
+  }
+  CHECK(std::abs(sum / n) < 4e-3);
+  CHECK(std::sqrt(sq / n - (sum / n) * (sum / n)) == Approx(0.09).epsilon(0.05));
 }
 
 TEST_CASE("RayCaster raycast and lineOfSight agree with a box at a known place", "[sim][camera]") {
