@@ -163,6 +163,7 @@ InsertResult OccupancyMap::integrate(const std::vector<Vec3>& points, std::size_
   const std::uint32_t mark_free = 2u * frame_;
   const std::uint32_t mark_hit = mark_free + 1u;
   frame_voxels_.clear();
+  frame_voxels_.reserve(grid_.size() < 200000 ? grid_.size() : 200000);
 
   const float origin[3] = {float(o_W.x()), float(o_W.y()), float(o_W.z())};
   const std::size_t n_returns = points.size() - free_only_tail;
@@ -211,6 +212,7 @@ InsertResult OccupancyMap::integrate(const std::vector<Vec3>& points, std::size_
 // OctoMap's computeRayKeys (Amanatides & Woo) with its float/double arithmetic, so that the
 // voxels visited are exactly those plain insertPointCloud visits: the origin voxel, then every
 // voxel entered before the end voxel whose exit distance does not exceed the ray length.
+// Keys are compared packed in one integer and the grid index is stepped incrementally.
 void OccupancyMap::traverse(const float* origin, const float* end, std::uint32_t mark_free) {
   int key[3], key_end[3];
   for (int a = 0; a < 3; ++a) {
@@ -219,18 +221,30 @@ void OccupancyMap::traverse(const float* origin, const float* end, std::uint32_t
   }
   if (key[0] == key_end[0] && key[1] == key_end[1] && key[2] == key_end[2]) return;
 
+  // Packed key: 21 bits per axis, offset so that every key of the tree is non-negative.
+  const auto pack = [](const int* k) {
+    return std::uint64_t(k[0] + (1 << 20)) | (std::uint64_t(k[1] + (1 << 20)) << 21) |
+           (std::uint64_t(k[2] + (1 << 20)) << 42);
+  };
+  std::uint64_t packed = pack(key);
+  const std::uint64_t packed_end = pack(key_end);
+
   const VoxelIndex& lo = grid_.lowest();
   const VoxelIndex& dims = grid_.dims();
-  const auto mark = [&](const int* k) {
-    const unsigned lx = unsigned(k[0] - lo.x()), ly = unsigned(k[1] - lo.y()), lz = unsigned(k[2] - lo.z());
-    if (lx >= unsigned(dims.x()) || ly >= unsigned(dims.y()) || lz >= unsigned(dims.z())) return;
-    const std::uint32_t idx = (lz * unsigned(dims.y()) + ly) * unsigned(dims.x()) + lx;
-    const std::uint32_t m = mark_[idx];
+  const std::int64_t stride[3] = {1, grid_.strideY(), grid_.strideZ()};
+  int local[3] = {key[0] - lo.x(), key[1] - lo.y(), key[2] - lo.z()};
+  unsigned inside = 0;  // bit a set when axis a is inside the grid
+  for (int a = 0; a < 3; ++a) inside |= (unsigned(local[a]) < unsigned(dims[a]) ? 1u : 0u) << a;
+  std::int64_t idx = std::int64_t(local[0]) + local[1] * stride[1] + local[2] * stride[2];
+  std::uint32_t* mark = mark_.data();
+  const auto visit = [&]() {
+    if (inside != 7u) return;
+    std::uint32_t& m = mark[idx];
     if (m == mark_free || m == mark_free + 1u) return;
-    mark_[idx] = mark_free;
-    frame_voxels_.push_back(idx);
+    m = mark_free;
+    frame_voxels_.push_back(static_cast<std::uint32_t>(idx));
   };
-  mark(key);
+  visit();
 
   float dir[3] = {end[0] - origin[0], end[1] - origin[1], end[2] - origin[2]};
   const float length = float(std::sqrt(double(dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2])));
@@ -238,8 +252,14 @@ void OccupancyMap::traverse(const float* origin, const float* end, std::uint32_t
   const double res = options_.resolution;
   int step[3];
   double t_max[3], t_delta[3];
+  std::int64_t idx_step[3];
+  std::uint64_t packed_step[3];
+  bool negative[3];
   for (int a = 0; a < 3; ++a) {
     step[a] = dir[a] > 0.0f ? 1 : (dir[a] < 0.0f ? -1 : 0);
+    negative[a] = step[a] < 0;
+    idx_step[a] = step[a] * stride[a];
+    packed_step[a] = std::uint64_t(1) << (21 * a);
     if (step[a] != 0) {
       double border = (double(key[a]) + 0.5) * res;
       border += float(step[a] * res * 0.5);
@@ -250,15 +270,24 @@ void OccupancyMap::traverse(const float* origin, const float* end, std::uint32_t
       t_delta[a] = std::numeric_limits<double>::max();
     }
   }
+  const double len = double(length);
+  // OctoMap's choice of axis, ties included.
+  const auto argmin = [&]() {
+    if (t_max[0] < t_max[1]) return t_max[0] < t_max[2] ? 0 : 2;
+    return t_max[1] < t_max[2] ? 1 : 2;
+  };
+  int dim = argmin();
   for (;;) {
-    int dim;
-    if (t_max[0] < t_max[1]) dim = t_max[0] < t_max[2] ? 0 : 2;
-    else dim = t_max[1] < t_max[2] ? 1 : 2;
-    key[dim] += step[dim];
+    local[dim] += step[dim];
+    idx += idx_step[dim];
+    packed = negative[dim] ? packed - packed_step[dim] : packed + packed_step[dim];
     t_max[dim] += t_delta[dim];
-    if (key[0] == key_end[0] && key[1] == key_end[1] && key[2] == key_end[2]) return;
-    if (std::min(std::min(t_max[0], t_max[1]), t_max[2]) > double(length)) return;
-    mark(key);
+    if (packed == packed_end) return;
+    inside = (inside & ~(1u << dim)) | ((unsigned(local[dim]) < unsigned(dims[dim]) ? 1u : 0u) << dim);
+    dim = argmin();
+    // t_max[dim] is min(t_max): the exit distance of the voxel just entered.
+    if (t_max[dim] > len) return;
+    visit();
   }
 }
 
