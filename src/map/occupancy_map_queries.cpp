@@ -49,15 +49,44 @@ bool stencilClear(const OccupancyMap& map, const detail::Stencil& st, const Voxe
 
 }  // namespace
 
-// Sphere: every voxel in the stencil is read once; only the non-free ones (rare in free space)
-// get the exact distance test, so the answer equals MapView's brute force.
+// Sphere: the voxels of the bounding box whose squared distance to c (a sum of per-axis squared
+// gaps, precomputed per axis) is <= r^2 are exactly MapView's touched set; their state bytes
+// are read straight from the dense mirror.
 bool OccupancyMap::isSphereFree(const Vec3& c_W, double radius) const {
   detail::requireFinite(c_W, "OccupancyMap::isSphereFree c_W");
   detail::requireNonNegative(radius, "OccupancyMap::isSphereFree radius");
   const double res = options_.resolution;
-  return stencilClear(*this, stencils_->get(radius), voxelOf(c_W), [&](const Vec3& cmin) {
-    return detail::distancePointBox(c_W, cmin, cmin.array() + res) <= radius;
-  });
+  const VoxelIndex a = voxelOf(c_W.array() - radius), b = voxelOf(c_W.array() + radius);
+  const VoxelIndex n = (b - a).array() + 1;
+  if ((n.array() > 64).any()) {  // huge radius: the stencil path bounds the work
+    return stencilClear(*this, stencils_->get(radius), voxelOf(c_W), [&](const Vec3& cmin) {
+      return detail::distancePointBox(c_W, cmin, cmin.array() + res) <= radius;
+    });
+  }
+  double gap2[3][64];
+  for (int axis = 0; axis < 3; ++axis) {
+    for (int k = 0; k < n[axis]; ++k) {
+      const double lo = (a[axis] + k) * res, hi = lo + res, c = c_W[axis];
+      const double g = c < lo ? lo - c : (c > hi ? c - hi : 0.0);
+      gap2[axis][k] = g * g;
+    }
+  }
+  const double r2 = radius * radius;
+  const bool inside = grid_.contains(a) && grid_.contains(b);
+  const std::uint8_t* state = state_.data();
+  for (int z = 0; z < n.z(); ++z) {
+    for (int y = 0; y < n.y(); ++y) {
+      const double gyz = gap2[1][y] + gap2[2][z];
+      if (gyz > r2) continue;
+      for (int x = 0; x < n.x(); ++x) {
+        if (gyz + gap2[0][x] > r2) continue;
+        const VoxelIndex v = a + VoxelIndex(x, y, z);
+        const bool free = inside ? state[grid_.linear(v)] == kFree : occupancy(v) == Occupancy::Free;
+        if (!free) return false;
+      }
+    }
+  }
+  return true;
 }
 
 // Capsule: samples every <= res along the axis; every point of the segment is within step / 2

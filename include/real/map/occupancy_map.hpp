@@ -92,7 +92,8 @@ class OccupancyMap final : public MapView {
   Occupancy occupancy(const VoxelIndex& v) const override {
     return grid_.contains(v) ? static_cast<Occupancy>(state_[grid_.linear(v)]) : Occupancy::Unknown;
   }
-  /// Exact (same touched set as MapView's brute force) but visits a precomputed stencil.
+  /// Exact (the same touched set as MapView's brute force), reading the dense state bytes:
+  /// spheres by separable per-axis gaps, capsules by sphere stencils swept along the axis.
   bool isSphereFree(const Vec3& c_W, double radius) const override;
   bool isCapsuleFree(const Vec3& a_W, const Vec3& b_W, double radius) const override;
 
