@@ -12,6 +12,11 @@
 #include "real/planning/global_planner.hpp"
 #include "real/planning/loop_closing.hpp"
 #include "real/planning/pose_graph.hpp"
+#include "real/trajectory/braking.hpp"
+#include "real/trajectory/min_snap_segment.hpp"
+#include "real/trajectory/peacock_bank.hpp"
+#include "real/trajectory/polynomial.hpp"
+#include "real/trajectory/trajectory.hpp"
 #include "real/version.hpp"
 
 namespace real {

@@ -1,0 +1,189 @@
+#pragma once
+
+#include <cmath>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "real/core/types.hpp"
+#include "real/trajectory/polynomial.hpp"
+#include "real/trajectory/trajectory.hpp"
+
+namespace real {
+
+/// Options of the Peacock trajectory bank (section III.D, eq. 4; defaults from Table I).
+///
+/// Default grid and why. A first step flies T = l_traj / v_max = 1.67 s and its heading follows
+/// the velocity (eq. 4); the velocity heading of a minimum-snap step that turns by psi_j peaks
+/// at about 3 psi_j / T (1.05 rad/s for psi_j = 0.35 rad at the defaults), so psi_dot_max =
+/// 1.0 rad/s limits the fan to |psi_j| <= 0.30 rad (validate() checks the outermost step). That
+/// is well inside the 90 deg horizontal FoV (+-0.785 rad): every first-step end lies in the
+/// frustum the camera has just observed. Pitch spans +-0.30 rad, inside the +-0.589 rad of the
+/// 67.5 deg vertical FoV. Grid: 5 pitch x 7 yaw first steps (end points 0.25 m apart
+/// horizontally, 0.37 m vertically at l_traj = 2.5 m) and 5 second-step yaws over +-0.30 rad,
+/// the turn the next first step can make: 35 first and 175 second steps.
+///
+/// Sample spacing. Segments are sampled uniformly in time, at most `sample_spacing` apart
+/// (chord). A planner checking balls of radius r + gap / 2 at the samples covers the whole tube
+/// of radius r, so no voxel between samples is missed; the default 0.1 m is a third of the
+/// 0.3 m voxel of Table I.
+struct PeacockOptions {
+  double v_max = 1.5;              ///< [m/s] speed at both ends of every segment (Table I)
+  double trajectory_length = 2.5;  ///< [m] l_traj, chord of each step; T = l_traj / v_max
+  int pitch_samples = 5;           ///< number of first-step pitches theta_i
+  double pitch_spread = 0.30;      ///< [rad] theta_i spans [-spread, +spread] (0 when 1 sample)
+  int yaw_samples = 7;             ///< number of first-step yaws psi_j (relative to heading)
+  double yaw_spread = 0.30;        ///< [rad] psi_j spans [-spread, +spread]
+  int second_yaw_samples = 5;      ///< number of second-step yaws psi_bar_b
+  double second_yaw_spread = 0.30; ///< [rad] psi_bar_b spans [-spread, +spread] about the end heading
+  double sample_spacing = 0.1;     ///< [m] largest chord between consecutive collision samples
+  double yaw_rate_max = 1.0;       ///< [rad/s] psi_dot_max (Table I)
+  double fov_horizontal = 1.5707963267948966;  ///< [rad] camera FoV, 90 deg (Table I)
+  double fov_vertical = 1.1780972450961724;    ///< [rad] camera FoV, 67.5 deg (Table I)
+  /// placeFrom(): the yaw follows the velocity when the start moves at least this fast [m/s]
+  /// horizontally with its yaw within follow_heading_tolerance [rad] of the velocity heading.
+  double follow_heading_min_speed = 0.75;
+  double follow_heading_tolerance = 0.05;
+
+  /// Throws real::Error naming the field and value: counts >= 1, lengths and speeds > 0,
+  /// spreads >= 0 and inside half the FoV, sample_spacing <= 0.3 m (Table I voxel), and the
+  /// outermost first step's velocity-heading yaw rate <= yaw_rate_max.
+  void validate() const;
+
+  /// [s] T = l_traj / v_max.
+  double stepDuration() const { return trajectory_length / v_max; }
+};
+
+class PlacedPeacockBank;
+
+/// The Peacock trajectory bank (eq. 4), computed once in the body frame B: origin at the
+/// vehicle, x along its heading, z up (B is the yaw-only frame; roll and pitch of the airframe
+/// play no part). First step (i, j): from the origin at v_max along +x with zero
+/// acceleration and jerk, to l_traj d(theta_i, psi_j) at v_max d(theta_i, psi_j), zero a and j,
+/// where d(theta, psi) = (cos theta cos psi, cos theta sin psi, sin theta). Second step
+/// (i, j, b): from that end state to l_traj further along d(theta_i, psi_j + psi_bar_b) (same
+/// pitch, yaw turned by psi_bar_b about z), again at v_max; used for checks only, never flown.
+class PeacockBank {
+ public:
+  /// Builds the bank; throws real::Error from options.validate().
+  explicit PeacockBank(const PeacockOptions& options = {});
+
+  const PeacockOptions& options() const { return options_; }
+  int pitchCount() const { return options_.pitch_samples; }
+  int yawCount() const { return options_.yaw_samples; }
+  int secondYawCount() const { return options_.second_yaw_samples; }
+  double pitch(int i) const { return pitches_.at(i); }           ///< [rad] theta_i
+  double yaw(int j) const { return yaws_.at(j); }                ///< [rad] psi_j
+  double secondYaw(int b) const { return second_yaws_.at(b); }   ///< [rad] psi_bar_b
+  double stepDuration() const { return options_.stepDuration(); }  ///< [s] T
+
+  const PolynomialSegment<3>& firstStep_B(int i, int j) const { return first_B_.at(firstIndex(i, j)); }
+  const PolynomialSegment<3>& secondStep_B(int i, int j, int b) const {
+    return second_B_.at(secondIndex(i, j, b));
+  }
+  /// Unit direction d(theta_i, psi_j) of first step (i, j) in B.
+  Vec3 direction_B(int i, int j) const { return direction(pitch(i), yaw(j)); }
+
+  /// Sample points per first / second step (both ends included) and their columns in B.
+  int firstSampleCount() const { return first_intervals_ + 1; }
+  int secondSampleCount() const { return second_intervals_ + 1; }
+  Eigen::Matrix3Xd::ConstColsBlockXpr firstSamples_B(int i, int j) const {
+    return first_samples_B_.middleCols(firstIndex(i, j) * firstSampleCount(), firstSampleCount());
+  }
+  /// Evaluated on access from the coefficients (not stored: see PlacedPeacockBank).
+  Eigen::Matrix3Xd secondSamples_B(int i, int j, int b) const;
+  /// [m] largest chord between consecutive samples of any step (<= sample_spacing).
+  double maxGap() const { return max_gap_; }
+  /// [m] largest chord of the second steps alone (they are shared by every placement).
+  double secondMaxGap() const { return second_gap_; }
+
+  /// The bank at the pose (p_W, yaw): a rigid transform of coefficients and samples, no solve.
+  /// This is the nominal case of eq. 4, the vehicle at v_max along its heading with zero
+  /// acceleration and jerk; the yaw of a first step follows its velocity. The placement
+  /// refers to this bank, which must outlive it.
+  PlacedPeacockBank place(const Vec3& p_W, double yaw) const;
+
+  /// The bank for an arbitrary start state (hover, after braking, after a global path): the
+  /// fan is centred on start.yaw and each first step is re-solved in closed form from start's
+  /// p, v, a, j to the same end states as place(start.p_W, start.yaw). The duration becomes
+  /// T' = 2 l_traj / (min(|v|, v_max) + v_max), so the mean speed runs from the start speed to
+  /// v_max instead of overshooting (T' = T at v_max, 2T from hover). The second steps start at
+  /// the unchanged end states, so they are the rigidly placed ones. Yaw follows the velocity
+  /// when the start already does (see PeacockOptions.follow_heading_*); otherwise it is the
+  /// smooth profile from (start.yaw, start.yaw_rate) to the end heading (smoothYaw), whose peak
+  /// rate 35/16 |psi_j| / T' is within yaw_rate_max when start.yaw_rate = 0.
+  /// Throws real::Error naming the field when start is not finite.
+  PlacedPeacockBank placeFrom(const FlatState& start) const;
+
+  static Vec3 direction(double pitch, double yaw);
+
+ private:
+  friend class PlacedPeacockBank;
+  int firstIndex(int i, int j) const { return i * yawCount() + j; }
+  int secondIndex(int i, int j, int b) const { return firstIndex(i, j) * secondYawCount() + b; }
+
+  PeacockOptions options_;
+  std::vector<double> pitches_, yaws_, second_yaws_;
+  std::vector<PolynomialSegment<3>> first_B_, second_B_;
+  int first_intervals_ = 0, second_intervals_ = 0;
+  Eigen::Matrix3Xd first_samples_B_;
+  Eigen::Matrix<double, 8, Eigen::Dynamic> second_basis_;  // powers of the second-step sample instants
+  double max_gap_ = 0.0, second_gap_ = 0.0;
+};
+
+/// A Peacock bank placed in the world (PeacockBank::place / placeFrom). First steps and their
+/// samples are stored in W; second-step samples are evaluated on access from the rigidly
+/// transformed coefficients (most are never asked for once their first step is blocked).
+class PlacedPeacockBank {
+ public:
+  const PeacockBank& bank() const { return *bank_; }
+  int pitchCount() const { return bank_->pitchCount(); }
+  int yawCount() const { return bank_->yawCount(); }
+  int secondYawCount() const { return bank_->secondYawCount(); }
+  const Vec3& origin_W() const { return p_W_; }
+  double heading() const { return yaw_; }  ///< [rad] yaw of B in W
+  const Eigen::Matrix3d& R_WB() const { return R_WB_; }
+  double firstStepDuration() const { return first_W_.front().duration(); }  ///< [s] T or T'
+  YawMode firstStepYawMode() const { return yaw_mode_; }
+
+  /// World-frame segment of first step (i, j), local time from 0.
+  const PolynomialSegment<3>& firstStep_W(int i, int j) const { return first_W_.at(bank_->firstIndex(i, j)); }
+  /// First step (i, j) as a Trajectory starting at `start_time` [s], with its yaw plan.
+  Trajectory firstStepTrajectory(int i, int j, double start_time) const;
+  /// Its sample points in W (firstSampleCount() columns, both ends included).
+  int firstSampleCount() const { return first_intervals_ + 1; }
+  Eigen::Matrix3Xd::ConstColsBlockXpr firstSamples_W(int i, int j) const {
+    return first_samples_W_.middleCols(bank_->firstIndex(i, j) * firstSampleCount(), firstSampleCount());
+  }
+  Vec3 endPoint_W(int i, int j) const { return p_W_ + R_WB_ * bank_->firstSamples_B(i, j).rightCols<1>(); }
+  /// [rad] world yaw of the end velocity of first step (i, j): heading() + psi_j.
+  double endHeading(int i, int j) const {
+    const PolynomialSegment<3>& seg = firstStep_W(i, j);
+    const Vec3 v = seg.evaluate(seg.duration(), 1);
+    return std::atan2(v.y(), v.x());
+  }
+
+  /// Sample points of second step (i, j, b) in W (secondSampleCount() columns).
+  int secondSampleCount() const { return bank_->secondSampleCount(); }
+  Eigen::Matrix3Xd secondSamples_W(int i, int j, int b) const;
+
+  /// [m] largest chord between consecutive samples of any first or second step.
+  double maxGap() const { return max_gap_; }
+
+ private:
+  friend class PeacockBank;
+  explicit PlacedPeacockBank(const PeacockBank& bank) : bank_(&bank) {}
+
+  const PeacockBank* bank_;
+  Vec3 p_W_ = Vec3::Zero();
+  double yaw_ = 0.0;
+  double start_yaw_rate_ = 0.0;
+  Eigen::Matrix3d R_WB_ = Eigen::Matrix3d::Identity();
+  YawMode yaw_mode_ = YawMode::FollowVelocity;
+  std::vector<PolynomialSegment<3>> first_W_;
+  int first_intervals_ = 0;
+  Eigen::Matrix3Xd first_samples_W_;
+  double max_gap_ = 0.0;
+};
+
+}  // namespace real

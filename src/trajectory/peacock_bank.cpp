@@ -1,0 +1,201 @@
+#include "real/trajectory/peacock_bank.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "real/trajectory/detail/uniform_sampling.hpp"
+#include "real/trajectory/min_snap_segment.hpp"
+
+namespace real {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+std::vector<double> spreadAngles(int count, double spread) {
+  std::vector<double> a(static_cast<std::size_t>(count), 0.0);
+  if (count == 1) return a;
+  for (int k = 0; k < count; ++k) a[k] = -spread + 2.0 * spread * k / (count - 1);
+  return a;
+}
+
+Eigen::Matrix3d yawRotation(double yaw) {
+  Eigen::Matrix3d R;
+  const double c = std::cos(yaw), s = std::sin(yaw);
+  R << c, -s, 0, s, c, 0, 0, 0, 1;
+  return R;
+}
+
+/// Boundary (p, v, a = 0, j = 0).
+BoundaryState<3> movingBoundary(const Vec3& p, const Vec3& v) {
+  BoundaryState<3> b = BoundaryState<3>::Zero();
+  b.row(0) = p.transpose();
+  b.row(1) = v.transpose();
+  return b;
+}
+
+/// Peak |d/dt atan2(v_y, v_x)| of a segment on 400 uniform instants.
+double peakHeadingRate(const PolynomialSegment<3>& seg) {
+  double peak = 0.0;
+  for (int k = 0; k <= 400; ++k) {
+    const double t = seg.duration() * k / 400.0;
+    const Vec3 v = seg.evaluate(t, 1), a = seg.evaluate(t, 2);
+    const double s2 = v.x() * v.x() + v.y() * v.y();
+    if (s2 > 1e-12) peak = std::max(peak, std::abs(v.x() * a.y() - v.y() * a.x()) / s2);
+  }
+  return peak;
+}
+
+void requireCount(int value, const char* field) {
+  if (value < 1) {
+    throw Error(std::string("PeacockOptions.") + field + " must be >= 1, got " + std::to_string(value));
+  }
+}
+
+void requireAtMost(double value, double limit, const char* field, const std::string& why) {
+  if (!(value <= limit)) {
+    throw Error(std::string("PeacockOptions.") + field + " must be <= " + detail::toString(limit) +
+                " (" + why + "), got " + detail::toString(value));
+  }
+}
+
+}  // namespace
+
+void PeacockOptions::validate() const {
+  detail::requirePositive(v_max, "PeacockOptions.v_max");
+  detail::requirePositive(trajectory_length, "PeacockOptions.trajectory_length");
+  requireCount(pitch_samples, "pitch_samples");
+  requireCount(yaw_samples, "yaw_samples");
+  requireCount(second_yaw_samples, "second_yaw_samples");
+  detail::requirePositive(fov_horizontal, "PeacockOptions.fov_horizontal");
+  detail::requirePositive(fov_vertical, "PeacockOptions.fov_vertical");
+  requireAtMost(fov_horizontal, kPi, "fov_horizontal", "a pinhole camera");
+  requireAtMost(fov_vertical, kPi, "fov_vertical", "a pinhole camera");
+  detail::requireNonNegative(pitch_spread, "PeacockOptions.pitch_spread");
+  detail::requireNonNegative(yaw_spread, "PeacockOptions.yaw_spread");
+  detail::requireNonNegative(second_yaw_spread, "PeacockOptions.second_yaw_spread");
+  requireAtMost(pitch_spread, 0.5 * fov_vertical, "pitch_spread", "half of fov_vertical");
+  requireAtMost(yaw_spread, 0.5 * fov_horizontal, "yaw_spread", "half of fov_horizontal");
+  requireAtMost(second_yaw_spread, 0.5 * kPi, "second_yaw_spread", "a quarter turn");
+  detail::requirePositive(sample_spacing, "PeacockOptions.sample_spacing");
+  requireAtMost(sample_spacing, 0.3, "sample_spacing", "the 0.3 m voxel edge of Table I");
+  detail::requirePositive(yaw_rate_max, "PeacockOptions.yaw_rate_max");
+  detail::requireNonNegative(follow_heading_min_speed, "PeacockOptions.follow_heading_min_speed");
+  detail::requireNonNegative(follow_heading_tolerance, "PeacockOptions.follow_heading_tolerance");
+  // The outermost first step turns its velocity heading fastest (rate grows with |psi| and |theta|).
+  const double theta = pitch_samples > 1 ? pitch_spread : 0.0;
+  const double psi = yaw_samples > 1 ? yaw_spread : 0.0;
+  const Vec3 d = PeacockBank::direction(theta, psi);
+  const auto outer = minSnapSegment<3>(movingBoundary(Vec3::Zero(), v_max * Vec3::UnitX()),
+                                       movingBoundary(trajectory_length * d, v_max * d), stepDuration());
+  const double rate = peakHeadingRate(outer);
+  if (rate > yaw_rate_max) {
+    throw Error("PeacockOptions.yaw_spread " + detail::toString(yaw_spread) +
+                " rad makes the outermost first step turn its heading at " + detail::toString(rate) +
+                " rad/s, above yaw_rate_max " + detail::toString(yaw_rate_max) +
+                " rad/s (narrow the fan, lower v_max or lengthen trajectory_length)");
+  }
+}
+
+Vec3 PeacockBank::direction(double pitch, double yaw) {
+  return Vec3(std::cos(pitch) * std::cos(yaw), std::cos(pitch) * std::sin(yaw), std::sin(pitch));
+}
+
+PeacockBank::PeacockBank(const PeacockOptions& options) : options_(options) {
+  options_.validate();
+  const PeacockOptions& o = options_;
+  pitches_ = spreadAngles(o.pitch_samples, o.pitch_spread);
+  yaws_ = spreadAngles(o.yaw_samples, o.yaw_spread);
+  second_yaws_ = spreadAngles(o.second_yaw_samples, o.second_yaw_spread);
+  const MinSnapBoundaryInverse inverse(o.stepDuration());
+  const double l = o.trajectory_length;
+  const BoundaryState<3> start = movingBoundary(Vec3::Zero(), o.v_max * Vec3::UnitX());
+  first_B_.reserve(pitches_.size() * yaws_.size());
+  second_B_.reserve(first_B_.capacity() * second_yaws_.size());
+  for (double theta : pitches_) {
+    for (double psi : yaws_) {
+      const Vec3 d = direction(theta, psi);
+      const BoundaryState<3> end = movingBoundary(l * d, o.v_max * d);
+      first_B_.push_back(inverse.solve<3>(start, end));
+      for (double psi_bar : second_yaws_) {  // eq. 4, second line: turned by psi_bar about z
+        const Vec3 d2 = direction(theta, psi + psi_bar);
+        second_B_.push_back(inverse.solve<3>(end, movingBoundary(l * d + l * d2, o.v_max * d2)));
+      }
+    }
+  }
+  const double first_gap =
+      detail::sampleUniform(first_B_, o.sample_spacing, &first_samples_B_, first_intervals_);
+  // Second-step samples are not stored: most are never asked for (their first step is blocked),
+  // and evaluating them on access costs about what transforming stored points would.
+  second_gap_ = detail::sampleUniform(second_B_, o.sample_spacing, nullptr, second_intervals_,
+                                      &second_basis_);
+  max_gap_ = std::max(first_gap, second_gap_);
+}
+
+PlacedPeacockBank PeacockBank::place(const Vec3& p_W, double yaw) const {
+  detail::requireFinite(p_W, "PeacockBank::place p_W");
+  detail::requireFinite(yaw, "PeacockBank::place yaw");
+  PlacedPeacockBank placed(*this);
+  placed.p_W_ = p_W;
+  placed.yaw_ = wrapAngle(yaw);
+  placed.R_WB_ = yawRotation(yaw);
+  placed.yaw_mode_ = YawMode::FollowVelocity;
+  placed.first_W_.reserve(first_B_.size());
+  for (const auto& seg : first_B_) placed.first_W_.push_back(seg.transformed(placed.R_WB_, p_W));
+  placed.first_intervals_ = first_intervals_;
+  placed.first_samples_W_ = (placed.R_WB_ * first_samples_B_).colwise() + p_W;
+  placed.max_gap_ = max_gap_;
+  return placed;
+}
+
+PlacedPeacockBank PeacockBank::placeFrom(const FlatState& start) const {
+  start.validate("PeacockBank::placeFrom start");
+  const PeacockOptions& o = options_;
+  PlacedPeacockBank placed(*this);
+  placed.p_W_ = start.p_W;
+  placed.yaw_ = wrapAngle(start.yaw);
+  placed.start_yaw_rate_ = start.yaw_rate;
+  placed.R_WB_ = yawRotation(start.yaw);
+  const double speed = std::min(start.v_W.norm(), o.v_max);
+  const MinSnapBoundaryInverse inverse(2.0 * o.trajectory_length / (speed + o.v_max));
+  BoundaryState<3> b0;
+  b0 << start.p_W.transpose(), start.v_W.transpose(), start.a_W.transpose(), start.j_W.transpose();
+  placed.first_W_.reserve(first_B_.size());
+  for (double theta : pitches_) {
+    for (double psi : yaws_) {
+      const Vec3 d_W = placed.R_WB_ * direction(theta, psi);
+      placed.first_W_.push_back(inverse.solve<3>(
+          b0, movingBoundary(start.p_W + o.trajectory_length * d_W, o.v_max * d_W)));
+    }
+  }
+  const double gap = detail::sampleUniform(placed.first_W_, o.sample_spacing,
+                                           &placed.first_samples_W_, placed.first_intervals_);
+  placed.max_gap_ = std::max(gap, second_gap_);
+  const double horizontal = std::hypot(start.v_W.x(), start.v_W.y());
+  const bool follows = horizontal >= o.follow_heading_min_speed &&
+                       std::abs(wrapAngle(std::atan2(start.v_W.y(), start.v_W.x()) - start.yaw)) <=
+                           o.follow_heading_tolerance;
+  placed.yaw_mode_ = follows ? YawMode::FollowVelocity : YawMode::Profile;
+  return placed;
+}
+
+Eigen::Matrix3Xd PeacockBank::secondSamples_B(int i, int j, int b) const {
+  return detail::samplesAt(secondStep_B(i, j, b), second_basis_);
+}
+
+Eigen::Matrix3Xd PlacedPeacockBank::secondSamples_W(int i, int j, int b) const {
+  return detail::samplesAt(bank_->secondStep_B(i, j, b).transformed(R_WB_, p_W_), bank_->second_basis_);
+}
+
+Trajectory PlacedPeacockBank::firstStepTrajectory(int i, int j, double start_time) const {
+  const PolynomialSegment<3>& seg = firstStep_W(i, j);
+  if (yaw_mode_ == YawMode::FollowVelocity) {
+    return Trajectory(seg, YawPlan::followVelocity(yaw_), start_time);
+  }
+  return Trajectory(seg, YawPlan::fromProfile(smoothYaw(yaw_, endHeading(i, j), seg.duration(),
+                                                        start_yaw_rate_)),
+                    start_time);
+}
+
+}  // namespace real
