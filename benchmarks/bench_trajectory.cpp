@@ -1,7 +1,11 @@
 // Trajectory core: building and placing the Peacock bank (section III.D), refinement (III.H).
 #include <benchmark/benchmark.h>
 
+#include <random>
+#include <vector>
+
 #include <real/trajectory/peacock_bank.hpp>
+#include <real/trajectory/refinement.hpp>
 
 namespace {
 
@@ -27,5 +31,31 @@ void BM_PeacockBankPlace(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_PeacockBankPlace);
+
+}  // namespace
+
+namespace {
+
+// The multi-segment solve of eq. 10 alone (coefficients of every segment), through
+// state.range(0) segments of a fixed random zig-zag, from a moving start to rest.
+void BM_MinSnapRefine(benchmark::State& state) {
+  const int segments = static_cast<int>(state.range(0));
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<real::Vec3> points{real::Vec3::Zero()};
+  std::vector<double> durations;
+  for (int i = 0; i < segments; ++i) {
+    points.push_back(points.back() + real::Vec3(2.0, 2.0 * u(rng), 0.5 * u(rng)));
+    durations.push_back((points.back() - points[points.size() - 2]).norm() / 1.5);
+  }
+  real::BoundaryState<3> start = real::BoundaryState<3>::Zero(), end = real::BoundaryState<3>::Zero();
+  start.row(1) << 1.5, 0.0, 0.0;
+  end.row(0) = points.back().transpose();
+  for (auto _ : state) {
+    auto solution = real::solveMinimumSnap(start, points, end, durations);
+    benchmark::DoNotOptimize(solution.data());
+  }
+}
+BENCHMARK(BM_MinSnapRefine)->Arg(2)->Arg(10)->Arg(100);
 
 }  // namespace

@@ -16,6 +16,7 @@
 #include "real/trajectory/min_snap_segment.hpp"
 #include "real/trajectory/peacock_bank.hpp"
 #include "real/trajectory/polynomial.hpp"
+#include "real/trajectory/refinement.hpp"
 #include "real/trajectory/trajectory.hpp"
 #include "real/version.hpp"
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "real/trajectory/detail/uniform_sampling.hpp"
 #include "real/trajectory/min_snap_segment.hpp"
 
 namespace real {
@@ -208,27 +209,11 @@ namespace detail {
 
 double appendSegmentSamples(const PolynomialSegment<3>& segment, double spacing, bool include_first,
                             std::vector<Vec3>& out) {
-  const double T = segment.duration();
-  // Speed estimate on 17 instants, with 10 % headroom, gives the first sample count; if a chord
-  // still exceeds `spacing` (a speed peak between the instants) the count grows and we retry.
-  double speed = 0.0;
-  for (int k = 0; k <= 16; ++k) speed = std::max(speed, segment.evaluate(T * k / 16.0, 1).norm());
-  int n = std::max(1, static_cast<int>(std::ceil(1.1 * speed * T / spacing)));
-  const std::size_t base = out.size();
-  for (int attempt = 0;; ++attempt) {
-    out.resize(base);
-    if (include_first) out.push_back(segment.evaluate(0.0));
-    Vec3 prev = segment.evaluate(0.0);
-    double gap = 0.0;
-    for (int k = 1; k <= n; ++k) {
-      const Vec3 p = segment.evaluate(T * k / n);
-      gap = std::max(gap, (p - prev).norm());
-      out.push_back(p);
-      prev = p;
-    }
-    if (gap <= spacing || attempt == 8) return gap;
-    n = static_cast<int>(std::ceil(n * 1.1 * gap / spacing)) + 1;
-  }
+  Eigen::Matrix3Xd points;
+  int n = 0;
+  const double gap = sampleUniform({segment}, spacing, &points, n);
+  for (Eigen::Index k = include_first ? 0 : 1; k < points.cols(); ++k) out.push_back(points.col(k));
+  return gap;
 }
 
 }  // namespace detail

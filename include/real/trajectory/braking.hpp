@@ -10,7 +10,7 @@ namespace real {
 struct BrakingOptions {
   double deceleration = 2.0;     ///< [m/s^2] nominal mean deceleration: stop distance |v|^2 / (2 a)
   double min_duration = 0.5;     ///< [s] shortest stop (also used when already at rest)
-  double sample_spacing = 0.1;   ///< [m] largest chord between returned sample points
+  double sample_spacing = 0.1;   ///< [m] largest arc length between returned sample points
 
   /// Throws real::Error naming the field and value unless every field is > 0 and finite.
   void validate() const;

@@ -23,8 +23,8 @@ namespace real {
 /// horizontally, 0.37 m vertically at l_traj = 2.5 m) and 5 second-step yaws over +-0.30 rad,
 /// the turn the next first step can make: 35 first and 175 second steps.
 ///
-/// Sample spacing. Segments are sampled uniformly in time, at most `sample_spacing` apart
-/// (chord). A planner checking balls of radius r + gap / 2 at the samples covers the whole tube
+/// Sample spacing. Segments are sampled uniformly in time with at most `sample_spacing` of arc
+/// length between consecutive samples (a rigorous bound, detail/uniform_sampling.hpp). A planner checking balls of radius r + gap / 2 at the samples covers the whole tube
 /// of radius r, so no voxel between samples is missed; the default 0.1 m is a third of the
 /// 0.3 m voxel of Table I.
 struct PeacockOptions {
@@ -36,7 +36,7 @@ struct PeacockOptions {
   double yaw_spread = 0.30;        ///< [rad] psi_j spans [-spread, +spread]
   int second_yaw_samples = 5;      ///< number of second-step yaws psi_bar_b
   double second_yaw_spread = 0.30; ///< [rad] psi_bar_b spans [-spread, +spread] about the end heading
-  double sample_spacing = 0.1;     ///< [m] largest chord between consecutive collision samples
+  double sample_spacing = 0.1;     ///< [m] largest arc length between consecutive collision samples
   double yaw_rate_max = 1.0;       ///< [rad/s] psi_dot_max (Table I)
   double fov_horizontal = 1.5707963267948966;  ///< [rad] camera FoV, 90 deg (Table I)
   double fov_vertical = 1.1780972450961724;    ///< [rad] camera FoV, 67.5 deg (Table I)
@@ -92,9 +92,9 @@ class PeacockBank {
   }
   /// Evaluated on access from the coefficients (not stored: see PlacedPeacockBank).
   Eigen::Matrix3Xd secondSamples_B(int i, int j, int b) const;
-  /// [m] largest chord between consecutive samples of any step (<= sample_spacing).
+  /// [m] bound on the arc length between consecutive samples of any step (<= sample_spacing).
   double maxGap() const { return max_gap_; }
-  /// [m] largest chord of the second steps alone (they are shared by every placement).
+  /// [m] the same bound for the second steps alone (they are shared by every placement).
   double secondMaxGap() const { return second_gap_; }
 
   /// The bank at the pose (p_W, yaw): a rigid transform of coefficients and samples, no solve.
@@ -167,7 +167,7 @@ class PlacedPeacockBank {
   int secondSampleCount() const { return bank_->secondSampleCount(); }
   Eigen::Matrix3Xd secondSamples_W(int i, int j, int b) const;
 
-  /// [m] largest chord between consecutive samples of any first or second step.
+  /// [m] bound on the arc length between consecutive samples of any first or second step.
   double maxGap() const { return max_gap_; }
 
  private:

@@ -64,10 +64,9 @@ struct TrajectoryPiece {
   double endTime() const { return start_time + position_W.duration(); }
 };
 
-/// Points along a trajectory for collision checks. `max_gap` [m] is the largest distance
-/// between consecutive points (chord); a ball of radius r + max_gap / 2 at every point covers
-/// the tube of radius r around the curve (the arc between two samples exceeds the chord by a
-/// relative (kappa * gap)^2 / 24, below 1e-3 for curvature kappa <= 1/m and gap <= 0.15 m).
+/// Points along a trajectory for collision checks. `max_gap` [m] bounds the ARC LENGTH of the
+/// curve between consecutive points (a rigorous bound, see detail/uniform_sampling.hpp), so a
+/// ball of radius r + max_gap / 2 at every point covers the tube of radius r around the curve.
 struct PathSamples {
   std::vector<Vec3> points_W;
   double max_gap = 0.0;  ///< [m]
@@ -144,8 +143,9 @@ class Trajectory {
 
 namespace detail {
 
-/// Uniform-in-time samples of one segment, at most `spacing` [m] apart (chord), appended to
-/// `out`; the first point is included only when `include_first`. Returns the largest chord.
+/// Uniform-in-time samples of one segment with arc length <= `spacing` [m] between
+/// consecutive points, appended to `out`; the first point only when `include_first`. Returns
+/// the arc-length bound.
 double appendSegmentSamples(const PolynomialSegment<3>& segment, double spacing, bool include_first,
                             std::vector<Vec3>& out);
 

@@ -28,9 +28,23 @@ inline Eigen::Matrix3Xd samplesAt(const PolynomialSegment<3>& segment, const Sam
   return segment.coefficients().transpose().lazyProduct(basis);
 }
 
+/// Upper bound on max |a(t)| over [0, T]: the Taylor expansion of a (a polynomial of degree 5)
+/// about T / 2 is exact, so |a(t)| <= sum_m |a^(m)(T/2)| (T/2)^m / m!.
+inline double accelerationBound(const PolynomialSegment<3>& segment) {
+  const double h = 0.5 * segment.duration();
+  double bound = 0.0, factor = 1.0;
+  for (int m = 0; m <= 5; ++m) {
+    bound += segment.evaluate(h, m + 2).norm() * factor;
+    factor *= h / (m + 1);
+  }
+  return bound;
+}
+
 /// Chooses a common number n of uniform time intervals for segments that share one duration
-/// so that every chord between consecutive points (n + 1 per segment, both ends included) is
-/// <= `spacing`; returns the largest chord. A coarse pass at 16 intervals predicts n from its
+/// so that the ARC LENGTH between consecutive points (n + 1 per segment, both ends included) is
+/// <= `spacing`; returns the largest such bound. On an interval of length dt the speed obeys
+/// |v| <= |v_k| + A tau and |v| <= |v_k+1| + A (dt - tau) (A bounds |a|), so the arc is at most
+/// dt (|v_k| + |v_k+1|) / 2 + A dt^2 / 2: a rigorous bound, never below the chord. A coarse pass at 16 intervals predicts n from its
 /// largest chord (chords shrink like 1/n); n then grows until the bound holds. When `out` is
 /// given, the points go there in consecutive column blocks, one per segment.
 inline double sampleUniform(const std::vector<PolynomialSegment<3>>& segments, double spacing,
@@ -38,25 +52,50 @@ inline double sampleUniform(const std::vector<PolynomialSegment<3>>& segments, d
   n = 16;
   bool coarse = true;
   const double T = segments.empty() ? 1.0 : segments.front().duration();
-  Eigen::Matrix3Xd scratch;
+  Eigen::Matrix3Xd scratch, velocity;
+  std::vector<Eigen::Matrix<double, 8, 3>> velocity_coefficients(segments.size());
+  std::vector<double> accel_bound(segments.size());
+  for (std::size_t s = 0; s < segments.size(); ++s) {
+    auto& vc = velocity_coefficients[s];  // coefficients of v(t), degree 6 (row 7 zero)
+    vc.setZero();
+    for (int k = 1; k < 8; ++k) vc.row(k - 1) = k * segments[s].coefficients().row(k);
+    accel_bound[s] = accelerationBound(segments[s]);
+  }
   for (int attempt = 0;; ++attempt) {
     const SampleBasis basis = sampleBasis(T, n);
+    const double dt = T / n;
     const Eigen::Index cols = n + 1;
     const bool store = out != nullptr && !coarse;
     if (store) out->resize(3, static_cast<Eigen::Index>(segments.size()) * cols);
     scratch.resize(3, cols);
-    double gap = 0.0;
+    double gap = 0.0, linear = 0.0, quadratic = 0.0;
     for (std::size_t s = 0; s < segments.size(); ++s) {
       auto block = store ? out->middleCols(static_cast<Eigen::Index>(s) * cols, cols)
                          : scratch.middleCols(0, cols);
       block.noalias() = segments[s].coefficients().transpose().lazyProduct(basis);
-      gap = std::max(gap, (block.rightCols(n) - block.leftCols(n)).colwise().norm().maxCoeff());
+      velocity.noalias() = velocity_coefficients[s].transpose().lazyProduct(basis);
+      const Eigen::RowVectorXd speed = velocity.colwise().norm();
+      const double lin = 0.5 * dt * (speed.head(n) + speed.tail(n)).maxCoeff();
+      const double quad = 0.5 * accel_bound[s] * dt * dt;
+      gap = std::max(gap, lin + quad);
+      linear = std::max(linear, lin);
+      quadratic = std::max(quadratic, quad);
     }
     if (!coarse && (gap <= spacing || attempt == 8)) {
       if (basis_out) *basis_out = basis;
       return gap;
     }
-    n = std::max(1, static_cast<int>(std::ceil(n * 1.02 * gap / spacing)) + (coarse ? 0 : 1));
+    if (coarse) {
+      // Scaling the step by x = n / n_new scales the bound like linear x + quadratic x^2:
+      // take the x that meets `spacing` (with 2 % headroom).
+      const double target = spacing / 1.02;
+      const double x = quadratic > 0.0 ? (-linear + std::sqrt(linear * linear + 4.0 * quadratic * target)) /
+                                             (2.0 * quadratic)
+                                       : (linear > 0.0 ? target / linear : 1.0);
+      n = std::max(1, static_cast<int>(std::ceil(n / x)));
+    } else {
+      n = std::max(n + 1, static_cast<int>(std::ceil(n * 1.02 * gap / spacing)));
+    }
     coarse = false;
   }
 }
