@@ -11,18 +11,19 @@ namespace real {
 // Why the sphere checks miss nothing (exactness at voxel level).
 //
 // Let s_0 .. s_n be the samples of one trajectory curve c, s_0 = c(start), s_n = c(end), and let
-// g = max_sample_gap bound the arc length of c between consecutive samples. Take any point p of
-// c; it lies on the arc between some s_k and s_{k+1}, whose length is at most g, so the arc
-// length from p to the nearer of the two, call it s, is at most g / 2, and the straight-line
-// distance |p - s| is at most the arc length. Now take any voxel whose closed cube Q comes
-// within the vehicle radius r of p. Distance to a set is 1-Lipschitz, so
-//     dist(s, Q) <= |s - p| + dist(p, Q) <= g / 2 + r = R.
+// h = sample_reach: every point p of c has a sample s with |p - s| <= h (PeacockSamples; for a
+// polynomial step samplesFromBank derives h from the chord and the acceleration, for a curve
+// with arc length <= g between samples h = g / 2 since the nearer sample is <= g / 2 away along
+// the arc). Now take any voxel whose closed cube Q comes within the vehicle radius r of p.
+// Distance to a set is 1-Lipschitz, so
+//     dist(s, Q) <= |s - p| + dist(p, Q) <= h + r = R.
 // A sphere test (detail::SphereChecker, or MapView::isSphereFree with
 // use_map_sphere_queries) returns true only if every voxel whose closed cube is within R of s is
 // known Free inside V (map_view.hpp's definition), so Q is Free. Hence: all sample spheres free => every
 // voxel within r of every point of c is Free, i.e. no occupied or unknown voxel is missed.
-// PeacockSamples::validate() rejects a declared gap smaller than a chord between samples (a
-// necessary condition of the arc bound; the bank's own sampling guarantees the arc bound).
+// PeacockSamples::validate() rejects a reach below half a chord between samples (a necessary
+// condition: the curve passes near the chord's midpoint). R also gets 1e-9 m so that rounding
+// in the distance arithmetic can only make the test stricter.
 
 void LocalPlannerOptions::validate() const {
   detail::requireNonNegative(gamma, "LocalPlannerOptions.gamma");
@@ -35,7 +36,7 @@ namespace {
 
 /// `what()` names the trajectory; it is called only to build a message.
 template <typename Name>
-void validatePoints(const std::vector<Vec3>& points, double gap, const Name& what) {
+void validatePoints(const std::vector<Vec3>& points, double reach, const Name& what) {
   if (points.size() < 2) {
     throw Error(what() + " must hold at least 2 samples, got " + std::to_string(points.size()));
   }
@@ -46,20 +47,39 @@ void validatePoints(const std::vector<Vec3>& points, double gap, const Name& wha
     }
     if (k == 0) continue;
     const double chord = (points[k] - points[k - 1]).norm();
-    // The 1e-9 m slack absorbs rounding of a gap the bank computed from the same samples.
-    if (!(chord <= gap + 1e-9)) {
+    // The 1e-9 m slack absorbs rounding of a reach computed from the same samples.
+    if (!(chord <= 2.0 * reach + 1e-9)) {
       throw Error(what() + ": samples " + std::to_string(k - 1) + " and " + std::to_string(k) +
                   " are " + detail::toString(chord) +
-                  " m apart, more than PeacockSamples.max_sample_gap " + detail::toString(gap));
+                  " m apart, more than twice PeacockSamples.sample_reach " +
+                  detail::toString(reach));
     }
   }
 }
 
-/// Checks samples [from, end) of one trajectory; stops at the first blocked one.
+/// [m] Margin of the look-ahead ball (see samplesFree); 0.3 m measured fastest of 0.15, 0.3 and
+/// 0.45 in BM_LocalPlannerScore.
+constexpr double kLookAhead = 0.3;
+
+/// Are the balls of radius R at samples [from, end) of one trajectory all free? Stops at the
+/// first blocked one. Same answer as testing each ball, with fewer tests: when the ball of
+/// radius R + kLookAhead at s_k is free, so is the R-ball of every s_j with |s_j - s_k| <=
+/// kLookAhead (a voxel within R of s_j is within R + kLookAhead of s_k), and those are skipped.
+/// After a look-ahead ball fails, the following samples are tested one by one until the
+/// trajectory has moved kLookAhead away (an obstacle that near would fail it again).
 bool samplesFree(detail::SphereChecker& spheres, const std::vector<Vec3>& points,
-                 std::size_t from) {
-  for (std::size_t k = from; k < points.size(); ++k) {
-    if (!spheres.isFree(points[k])) return false;
+                 std::size_t from, double R) {
+  std::size_t k = from;
+  while (k < points.size()) {
+    if (spheres.isFree(points[k], R + kLookAhead)) {
+      const Vec3& c = points[k];
+      for (++k; k < points.size() && (points[k] - c).squaredNorm() <= kLookAhead * kLookAhead;) ++k;
+      continue;
+    }
+    const Vec3 c = points[k];
+    for (; k < points.size() && (points[k] - c).squaredNorm() <= kLookAhead * kLookAhead; ++k) {
+      if (!spheres.isFree(points[k], R)) return false;
+    }
   }
   return true;
 }
@@ -87,7 +107,7 @@ void PeacockSamples::validate() const {
                   "PeacockSamples.yaw_count must be >= 1, got " + std::to_string(yaw_count));
   detail::require(second_count >= 1, "PeacockSamples.second_count must be >= 1, got " +
                                          std::to_string(second_count));
-  detail::requirePositive(max_sample_gap, "PeacockSamples.max_sample_gap");
+  detail::requirePositive(sample_reach, "PeacockSamples.sample_reach");
   const std::size_t entries = static_cast<std::size_t>(entryCount());
   detail::require(first.size() == entries,
                   "PeacockSamples.first must hold pitch_count * yaw_count = " +
@@ -101,7 +121,7 @@ void PeacockSamples::validate() const {
   };
   for (std::size_t e = 0; e < entries; ++e) {
     const FirstStepSamples& f = first[e];
-    validatePoints(f.points_W, max_sample_gap, [&] { return name("first", e) + ".points_W"; });
+    validatePoints(f.points_W, sample_reach, [&] { return name("first", e) + ".points_W"; });
     if (!std::isfinite(f.yaw_change)) {
       detail::requireFinite(f.yaw_change, name("first", e) + ".yaw_change");
     }
@@ -110,7 +130,7 @@ void PeacockSamples::validate() const {
     }
   }
   for (std::size_t k = 0; k < seconds; ++k) {
-    validatePoints(second_points_W[k], max_sample_gap, [&] { return name("second_points_W", k); });
+    validatePoints(second_points_W[k], sample_reach, [&] { return name("second_points_W", k); });
   }
 }
 
@@ -129,7 +149,7 @@ LocalPlanResult LocalPlanner::plan(const MapView& map, const PeacockSamples& ban
                   "LocalPlanner::plan needs an f_map_in_view callback, got an empty one");
 
   const int rows = bank.pitch_count, cols = bank.yaw_count, B = bank.second_count;
-  const double radius = options_.vehicle_radius + 0.5 * bank.max_sample_gap;
+  const double radius = options_.vehicle_radius + bank.sample_reach + 1e-9;
 
   LocalPlanResult result;
   result.Lambda = Eigen::MatrixXd::Zero(rows, cols);
@@ -141,8 +161,9 @@ LocalPlanResult LocalPlanner::plan(const MapView& map, const PeacockSamples& ban
   // Λ: collision matrix. The start sample is shared by every first step (the current position):
   // it is checked once and skipped wherever it recurs exactly.
   const Vec3 start_W = bank.first.front().points_W.front();
-  detail::SphereChecker spheres(map, radius, sampleBounds(bank), options_.use_map_sphere_queries);
-  const bool start_free = spheres.isFree(start_W);
+  detail::SphereChecker spheres(map, radius + kLookAhead, sampleBounds(bank),
+                               options_.use_map_sphere_queries);
+  const bool start_free = spheres.isFree(start_W, radius);
   for (int i = 0; i < rows; ++i) {
     for (int j = 0; j < cols; ++j) {
       const std::size_t e = static_cast<std::size_t>(i * cols + j);
@@ -153,7 +174,7 @@ LocalPlanResult LocalPlanner::plan(const MapView& map, const PeacockSamples& ban
       }
       const bool shares_start = first.points_W.front() == start_W;
       if (shares_start && !start_free) continue;  // FirstStepBlocked
-      if (!samplesFree(spheres, first.points_W, shares_start ? 1 : 0)) {
+      if (!samplesFree(spheres, first.points_W, shares_start ? 1 : 0, radius)) {
         continue;  // FirstStepBlocked; its second steps cannot count
       }
       const Vec3& end_W = first.points_W.back();
@@ -162,7 +183,7 @@ LocalPlanResult LocalPlanner::plan(const MapView& map, const PeacockSamples& ban
         const auto& second = bank.second_points_W[e * static_cast<std::size_t>(B) +
                                                   static_cast<std::size_t>(b)];
         const std::size_t from = second.front() == end_W ? 1 : 0;
-        if (samplesFree(spheres, second, from)) ++clear;
+        if (samplesFree(spheres, second, from, radius)) ++clear;
       }
       result.clear_second_steps(i, j) = clear;
       result.Lambda(i, j) = options_.lambda * clear;

@@ -80,8 +80,9 @@ inline Fan makeFan(const FanSpec& s) {
       }
     }
   }
-  // Arc length between samples <= max speed * (1 / intervals).
-  out.max_sample_gap = max_speed / s.intervals;
+  // Arc length between samples <= max speed * (1 / intervals); the nearer sample is within
+  // half of it along the arc.
+  out.sample_reach = 0.5 * max_speed / s.intervals;
   return fan;
 }
 

@@ -25,8 +25,8 @@ constexpr double kInf = 1e9;
 
 // The hand-built scenarios use straight steps from p0 = (1.5, 0, 1.5) with heading +x, length
 // 2.5 m, yaws ψ_j = -45°, 0, +45° (j = 0 right, 1 ahead, 2 left), second steps at -45°, 0, +45°
-// relative to the first step's heading, 25 intervals: max_sample_gap = 0.1 m, so every sample
-// sphere has radius R = 0.4 + 0.05 = 0.45 m. First-step ends: (4, 0) ahead, (3.27, ±1.77) to
+// relative to the first step's heading, 25 intervals: 0.1 m apart, sample_reach = 0.05 m, so
+// every sample sphere has radius R = 0.4 + 0.05 = 0.45 m. First-step ends: (4, 0) ahead, (3.27, ±1.77) to
 // the sides (2.5 cos 45° = 1.77).
 constexpr double kR = 0.45;
 
@@ -86,7 +86,7 @@ TEST_CASE("Wall ahead: only the side entries keep a clear continuation", "[plann
   map.setBox(Aabb{Vec3(4.9, -6, 0), Vec3(5.0, 6, 3)}, Occupancy::Occupied);
   const double wall_face = 4.8;
   const auto fan = real::test::makeFan({});
-  REQUIRE(fan.samples.max_sample_gap == Approx(0.1));
+  REQUIRE(fan.samples.sample_reach == Approx(0.05));
 
   // By hand: a straight step a -> b in this room is clear iff its largest x stays below
   // wall_face - R = 4.35 (the wall spans every y and z; V is 1.7 m away elsewhere).
@@ -256,7 +256,7 @@ TEST_CASE("Random maps: Lambda equals a brute-force reference and the chosen ste
   spec.yaws = {-60 * kDeg, -30 * kDeg, 0.0, 30 * kDeg, 60 * kDeg};
   spec.second_yaws = {-40 * kDeg, 0.0, 40 * kDeg};
   const auto fan = real::test::makeFan(spec);
-  const double R = 0.4 + 0.5 * fan.samples.max_sample_gap;
+  const double R = 0.4 + fan.samples.sample_reach;
   int chosen = 0, blocked_entries = 0, clear_entries = 0;
   for (int trial = 0; trial < 20; ++trial) {
     GridMap map(Aabb{Vec3(0, -4.5, 0), Vec3(9, 4.5, 3)}, 0.3);
@@ -337,9 +337,9 @@ TEST_CASE("Bad options and inputs are rejected with a message naming the field",
   REQUIRE_THROWS_WITH(planner.plan(map, fan.samples, {}, real::FrontierInViewQuery{}),
                       Catch::Contains("f_map_in_view"));
   auto wrong_gap = fan.samples;
-  wrong_gap.max_sample_gap = 0.05;  // the samples are 0.1 m apart
+  wrong_gap.sample_reach = 0.04;  // the samples are 0.1 m apart
   REQUIRE_THROWS_WITH(planner.plan(map, wrong_gap, {}, kInView),
-                      Catch::Contains("more than PeacockSamples.max_sample_gap"));
+                      Catch::Contains("more than twice PeacockSamples.sample_reach"));
   auto missing = fan.samples;
   missing.second_points_W.pop_back();
   REQUIRE_THROWS_WITH(planner.plan(map, missing, {}, kInView),
