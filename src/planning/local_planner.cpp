@@ -4,7 +4,7 @@
 #include <limits>
 
 #include "real/core/error.hpp"
-#include "sphere_checker.hpp"
+#include "score_matrix.hpp"
 
 namespace real {
 
@@ -55,33 +55,6 @@ void validatePoints(const std::vector<Vec3>& points, double reach, const Name& w
                   detail::toString(reach));
     }
   }
-}
-
-/// [m] Margin of the look-ahead ball (see samplesFree); 0.3 m measured fastest of 0.15, 0.3 and
-/// 0.45 in BM_LocalPlannerScore.
-constexpr double kLookAhead = 0.3;
-
-/// Are the balls of radius R at samples [from, end) of one trajectory all free? Stops at the
-/// first blocked one. Same answer as testing each ball, with fewer tests: when the ball of
-/// radius R + kLookAhead at s_k is free, so is the R-ball of every s_j with |s_j - s_k| <=
-/// kLookAhead (a voxel within R of s_j is within R + kLookAhead of s_k), and those are skipped.
-/// After a look-ahead ball fails, the following samples are tested one by one until the
-/// trajectory has moved kLookAhead away (an obstacle that near would fail it again).
-bool samplesFree(detail::SphereChecker& spheres, const std::vector<Vec3>& points,
-                 std::size_t from, double R) {
-  std::size_t k = from;
-  while (k < points.size()) {
-    if (spheres.isFree(points[k], R + kLookAhead)) {
-      const Vec3& c = points[k];
-      for (++k; k < points.size() && (points[k] - c).squaredNorm() <= kLookAhead * kLookAhead;) ++k;
-      continue;
-    }
-    const Vec3 c = points[k];
-    for (; k < points.size() && (points[k] - c).squaredNorm() <= kLookAhead * kLookAhead; ++k) {
-      if (!spheres.isFree(points[k], R)) return false;
-    }
-  }
-  return true;
 }
 
 /// The bounding box of every sample of the bank.
@@ -138,111 +111,41 @@ LocalPlanner::LocalPlanner(const LocalPlannerOptions& options) : options_(option
   options_.validate();
 }
 
+namespace {
+
+/// The score matrix's view of a PeacockSamples (validated by the caller).
+class SamplesSource {
+ public:
+  explicit SamplesSource(const PeacockSamples& s) : s_(s) {}
+  int rows() const { return s_.pitch_count; }
+  int cols() const { return s_.yaw_count; }
+  int seconds() const { return s_.second_count; }
+  double reach() const { return s_.sample_reach; }
+  Aabb region() const { return sampleBounds(s_); }
+  detail::PointBlock first(std::size_t e) const { return block(s_.first[e].points_W); }
+  double yawChange(std::size_t e) const { return s_.first[e].yaw_change; }
+  double peakYawRate(std::size_t e) const { return s_.first[e].peak_yaw_rate; }
+  detail::PointBlock second(std::size_t e, int b) const {
+    return block(s_.second_points_W[e * static_cast<std::size_t>(s_.second_count) +
+                                    static_cast<std::size_t>(b)]);
+  }
+
+ private:
+  static detail::PointBlock block(const std::vector<Vec3>& points) {
+    return detail::PointBlock(points.front().data(), 3, static_cast<Eigen::Index>(points.size()));
+  }
+  const PeacockSamples& s_;
+};
+
+}  // namespace
+
 LocalPlanResult LocalPlanner::plan(const MapView& map, const PeacockSamples& bank,
                                    const std::vector<Vec3>& f_new_W,
                                    const FrontierInViewQuery& f_map_in_view) const {
   bank.validate();
-  for (std::size_t k = 0; k < f_new_W.size(); ++k) {
-    detail::requireFinite(f_new_W[k], "LocalPlanner::plan F_new cell " + std::to_string(k));
-  }
-  detail::require(static_cast<bool>(f_map_in_view),
-                  "LocalPlanner::plan needs an f_map_in_view callback, got an empty one");
-
-  const int rows = bank.pitch_count, cols = bank.yaw_count, B = bank.second_count;
-  const double radius = options_.vehicle_radius + bank.sample_reach + 1e-9;
-
-  LocalPlanResult result;
-  result.Lambda = Eigen::MatrixXd::Zero(rows, cols);
-  result.Gamma = Eigen::MatrixXd::Ones(rows, cols);
-  result.clear_second_steps = Eigen::MatrixXi::Zero(rows, cols);
-  result.frontier_cells = Eigen::MatrixXi::Zero(rows, cols);
-  result.states.assign(static_cast<std::size_t>(rows * cols), EntryState::FirstStepBlocked);
-
-  // Λ: collision matrix. The start sample is shared by every first step (the current position):
-  // it is checked once and skipped wherever it recurs exactly.
-  const Vec3 start_W = bank.first.front().points_W.front();
-  detail::SphereChecker spheres(map, radius + kLookAhead, sampleBounds(bank),
-                               options_.use_map_sphere_queries);
-  const bool start_free = spheres.isFree(start_W, radius);
-  for (int i = 0; i < rows; ++i) {
-    for (int j = 0; j < cols; ++j) {
-      const std::size_t e = static_cast<std::size_t>(i * cols + j);
-      const FirstStepSamples& first = bank.first[e];
-      if (first.peak_yaw_rate > options_.yaw_rate_max) {
-        result.states[e] = EntryState::YawRateExceeded;
-        continue;
-      }
-      const bool shares_start = first.points_W.front() == start_W;
-      if (shares_start && !start_free) continue;  // FirstStepBlocked
-      if (!samplesFree(spheres, first.points_W, shares_start ? 1 : 0, radius)) {
-        continue;  // FirstStepBlocked; its second steps cannot count
-      }
-      const Vec3& end_W = first.points_W.back();
-      int clear = 0;
-      for (int b = 0; b < B; ++b) {
-        const auto& second = bank.second_points_W[e * static_cast<std::size_t>(B) +
-                                                  static_cast<std::size_t>(b)];
-        const std::size_t from = second.front() == end_W ? 1 : 0;
-        if (samplesFree(spheres, second, from, radius)) ++clear;
-      }
-      result.clear_second_steps(i, j) = clear;
-      result.Lambda(i, j) = options_.lambda * clear;
-      result.states[e] = clear > 0 ? EntryState::Clear : EntryState::NoClearSecondStep;
-    }
-  }
-
-  result.sphere_checks = spheres.checks();
-
-  // Γ: every F_new cell votes for the first step whose end point is nearest (brute force over
-  // the few dozen ends; ties go to the lowest linear index).
-  for (const Vec3& p_f : f_new_W) {
-    double best = std::numeric_limits<double>::infinity();
-    int best_e = 0;
-    for (int e = 0; e < rows * cols; ++e) {
-      const double d2 = (bank.first[static_cast<std::size_t>(e)].points_W.back() - p_f)
-                            .squaredNorm();
-      if (d2 < best) {
-        best = d2;
-        best_e = e;
-      }
-    }
-    ++result.frontier_cells(best_e / cols, best_e % cols);
-  }
-  result.Gamma.array() += options_.gamma * result.frontier_cells.cast<double>().array();
-
-  // G_L = Λ ⊙ Γ, eq. (5), and its argmax with smooth deterministic ties.
-  result.G_L = result.Lambda.cwiseProduct(result.Gamma);
-  double best_score = 0.0, best_yaw = 0.0, best_climb = 0.0;
-  for (int e = 0; e < rows * cols; ++e) {
-    const int i = e / cols, j = e % cols;
-    const double score = result.G_L(i, j);
-    if (!(score > 0.0)) continue;
-    const FirstStepSamples& first = bank.first[static_cast<std::size_t>(e)];
-    const double yaw = std::abs(first.yaw_change);
-    const double climb = std::abs(first.points_W.back().z() - first.points_W.front().z());
-    const bool better =
-        !result.chosen || score > best_score ||
-        (score == best_score && (yaw < best_yaw || (yaw == best_yaw && climb < best_climb)));
-    if (better) {
-      result.chosen = EntryIndex{i, j};
-      best_score = score;
-      best_yaw = yaw;
-      best_climb = climb;
-    }
-  }
-
-  if (f_new_W.empty()) {
-    if (!result.chosen) {
-      result.status = LocalPlanStatus::CollisionAhead;
-    } else if (!f_map_in_view()) {
-      result.status = LocalPlanStatus::DeadEnd;
-    } else {
-      result.status = LocalPlanStatus::TrajectoryChosen;
-    }
-  } else {
-    result.status = result.chosen ? LocalPlanStatus::TrajectoryChosen : LocalPlanStatus::Blocked;
-  }
-  return result;
+  detail::validatePlanInputs(f_new_W, f_map_in_view);
+  SamplesSource source(bank);
+  return detail::scoreBank(options_, map, source, f_new_W, f_map_in_view);
 }
 
 std::string toString(LocalPlanStatus status) {

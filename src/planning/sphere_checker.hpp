@@ -17,15 +17,15 @@ namespace real::detail {
 /// `use_map_queries` it forwards to MapView::isSphereFree instead (the reference).
 class SphereChecker {
  public:
-  /// `region_W` must contain every centre that will be asked about, and no query may use a
-  /// radius above `max_radius`.
+  /// The local array covers the balls of radius `max_radius` centred in `region_W`; a ball
+  /// reaching beyond it is answered by MapView::isSphereFree instead.
   SphereChecker(const MapView& map, double max_radius, const Aabb& region_W, bool use_map_queries)
       : map_(map), forward_(use_map_queries) {
     if (forward_) return;
     res_ = map.resolution();
     lo_ = map.voxelOf(region_W.min.array() - max_radius);
-    const VoxelIndex hi = map.voxelOf(region_W.max.array() + max_radius);
-    dims_ = (hi - lo_).array() + 1;
+    hi_ = map.voxelOf(region_W.max.array() + max_radius);
+    dims_ = (hi_ - lo_).array() + 1;
     words_ = (dims_.x() + 63) / 64;
     const std::size_t n = static_cast<std::size_t>(words_) * dims_.y() * dims_.z();
     read_.assign(n, 0);
@@ -43,6 +43,10 @@ class SphereChecker {
     // Voxels whose index range can touch the ball (as MapView::allTouchedFree / voxelOf).
     const VoxelIndex a = ((c_W.array() - radius) / res_).floor().cast<int>().matrix();
     const VoxelIndex b = ((c_W.array() + radius) / res_).floor().cast<int>().matrix();
+    if ((a.array() < lo_.array()).any() || (b.array() > hi_.array()).any() ||
+        static_cast<std::size_t>((b - a).maxCoeff()) >= axis_d2_[0].size()) {
+      return map_.isSphereFree(c_W, radius);
+    }
     // Squared distance from c to each voxel's slab, per axis and index: a voxel is touched when
     // the three add up to <= R^2 (its closed cube is within R of c).
     for (int axis = 0; axis < 3; ++axis) {
@@ -108,7 +112,7 @@ class SphereChecker {
   const MapView& map_;
   bool forward_;
   double res_ = 0.0;
-  VoxelIndex lo_ = VoxelIndex::Zero();
+  VoxelIndex lo_ = VoxelIndex::Zero(), hi_ = VoxelIndex::Zero();
   VoxelIndex dims_ = VoxelIndex::Zero();
   int words_ = 0;
   std::vector<std::uint64_t> read_, blocked_;  ///< one bit per voxel, rows along x
