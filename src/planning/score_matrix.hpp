@@ -37,7 +37,9 @@ constexpr double kLookAhead = 0.3;
 /// radius R + kLookAhead at s_k is free, so is the R-ball of every s_j with |s_j - s_k| <=
 /// kLookAhead (a voxel within R of s_j is within R + kLookAhead of s_k), and those are skipped.
 /// After a look-ahead ball fails, the following samples are tested one by one until the
-/// trajectory has moved kLookAhead away (an obstacle that near would fail it again).
+/// trajectory has moved kLookAhead away (an obstacle that near would fail it again). Free
+/// look-ahead balls are remembered, and a sample inside one found by another trajectory (the
+/// fan's steps run close together near their shared start and ends) is not tested again.
 inline bool samplesFree(SphereChecker& spheres, const PointBlock& points, Eigen::Index from,
                         double R) {
   const Eigen::Index n = points.cols();
@@ -45,7 +47,12 @@ inline bool samplesFree(SphereChecker& spheres, const PointBlock& points, Eigen:
   Eigen::Index k = from;
   while (k < n) {
     const Vec3 c = points.col(k);
+    if (spheres.covered(c, R)) {  // inside a look-ahead ball of an earlier trajectory
+      ++k;
+      continue;
+    }
     if (spheres.isFree(c, R + kLookAhead)) {
+      spheres.rememberFreeBall(c, R + kLookAhead);
       for (++k; k < n && (points.col(k) - c).squaredNorm() <= near2;) ++k;
       continue;
     }

@@ -1,6 +1,8 @@
 #pragma once
 // Private to the local planner: the sphere clearance queries of one plan() call.
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -23,6 +25,7 @@ class SphereChecker {
       : map_(map), forward_(use_map_queries) {
     if (forward_) return;
     res_ = map.resolution();
+    inv_res_ = 1.0 / res_;
     lo_ = map.voxelOf(region_W.min.array() - max_radius);
     hi_ = map.voxelOf(region_W.max.array() + max_radius);
     dims_ = (hi_ - lo_).array() + 1;
@@ -30,6 +33,7 @@ class SphereChecker {
     const std::size_t n = static_cast<std::size_t>(words_) * dims_.y() * dims_.z();
     read_.assign(n, 0);
     blocked_.assign(n, 0);
+    free_ball_.assign(static_cast<std::size_t>(dims_.prod()), -1);
     // A ball touches at most floor(2R / res) + 2 voxels per axis.
     const std::size_t span = static_cast<std::size_t>(2.0 * max_radius / res_) + 3;
     for (auto& d2 : axis_d2_) d2.assign(span, 0.0);
@@ -37,19 +41,43 @@ class SphereChecker {
 
   int checks() const { return checks_; }
 
+  /// Remembers that the ball (c_W, radius) was found free, for covered().
+  void rememberFreeBall(const Vec3& c_W, double radius) {
+    if (forward_) return;
+    const std::size_t cell = cellOf(c_W);
+    if (cell == kOutside) return;
+    free_ball_[cell] = static_cast<int>(balls_.size());
+    balls_.push_back(FreeBall{c_W, radius});
+  }
+
+  /// Is the ball (c_W, radius) inside a remembered free ball whose centre lies in the same voxel
+  /// (|c - c'| + radius <= radius')? Then every voxel within radius of c is within radius' of
+  /// c', so it is Free: the ball is free without a test.
+  bool covered(const Vec3& c_W, double radius) const {
+    if (forward_) return false;
+    const std::size_t cell = cellOf(c_W);
+    if (cell == kOutside || free_ball_[cell] < 0) return false;
+    const FreeBall& f = balls_[static_cast<std::size_t>(free_ball_[cell])];
+    const double margin = f.radius - radius;
+    return margin >= 0.0 && (c_W - f.c_W).squaredNorm() <= margin * margin;
+  }
+
   bool isFree(const Vec3& c_W, double radius) {
     ++checks_;
     if (forward_) return map_.isSphereFree(c_W, radius);
     // Voxels whose index range can touch the ball (as MapView::allTouchedFree / voxelOf).
-    const VoxelIndex a = ((c_W.array() - radius) / res_).floor().cast<int>().matrix();
-    const VoxelIndex b = ((c_W.array() + radius) / res_).floor().cast<int>().matrix();
+    VoxelIndex a, b;
+    for (int axis = 0; axis < 3; ++axis) {
+      a(axis) = floorToInt((c_W(axis) - radius) / res_);
+      b(axis) = floorToInt((c_W(axis) + radius) / res_);
+    }
     if ((a.array() < lo_.array()).any() || (b.array() > hi_.array()).any() ||
         static_cast<std::size_t>((b - a).maxCoeff()) >= axis_d2_[0].size()) {
       return map_.isSphereFree(c_W, radius);
     }
-    // Squared distance from c to each voxel's slab, per axis and index: a voxel is touched when
-    // the three add up to <= R^2 (its closed cube is within R of c).
-    for (int axis = 0; axis < 3; ++axis) {
+    // Squared distance from c to each voxel's slab along y and z, per index: a voxel is touched
+    // when dx^2 + dy^2 + dz^2 <= R^2 (its closed cube is within R of c).
+    for (int axis = 1; axis < 3; ++axis) {
       double* d2 = axis_d2_[axis].data();
       for (int k = a(axis); k <= b(axis); ++k) {
         const double lo = k * res_, hi = lo + res_;
@@ -58,44 +86,66 @@ class SphereChecker {
       }
     }
     const double r2 = radius * radius;
-    const double* dx2 = axis_d2_[0].data();
     for (int z = a.z(); z <= b.z(); ++z) {
       const double dz2 = axis_d2_[2][static_cast<std::size_t>(z - a.z())];
       if (dz2 > r2) continue;
+      const std::size_t plane = static_cast<std::size_t>(z - lo_.z()) * dims_.y();
       for (int y = a.y(); y <= b.y(); ++y) {
         const double dyz2 = dz2 + axis_d2_[1][static_cast<std::size_t>(y - a.y())];
         if (dyz2 > r2) continue;
-        // The touched voxels of this row are contiguous: the slab distance grows away from c.
-        int xa = a.x(), xb = b.x();
-        while (dyz2 + dx2[xa - a.x()] > r2) ++xa;
-        while (dyz2 + dx2[xb - a.x()] > r2) --xb;
-        if (!rowFree(y, z, xa, xb)) return false;
+        // The touched voxels of this row are those whose x-slab meets [c.x - h, c.x + h] with
+        // h = sqrt(R^2 - dyz2): indices floor((c.x - h) / res) - [integer] .. floor((c.x + h) /
+        // res). The +-1e-9 (in voxels) keeps every cube that touches at exactly R despite
+        // rounding, erring only towards "not free"; [a, b] clips to the ball's index range.
+        const double h = std::sqrt(r2 - dyz2);
+        const int xa = std::max(a.x(), floorToInt((c_W.x() - h) * inv_res_ - 1e-9));
+        const int xb = std::min(b.x(), floorToInt((c_W.x() + h) * inv_res_ + 1e-9));
+        const std::size_t row = (plane + static_cast<std::size_t>(y - lo_.y())) * words_;
+        if (!rowFree(row, y, z, xa - lo_.x(), xb - lo_.x())) return false;
       }
     }
     return true;
   }
 
  private:
-  /// Are voxels xa..xb of row (y, z) all Free? Reads the unread ones from the map first.
-  bool rowFree(int y, int z, int xa, int xb) {
-    const std::size_t row =
-        (static_cast<std::size_t>(z - lo_.z()) * dims_.y() + (y - lo_.y())) * words_;
-    const int l0 = xa - lo_.x(), l1 = xb - lo_.x();
+  /// Are the voxels at local x l0..l1 of row (y, z), starting at word `row`, all Free? Reads
+  /// the unread ones from the map first.
+  bool rowFree(std::size_t row, int y, int z, int l0, int l1) {
     for (int w = l0 >> 6; w <= l1 >> 6; ++w) {
-      const int from = std::max(l0, w * 64) - w * 64, to = std::min(l1, w * 64 + 63) - w * 64;
+      const int from = std::max(l0 - w * 64, 0), to = std::min(l1 - w * 64, 63);
       const std::uint64_t mask = (~std::uint64_t{0} >> (63 - (to - from))) << from;
-      std::uint64_t& read = read_[row + static_cast<std::size_t>(w)];
-      std::uint64_t& blocked = blocked_[row + static_cast<std::size_t>(w)];
-      if (blocked & mask) return false;
-      for (std::uint64_t unread = mask & ~read; unread != 0; unread &= unread - 1) {
-        const int bit = ctz(unread);
-        const VoxelIndex v(lo_.x() + w * 64 + bit, y, z);
-        if (map_.occupancy(v) != Occupancy::Free) blocked |= std::uint64_t{1} << bit;
+      const std::size_t word = row + static_cast<std::size_t>(w);
+      if (blocked_[word] & mask) return false;
+      std::uint64_t unread = mask & ~read_[word];
+      if (unread == 0) continue;
+      for (; unread != 0; unread &= unread - 1) {
+        const VoxelIndex v(lo_.x() + w * 64 + ctz(unread), y, z);
+        if (map_.occupancy(v) != Occupancy::Free) blocked_[word] |= std::uint64_t{1} << ctz(unread);
       }
-      read |= mask;
-      if (blocked & mask) return false;
+      read_[word] |= mask;
+      if (blocked_[word] & mask) return false;
     }
     return true;
+  }
+
+  static constexpr std::size_t kOutside = ~std::size_t{0};
+  struct FreeBall {
+    Vec3 c_W;
+    double radius;
+  };
+
+  /// Linear index of the voxel holding c in the local array, or kOutside.
+  std::size_t cellOf(const Vec3& c_W) const {
+    VoxelIndex v;
+    for (int axis = 0; axis < 3; ++axis) v(axis) = floorToInt(c_W(axis) * inv_res_) - lo_(axis);
+    if ((v.array() < 0).any() || (v.array() >= dims_.array()).any()) return kOutside;
+    return (static_cast<std::size_t>(v.z()) * dims_.y() + v.y()) * dims_.x() + v.x();
+  }
+
+  /// floor(x) for |x| < 2^31 without a libm call (std::floor is one on baseline x86-64).
+  static int floorToInt(double x) {
+    const int i = static_cast<int>(x);  // truncates towards zero
+    return i - (static_cast<double>(i) > x ? 1 : 0);
   }
 
   /// Index of the lowest set bit of x != 0.
@@ -111,11 +161,13 @@ class SphereChecker {
 
   const MapView& map_;
   bool forward_;
-  double res_ = 0.0;
+  double res_ = 0.0, inv_res_ = 0.0;
   VoxelIndex lo_ = VoxelIndex::Zero(), hi_ = VoxelIndex::Zero();
   VoxelIndex dims_ = VoxelIndex::Zero();
   int words_ = 0;
   std::vector<std::uint64_t> read_, blocked_;  ///< one bit per voxel, rows along x
+  std::vector<int> free_ball_;                 ///< per voxel: a remembered free ball, or -1
+  std::vector<FreeBall> balls_;
   std::vector<double> axis_d2_[3];
   int checks_ = 0;
 };
