@@ -7,8 +7,9 @@
 
 #include <real/map/grid_map.hpp>
 #include <real/planning/local_planner.hpp>
+#include <real/trajectory/peacock_bank.hpp>
 
-#include "../tests/planning/synthetic_fan.hpp"
+#include <nanoflann.hpp>
 
 namespace {
 
@@ -68,7 +69,7 @@ GridMap halfExploredMaze() {
 }
 
 /// F_new as the frame would give it: known free voxels next to an unknown one (eq. 1) within
-/// the sensor range r_max = 6 m of the vehicle.
+/// `range` of the vehicle.
 std::vector<Vec3> frontierNear(const GridMap& map, const Vec3& p_W, double range) {
   std::vector<Vec3> out;
   const VoxelIndex lo = map.minVoxel(), hi = map.maxVoxel();
@@ -94,19 +95,12 @@ std::vector<Vec3> frontierNear(const GridMap& map, const Vec3& p_W, double range
 
 struct Scene {
   GridMap map = halfExploredMaze();
-  Vec3 p0_W = Vec3(8.05, 14.05, 1.5);  // 5 m before the unknown half, facing it (+x)
-  std::vector<Vec3> f_new = frontierNear(map, p0_W, 6.0);
-  real::test::Fan fan = [&] {
-    real::test::FanSpec spec;
-    spec.p0_W = p0_W;
-    spec.curved = true;
-    spec.pitches = {-15 * real::test::kDeg, 0.0, 15 * real::test::kDeg};
-    spec.yaws.clear();
-    for (int j = -3; j <= 3; ++j) spec.yaws.push_back(j * 15 * real::test::kDeg);
-    spec.second_yaws.clear();
-    for (int b = -2; b <= 2; ++b) spec.second_yaws.push_back(b * 20 * real::test::kDeg);
-    return real::test::makeFan(spec);
-  }();
+  // In a room of the known half, facing (+x) the unknown half 5.4 m ahead: 17 of the 35
+  // first steps keep a clear continuation (scanned positions range from 0 to 21).
+  Vec3 p0_W = Vec3(7.55, 22.05, 1.5);
+  // F_new: the frontier within 7 m (r_max = 6 m plus the cells at the edge of the view).
+  std::vector<Vec3> f_new = frontierNear(map, p0_W, 7.0);
+  real::PeacockBank bank;  // the default bank: 5 pitch x 7 yaw x 5 second steps
 };
 
 const Scene& scene() {
@@ -120,17 +114,20 @@ void score(benchmark::State& state, const real::LocalPlannerOptions& options) {
   const real::FrontierInViewQuery in_view = [] { return true; };
   real::LocalPlanResult r;
   for (auto _ : state) {
-    r = planner.plan(s.map, s.fan.samples, s.f_new, in_view);
+    const real::PlacedPeacockBank placed = s.bank.place(s.p0_W, 0.0);
+    r = planner.plan(s.map, placed, s.f_new, in_view);
     benchmark::DoNotOptimize(r.G_L.data());
   }
-  state.counters["entries"] = s.fan.samples.entryCount();
-  state.counters["second_steps"] = static_cast<double>(s.fan.samples.second_points_W.size());
+  state.counters["entries"] = s.bank.pitchCount() * s.bank.yawCount();
+  state.counters["second_steps"] = s.bank.pitchCount() * s.bank.yawCount() * s.bank.secondYawCount();
+  state.counters["samples_per_step"] = s.bank.firstSampleCount();
   state.counters["f_new"] = static_cast<double>(s.f_new.size());
   state.counters["sphere_checks"] = r.sphere_checks;
   state.counters["clear_entries"] = static_cast<double>((r.Lambda.array() > 0).count());
 }
 
-/// One full scoring with the default options (each voxel near the bank read once).
+/// One full scoring with the default options: placing the default bank, Λ with every sphere
+/// test (each voxel near the bank read once), Γ, G_L and the argmax.
 void BM_LocalPlannerScore(benchmark::State& state) { score(state, {}); }
 BENCHMARK(BM_LocalPlannerScore)->Unit(benchmark::kMicrosecond);
 
@@ -141,5 +138,56 @@ void BM_LocalPlannerScoreMapSphereQueries(benchmark::State& state) {
   score(state, options);
 }
 BENCHMARK(BM_LocalPlannerScoreMapSphereQueries)->Unit(benchmark::kMicrosecond);
+
+/// Γ alone (what the planner does): each F_new cell against every first-step end.
+void BM_LocalPlannerGammaBruteForce(benchmark::State& state) {
+  const Scene& s = scene();
+  const real::PlacedPeacockBank placed = s.bank.place(s.p0_W, 0.0);
+  std::vector<Vec3> ends;
+  for (int i = 0; i < placed.pitchCount(); ++i)
+    for (int j = 0; j < placed.yawCount(); ++j) ends.push_back(placed.endPoint_W(i, j));
+  std::vector<int> votes(ends.size());
+  for (auto _ : state) {
+    std::fill(votes.begin(), votes.end(), 0);
+    for (const Vec3& p : s.f_new) {
+      double best = 1e300;
+      std::size_t best_e = 0;
+      for (std::size_t e = 0; e < ends.size(); ++e) {
+        const double d2 = (ends[e] - p).squaredNorm();
+        if (d2 < best) {
+          best = d2;
+          best_e = e;
+        }
+      }
+      ++votes[best_e];
+    }
+    benchmark::DoNotOptimize(votes.data());
+  }
+}
+BENCHMARK(BM_LocalPlannerGammaBruteForce)->Unit(benchmark::kMicrosecond);
+
+/// Γ with a nanoflann k-d tree over the ends, built per plan (the ends move with the vehicle).
+void BM_LocalPlannerGammaKdTree(benchmark::State& state) {
+  const Scene& s = scene();
+  const real::PlacedPeacockBank placed = s.bank.place(s.p0_W, 0.0);
+  using Points = Eigen::Matrix<double, Eigen::Dynamic, 3>;
+  Points ends(placed.pitchCount() * placed.yawCount(), 3);
+  for (int i = 0; i < placed.pitchCount(); ++i)
+    for (int j = 0; j < placed.yawCount(); ++j)
+      ends.row(i * placed.yawCount() + j) = placed.endPoint_W(i, j).transpose();
+  std::vector<int> votes(static_cast<std::size_t>(ends.rows()));
+  for (auto _ : state) {
+    const nanoflann::KDTreeEigenMatrixAdaptor<Points> tree(3, std::cref(ends), 10);
+    std::fill(votes.begin(), votes.end(), 0);
+    for (const Vec3& p : s.f_new) {
+      Eigen::Index index = 0;
+      double d2 = 0.0;
+      tree.query(p.data(), 1, &index, &d2);
+      ++votes[static_cast<std::size_t>(index)];
+    }
+    benchmark::DoNotOptimize(votes.data());
+  }
+}
+BENCHMARK(BM_LocalPlannerGammaKdTree)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
