@@ -26,7 +26,7 @@ configure_file(cmake/version.hpp.in "${PROJECT_BINARY_DIR}/include/real/version.
 # The core library. Algorithms live in headers; src/ holds only what hides a heavy dependency
 # (OctoMap, FCL) or keeps build times sane. src/sim belongs to real::sim below.
 file(GLOB_RECURSE REAL_CORE_SOURCES CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/src/*.cpp")
-list(FILTER REAL_CORE_SOURCES EXCLUDE REGEX "/src/sim/")
+list(FILTER REAL_CORE_SOURCES EXCLUDE REGEX "/src/(sim|io)/")
 add_library(real ${REAL_CORE_SOURCES})
 add_library(real::real ALIAS real)
 target_compile_features(real PUBLIC cxx_std_17)
@@ -42,6 +42,14 @@ target_include_directories(real PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(real PUBLIC Eigen3::Eigen octomap octomath fcl nanoflann::nanoflann)
 real_set_warnings(real)
+
+# real::yaml — ExplorerOptions from and to YAML, kept apart so embedding the core needs no YAML.
+find_package(yaml-cpp REQUIRED)
+add_library(real_yaml src/io/options_yaml.cpp)
+add_library(real::yaml ALIAS real_yaml)
+set_target_properties(real_yaml PROPERTIES CXX_EXTENSIONS OFF POSITION_INDEPENDENT_CODE ON EXPORT_NAME yaml)
+target_link_libraries(real_yaml PUBLIC real PRIVATE yaml-cpp)
+real_set_warnings(real_yaml)
 
 if(REAL_BUILD_SIM AND EXISTS "${PROJECT_SOURCE_DIR}/src/sim/CMakeLists.txt")
   add_subdirectory(src/sim)
@@ -62,7 +70,7 @@ if(REAL_BUILD_BENCHMARKS)
 endif()
 
 # ---- Installation and the CMake package -------------------------------------------------
-install(TARGETS real EXPORT realTargets
+install(TARGETS real real_yaml EXPORT realTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}

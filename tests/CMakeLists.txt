@@ -9,7 +9,7 @@ target_link_libraries(real_catch_main PUBLIC Catch2::Catch2)
 file(GLOB_RECURSE REAL_TEST_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cpp")
 list(FILTER REAL_TEST_SOURCES EXCLUDE REGEX "/tests/(sim|tools)/|catch_main.cpp$")
 add_executable(real_tests ${REAL_TEST_SOURCES})
-target_link_libraries(real_tests PRIVATE real::real real_catch_main)
+target_link_libraries(real_tests PRIVATE real::real real::yaml real_catch_main)
 target_compile_definitions(real_tests PRIVATE
   REAL_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
   REAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -1,12 +1,94 @@
-// The simulation loop of real-explore. PLACEHOLDER: the lead replaces this body with the loop
-// over real::sim and the Explorer once they exist (contract: run_one.hpp and RunRecord in
-// include/real/sim/run_record.hpp).
+// The simulation loop behind `real-explore run`: scenario -> world -> planner -> simulate().
 #include "real-explore/run_one.hpp"
+
+#include <filesystem>
+#include <memory>
+
+#include "real/explorer.hpp"
+#include "real/io/options_yaml.hpp"
+#include "real/sim/builtin_worlds.hpp"
+#include "real/sim/scenario.hpp"
+#include "real/sim/simulation.hpp"
+#include "real/sim/world_loader.hpp"
 
 namespace real::tool {
 
+namespace {
+
+/// The scenario the request describes: a scenario file, a world file, or the built-in maze,
+/// with every command-line override applied.
+sim::Scenario scenarioOf(const RunRequest& request, sim::World& world) {
+  sim::Scenario scenario;
+  if (request.scenario_path) {
+    scenario = sim::loadScenario(*request.scenario_path);
+    if (!request.world_path) world = sim::loadScenarioWorld(scenario);
+  } else if (!request.world_path) {
+    sim::BuiltinWorld maze = sim::builtinMaze(1);
+    scenario = maze.scenario;
+    world = std::move(maze.world);
+  }
+  if (request.world_path) {
+    std::vector<std::string> paths = request.model_paths;
+    if (request.scenario_path) paths.insert(paths.end(), scenario.model_paths.begin(), scenario.model_paths.end());
+    world = sim::loadWorld(*request.world_path, paths);
+    scenario.world = *request.world_path;
+  }
+  scenario.name = worldName(request);
+  if (request.bounds) scenario.bounds = *request.bounds;
+  if (request.start) {
+    scenario.start_p_W = request.start->p_W;
+    scenario.start_yaw = request.start->yaw;
+  }
+  scenario.validate();
+  return scenario;
+}
+
+}  // namespace
+
 sim::RunRecord runOne(const RunRequest& request, const ProgressCallback& progress) {
-  return runOnePlaceholder(request, progress);
+  sim::World world;
+  const sim::Scenario scenario = scenarioOf(request, world);
+
+  // Planner options: the scenario's Table I values, then the --config file, then --vmax.
+  ExplorerOptions options;
+  options.bounds = scenario.bounds;
+  options.yaw_rate_max = scenario.yaw_rate_max;
+  options.max_range = scenario.max_range;
+  options.trajectory_length = scenario.trajectory_length;
+  options.resolution = scenario.resolution;
+  options.camera = scenario.camera();
+  if (request.config_path) options = loadExplorerOptions(*request.config_path, options);
+  options.v_max = request.v_max;
+  if (request.planner == "real-nolc") options.loop_closing = false;
+  detail::require(request.planner == "real" || request.planner == "real-nolc",
+                  "--planner '" + request.planner + "' is not available in this build");
+  options.validate();
+
+  std::shared_ptr<sim::Agent> agent = sim::makeExplorerAgent(options);
+
+  sim::SimulationOptions sim_options;
+  sim_options.max_time = request.max_time_s;
+  sim_options.seed = request.seed;
+  sim_options.camera.camera = options.camera;
+  sim_options.clearance = options.vehicle_radius;
+  sim_options.estimator.perfect_odometry = request.perfect_odometry;
+
+  sim::SimulationTask task;
+  task.world_name = scenario.name;
+  task.world = &world;
+  task.bounds = scenario.bounds;
+  task.start_W = scenario.start_p_W;
+  task.start_yaw = scenario.start_yaw;
+  task.resolution = scenario.resolution;
+  task.v_max = options.v_max;
+
+  const sim::ProgressCallback forward = [&progress](const sim::Progress& p) {
+    if (progress) progress(Progress{p.t, p.coverage, p.mode, p.speed});
+  };
+  sim::RunRecord record = sim::simulate(task, *agent, sim_options, forward);
+  record.planner = request.planner;
+  record.map = std::shared_ptr<const MapView>(agent, &agent->map());
+  return record;
 }
 
 }  // namespace real::tool

@@ -1,0 +1,96 @@
+#pragma once
+
+#include <Eigen/Geometry>
+
+#include "real/core/types.hpp"
+#include "real/map/depth_image.hpp"
+#include "real/map/frontier.hpp"
+#include "real/map/frontier_clusters.hpp"
+#include "real/map/occupancy_map.hpp"
+#include "real/planning/global_planner.hpp"
+#include "real/planning/local_planner.hpp"
+#include "real/planning/loop_closing.hpp"
+#include "real/planning/pose_graph.hpp"
+#include "real/trajectory/peacock_bank.hpp"
+#include "real/trajectory/refinement.hpp"
+
+namespace real {
+
+/// How the Explorer begins. At the first plan the vehicle's surroundings are unknown, and
+/// unknown space is never clear, so no trajectory could be handed out. The Explorer declares
+/// the voxels touched by the ball the vehicle physically occupies free (the vehicle is there,
+/// so that space is empty — FUEL does the same for its take-off volume), then turns in place
+/// once around at the yaw-rate limit so the camera sees all around before the first flight.
+/// Neither step loosens the clearance rule: it is applied unchanged from the first trajectory on.
+struct StartupOptions {
+  /// [m] radius of the take-off ball declared free; defaults to the vehicle radius (0 = none).
+  std::optional<double> free_radius;
+  /// [rad] how far to turn in place before the first local plan (0 = none). 2 pi by default.
+  double spin_angle = 6.283185307179586;
+
+  void validate() const;
+};
+
+/// Every option of the Explorer. The vehicle-wide values at the top are copied into the module
+/// options by ExplorerOptions::resolved() (they win over what the module structs hold), so a
+/// host sets v_max, the radius or r_max in one place. Defaults are the paper's Table I
+/// (small-scale map).
+struct ExplorerOptions {
+  Aabb bounds;                        ///< [m] the exploration volume V (required)
+  double v_max = 1.5;                 ///< [m/s] v_max
+  double yaw_rate_max = 1.0;          ///< [rad/s] psi_dot_max
+  double vehicle_radius = 0.4;        ///< [m] clearance kept by every trajectory
+  double max_range = 6.0;             ///< [m] r_max: sensor range and longest graph edge
+  double trajectory_length = 2.5;     ///< [m] l_traj of each Peacock step
+  double resolution = 0.3;            ///< [m] voxel edge rho_oct
+  /// The depth camera. Its frame C is the optical frame (depth_image.hpp).
+  PinholeCamera camera = PinholeCamera::fromFov(1.5707963267948966, 1.1780972450961724, 160, 120, 6.0);
+  /// Camera pose in the body frame B (x forward, y left, z up): forward-looking by default.
+  Eigen::Isometry3d T_BC = defaultCameraMount();
+
+  bool loop_closing = true;           ///< active loop-closing (III.G); false = "Ours w/o LC"
+  bool return_home = false;           ///< fly back to the first node when exploration ends
+  /// [m] a host state further than this from the current trajectory at its time is a
+  /// discontinuity (e.g. an estimator correction): the next plan starts from the state given.
+  double tracking_tolerance = 0.3;
+  /// [-] when, as a fraction of the first Peacock step's duration, the next local plan is due.
+  /// 1 replans when the step ends, as in the paper; smaller reacts sooner to new frontier.
+  double replan_fraction = 1.0;
+  /// [s] period of the checks made during a global or loop-closing flight (abort test,
+  /// re-check of the remaining path).
+  double global_check_period = 0.5;
+  /// [cells] new frontier seen during a global flight that aborts it back to local
+  /// exploration (III.F). Fewer new cells than this are noise at the edge of known space.
+  int abort_new_frontier = 8;
+  /// [cells] clusters smaller than this are not global targets.
+  int min_cluster_size = 4;
+  /// A cluster whose paired node was reached this many times without local exploration
+  /// resuming is given up (its frontier cannot be seen from the graph).
+  int max_cluster_visits = 2;
+
+  StartupOptions startup;
+  OccupancyMapOptions map;            ///< bounds, resolution and max_range are overwritten
+  FrontierOptions frontier;
+  FrontierClusterOptions clusters;
+  PeacockOptions peacock;             ///< v_max, trajectory_length, yaw_rate_max overwritten
+  LocalPlannerOptions local;          ///< vehicle_radius, yaw_rate_max overwritten
+  PoseGraphOptions graph;             ///< r_max, vehicle_radius overwritten
+  GlobalPlannerOptions global;
+  LoopClosingOptions loop;            ///< enabled overwritten by loop_closing
+  RefinementOptions refinement;       ///< v_max overwritten
+
+  static Eigen::Isometry3d defaultCameraMount() {
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = rotationBodyFromOptical();
+    return T;
+  }
+
+  /// A copy with the vehicle-wide values written into every module's options.
+  ExplorerOptions resolved() const;
+
+  /// Throws real::Error naming the first invalid field ("ExplorerOptions.v_max must be > 0,
+  /// got -1"), including the module options after resolution.
+  void validate() const;
+};
+
+}  // namespace real

@@ -1,0 +1,53 @@
+#pragma once
+
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "real/core/types.hpp"
+#include "real/map/depth_image.hpp"
+#include "real/map/map_view.hpp"
+#include "real/trajectory/trajectory.hpp"
+
+namespace real {
+struct ExplorerOptions;
+}
+
+namespace real::sim {
+
+/// What one planning call of an agent decided, in the simulator's terms.
+struct AgentStep {
+  bool finished = false;        ///< the planner says exploration is complete
+  double next_plan_time = 0.0;  ///< [s] when to call plan() again
+  std::string mode;             ///< e.g. "local", "global", "loop-closing"
+  std::string trigger;          ///< why the mode changed ("" when routine)
+  bool global_call = false;     ///< count this call's latency as global planning
+  std::vector<Vec3> graph_path_W;  ///< a graph path that started being flown now
+};
+
+/// An exploration planner as the simulator drives it: REAL's Explorer, or a baseline. The
+/// simulator feeds frames at the planner's (estimated) camera pose, calls plan() with the
+/// setpoint state at the replanning points, and flies trajectory().
+class Agent {
+ public:
+  virtual ~Agent() = default;
+  virtual std::string name() const = 0;
+  virtual void integrate(const DepthImage& image, const Eigen::Isometry3d& T_WC, double time) = 0;
+  virtual AgentStep plan(const FlatState& state) = 0;
+  virtual const Trajectory& trajectory() const = 0;
+  virtual const MapView& map() const = 0;
+  virtual void saveMap(const std::string& path) const = 0;
+  /// The planner's graph for drawing (nodes in the planner frame, edges as index pairs).
+  virtual void graph(std::vector<Vec3>& nodes, std::vector<std::pair<int, int>>& edges) const {
+    nodes.clear();
+    edges.clear();
+  }
+};
+
+/// REAL's Explorer as an agent ("real", or "real-nolc" when options.loop_closing is false).
+std::unique_ptr<Agent> makeExplorerAgent(const ExplorerOptions& options);
+
+}  // namespace real::sim

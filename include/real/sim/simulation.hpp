@@ -1,0 +1,76 @@
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+
+#include "real/sim/agent.hpp"
+#include "real/sim/collision.hpp"
+#include "real/sim/depth_camera.hpp"
+#include "real/sim/pose_estimator.hpp"
+#include "real/sim/run_record.hpp"
+#include "real/sim/world.hpp"
+
+namespace real::sim {
+
+/// How planning compute time relates to simulated time (issue 8, item 6).
+enum class TimeMode {
+  /// Planning costs no simulated time: runs are deterministic (bit-identical metrics apart
+  /// from the wall-clock fields wall_time_s and planning_ms).
+  Deterministic,
+  /// The measured compute time of every plan() is charged to simulated time: the vehicle keeps
+  /// flying the old trajectory until the new one is ready, as on a real vehicle.
+  ChargeCompute,
+};
+
+/// Options of one simulated exploration.
+struct SimulationOptions {
+  double max_time = 1200.0;       ///< [s] simulated; the run ends as "timeout" after it
+  double sensor_rate = 10.0;      ///< [Hz] depth frames
+  double step = 0.02;             ///< [s] vehicle, estimator and collision step
+  double timeline_period = 1.0;   ///< [s] coverage / pose-error sampling
+  double stuck_time = 300.0;      ///< [s] no coverage progress for this long = stuck (paper IV.B)
+  double stuck_progress = 0.002;  ///< [-] coverage gain that counts as progress
+  TimeMode time_mode = TimeMode::Deterministic;
+  double body_radius = 0.3;       ///< [m] physical body sphere for ground-truth collision
+  double clearance = 0.4;         ///< [m] planner clearance: defines the explorable volume
+  std::uint64_t seed = 1;         ///< seeds the estimator drift and the depth noise
+  DepthCameraOptions camera;      ///< the simulated sensor (its PinholeCamera must be the planner's)
+  PoseEstimatorOptions estimator;  ///< drift and loop closures; perfect_odometry switches them off
+  /// Throws real::Error naming the first invalid field.
+  void validate() const;
+};
+
+/// The world and task of one run.
+struct SimulationTask {
+  std::string world_name;
+  const World* world = nullptr;  ///< not owned
+  Aabb bounds;                   ///< exploration volume V
+  Vec3 start_W = Vec3::Zero();   ///< [m] take-off position
+  double start_yaw = 0.0;        ///< [rad]
+  double resolution = 0.3;       ///< [m] map resolution (ground truth uses the same)
+  double v_max = 1.5;            ///< [m/s] recorded in the run
+};
+
+/// Progress of a running simulation, for a live display.
+struct Progress {
+  double t = 0.0;          ///< [s] simulated
+  double coverage = 0.0;   ///< [0, 1]
+  std::string mode;
+  double speed = 0.0;      ///< [m/s]
+};
+using ProgressCallback = std::function<void(const Progress&)>;
+
+/// Runs one exploration of `task` by `agent` and records everything real-explore writes.
+///
+/// The planner's world frame is the odometry frame of the simulated estimator: frames are
+/// integrated at the estimated camera pose, the setpoints the agent hands out are tracked
+/// exactly *in that frame*, and the true vehicle is where the drift puts it. Loop closures
+/// correct the reported estimate (trajectory_est, pose RMSE) as VINS-Fusion's loop-fused
+/// output does, while the planner keeps the locally consistent odometry frame its map was
+/// built in (docs/simulation.md says why). Ground-truth collision of the true vehicle ends
+/// the run as "collision".
+RunRecord simulate(const SimulationTask& task, Agent& agent, const SimulationOptions& options,
+                   const ProgressCallback& progress = {});
+
+}  // namespace real::sim

@@ -1,0 +1,503 @@
+// REAL's flowchart (Fig. 2): local exploration -> (dead end / revisit / collision) -> global
+// exploration -> back to local as soon as new frontier appears; loop-closing when a candidate
+// is selected (III.G); finished when no reachable frontier is left.
+#include "real/explorer.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numeric>
+
+#include "real/planning/astar.hpp"
+#include "real/planning/trajectory_check.hpp"
+
+namespace real {
+
+namespace {
+
+double msSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+bool atRest(const FlatState& s) {
+  return s.v_W.norm() < 1e-3 && s.a_W.norm() < 1e-3 && s.j_W.norm() < 1e-2;
+}
+
+}  // namespace
+
+const char* toString(ExplorerMode mode) {
+  switch (mode) {
+    case ExplorerMode::Startup: return "startup";
+    case ExplorerMode::Local: return "local";
+    case ExplorerMode::Global: return "global";
+    case ExplorerMode::LoopClosing: return "loop-closing";
+    case ExplorerMode::ReturnHome: return "return-home";
+    case ExplorerMode::Finished: return "finished";
+  }
+  return "unknown";
+}
+
+const char* toString(PlanStatus status) {
+  switch (status) {
+    case PlanStatus::NewTrajectory: return "new-trajectory";
+    case PlanStatus::Unchanged: return "unchanged";
+    case PlanStatus::Finished: return "finished";
+  }
+  return "unknown";
+}
+
+const char* toString(Trigger trigger) {
+  switch (trigger) {
+    case Trigger::None: return "none";
+    case Trigger::DeadEnd: return "dead-end";
+    case Trigger::CollisionAhead: return "collision-ahead";
+    case Trigger::Blocked: return "blocked";
+    case Trigger::NewFrontier: return "new-frontier";
+    case Trigger::PathBlocked: return "path-blocked";
+    case Trigger::LoopCandidate: return "loop-candidate";
+    case Trigger::GoalReached: return "goal-reached";
+    case Trigger::NoReachableFrontier: return "no-reachable-frontier";
+    case Trigger::Discontinuity: return "discontinuity";
+  }
+  return "unknown";
+}
+
+struct Explorer::Impl {
+  explicit Impl(const ExplorerOptions& o)
+      : options((o.validate(), o.resolved())),
+        map(options.map),
+        frontier(options.frontier),
+        clusters(options.clusters),
+        bank(options.peacock),
+        local(options.local),
+        graph(options.graph),
+        loop(options.loop) {}
+
+  ExplorerOptions options;
+  OccupancyMap map;
+  Frontier frontier;
+  FrontierClusters clusters;
+  PeacockBank bank;
+  LocalPlanner local;
+  PoseGraph graph;
+  LoopClosing loop;
+
+  Trajectory trajectory;
+  ExplorerMode mode = ExplorerMode::Startup;
+  ExplorerDiagnostics diag;
+  std::function<void(const std::string&)> log;
+
+  bool started = false;
+  double last_integrate_time = -std::numeric_limits<double>::infinity();
+  double last_plan_time = -std::numeric_limits<double>::infinity();
+  double next_plan_time = 0.0;
+  double next_global_check = 0.0;
+  /// F_new of every frame integrated since the last plan() (cell centres).
+  std::vector<Vec3> f_new_since_plan;
+  std::vector<VoxelIndex> changed_since_plan;
+  /// Pose-graph node where the current global flight ends, and the cluster it serves.
+  Vec3 goal_W = Vec3::Zero();
+  std::optional<Vec3> target_cluster_W;
+  std::vector<std::pair<Vec3, int>> cluster_visits;  ///< cluster centres reached, and how often
+  bool pending_discontinuity = false;
+
+  void say(const std::string& s) {
+    diag.last_reason = s;
+    if (log) log(s);
+  }
+
+  Eigen::Isometry3d cameraPose(const FlatState& s) const {
+    Eigen::Isometry3d T_WB = Eigen::Isometry3d::Identity();
+    T_WB.linear() = Eigen::AngleAxisd(s.yaw, Vec3::UnitZ()).toRotationMatrix();
+    T_WB.translation() = s.p_W;
+    return T_WB * options.T_BC;
+  }
+
+  void afterInsert(const InsertResult& inserted, double time, std::chrono::steady_clock::time_point t0) {
+    diag.integrate_ms = msSince(t0);
+    const auto t1 = std::chrono::steady_clock::now();
+    const FrontierUpdate update = frontier.update(map, inserted);  // ADAPT
+    for (const VoxelIndex& v : update.new_cells) f_new_since_plan.push_back(map.centerOf(v));
+    clusters.update(frontier, update);  // ADAPT
+    changed_since_plan.insert(changed_since_plan.end(), inserted.changed.begin(), inserted.changed.end());
+    diag.frontier_ms = msSince(t1);
+    diag.frontier_cells = frontier.size();
+    diag.clusters = clusters.clusters().size();
+    ++diag.frames;
+    last_integrate_time = time;
+  }
+
+  void requireTime(double time, double last, const char* what) const {
+    detail::requireFinite(time, std::string(what) + " time");
+    detail::require(time >= last, std::string(what) + " time must not go backwards, got " +
+                                      detail::toString(time) + " after " + detail::toString(last));
+  }
+
+  // ---- building blocks ----------------------------------------------------------------
+
+  /// The Peacock first step (i, j) placed at `s`, followed by a brake to rest along its end
+  /// direction, when the whole of it is clear.
+  std::optional<Trajectory> localTrajectory(const FlatState& s, const PlacedPeacockBank& placed,
+                                            const EntryIndex& e) const {
+    Trajectory t(placed.firstStep(e.pitch, e.yaw), YawPlan::followVelocity(s.yaw), s.time);  // ADAPT
+    appendBrake(t);
+    if (!isTrajectoryClear(map, t, options.vehicle_radius)) return std::nullopt;
+    return t;
+  }
+
+  /// Appends a brake to rest (min-snap, straight along the current motion).
+  void appendBrake(Trajectory& t) const {
+    const FlatState end = t.sample(t.endTime());
+    if (atRest(end)) return;
+    t.append(brakingSegment(end, options.peacock), YawPlan::followVelocity(end.yaw));  // ADAPT
+  }
+
+  /// A trajectory that brings the vehicle at `s` to rest, if it is clear.
+  std::optional<Trajectory> brakeFrom(const FlatState& s) const {
+    if (atRest(s)) return Trajectory::hoverTurn(s.p_W, s.yaw, s.yaw, options.yaw_rate_max, s.time);
+    Trajectory t(s.time);
+    t = Trajectory(brakingSegment(s, options.peacock), YawPlan::followVelocity(s.yaw), s.time);  // ADAPT
+    if (!isTrajectoryClear(map, t, options.vehicle_radius)) return std::nullopt;
+    return t;
+  }
+
+  /// The refined, clear trajectory through `waypoints_W` from `s`, ending at rest and turned
+  /// to `final_yaw`; nullopt when no clear refinement exists.
+  std::optional<Trajectory> refinedPath(const FlatState& s, const std::vector<Vec3>& waypoints_W,
+                                        double final_yaw) const {
+    const auto clear = [this](const Vec3& p) { return map.isSphereFree(p, options.vehicle_radius + 0.05); };
+    RefinementResult r = refineWaypoints(waypoints_W, s, options.refinement, clear);  // ADAPT
+    if (r.status != RefinementStatus::Ok) return std::nullopt;
+    Trajectory t = r.trajectory;
+    t.appendYawTurn(final_yaw, options.yaw_rate_max);
+    if (!isTrajectoryClear(map, t, options.vehicle_radius)) return std::nullopt;
+    return t;
+  }
+
+  // ---- the flowchart --------------------------------------------------------------------
+
+  PlanResult result(PlanStatus status, Trigger trigger) {
+    PlanResult r;
+    r.status = status;
+    r.mode = mode;
+    r.trigger = trigger;
+    r.next_plan_time = next_plan_time;
+    if (trigger != Trigger::None) diag.last_trigger = trigger;
+    return r;
+  }
+
+  PlanResult startup(const FlatState& s) {
+    started = true;
+    const double r0 = options.startup.free_radius.value_or(options.vehicle_radius);
+    if (r0 > 0.0) map.setFreeSphere(s.p_W, r0);
+    detail::require(map.isSphereFree(s.p_W, options.vehicle_radius),
+                    "Explorer start " + detail::toString(s.p_W) +
+                        " is inside an obstacle or outside the exploration volume");
+    graph.addNode(map, s.p_W, s.yaw, s.time);
+    if (options.startup.spin_angle > 0.0 && atRest(s)) {
+      // Turn in place in up to three legs (a single smooth turn takes the short way round).
+      Trajectory t = Trajectory::hoverTurn(s.p_W, s.yaw, s.yaw, options.yaw_rate_max, s.time);
+      const int legs = static_cast<int>(std::ceil(options.startup.spin_angle / 2.5));
+      for (int k = 1; k <= legs; ++k) {
+        t.appendYawTurn(s.yaw + options.startup.spin_angle * k / legs, options.yaw_rate_max);
+      }
+      trajectory = t;
+      mode = ExplorerMode::Startup;
+      next_plan_time = trajectory.endTime();
+      say("start-up: take-off ball declared free, turning in place");
+      return result(PlanStatus::NewTrajectory, Trigger::None);
+    }
+    mode = ExplorerMode::Local;
+    return planLocal(s, Trigger::None);
+  }
+
+  /// Local exploration (III.E). Falls through to global planning on a trigger.
+  PlanResult planLocal(const FlatState& s, Trigger why) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const PlacedPeacockBank placed = bank.place(s);  // ADAPT
+    const PeacockSamples samples = toPeacockSamples(placed);  // ADAPT
+    const Eigen::Isometry3d T_WC = cameraPose(s);
+    const FrontierInViewQuery in_view = [&] {
+      return frontier.anyInFrustum(options.camera, T_WC);  // ADAPT
+    };
+    const LocalPlanResult lp = local.plan(map, samples, f_new_since_plan, in_view);
+    diag.local_ms = msSince(t0);
+    if (lp.status == LocalPlanStatus::TrajectoryChosen && lp.chosen) {
+      // The chosen entry, or the best other one whose brake tail is clear too.
+      std::vector<int> order(static_cast<std::size_t>(lp.G_L.size()));
+      std::iota(order.begin(), order.end(), 0);
+      const auto linear = [&](const EntryIndex& e) { return e.pitch * static_cast<int>(lp.G_L.cols()) + e.yaw; };
+      const int first = linear(*lp.chosen);
+      std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+        if (a == first || b == first) return a == first && b != first;
+        return lp.G_L(a / lp.G_L.cols(), a % lp.G_L.cols()) > lp.G_L(b / lp.G_L.cols(), b % lp.G_L.cols());
+      });
+      for (int k : order) {
+        const EntryIndex e{static_cast<int>(k / lp.G_L.cols()), static_cast<int>(k % lp.G_L.cols())};
+        if (!(lp.G_L(e.pitch, e.yaw) > 0.0)) break;
+        if (auto t = localTrajectory(s, placed, e)) {
+          trajectory = *t;
+          mode = ExplorerMode::Local;
+          next_plan_time = s.time + options.replan_fraction * placed.firstStepDuration(e.pitch, e.yaw);  // ADAPT
+          f_new_since_plan.clear();
+          return result(PlanStatus::NewTrajectory, why);
+        }
+      }
+    }
+    const Trigger trigger = lp.status == LocalPlanStatus::DeadEnd          ? Trigger::DeadEnd
+                            : lp.status == LocalPlanStatus::Blocked        ? Trigger::Blocked
+                                                                           : Trigger::CollisionAhead;
+    f_new_since_plan.clear();
+    say(std::string("local exploration stopped: ") + toString(trigger));
+    return planGlobal(s, trigger);
+  }
+
+  /// Remembers that the cluster near `c_W` was the goal of a flight once more.
+  int visit(const Vec3& c_W) {
+    for (auto& [p, n] : cluster_visits) {
+      if ((p - c_W).norm() < 1.5) return ++n;
+    }
+    cluster_visits.emplace_back(c_W, 1);
+    return 1;
+  }
+  int visits(const Vec3& c_W) const {
+    for (const auto& [p, n] : cluster_visits) {
+      if ((p - c_W).norm() < 1.5) return n;
+    }
+    return 0;
+  }
+
+  /// Global exploration (III.F, eq. 6), or the end of exploration.
+  PlanResult planGlobal(const FlatState& s, Trigger why) {
+    const auto t0 = std::chrono::steady_clock::now();
+    std::vector<FrontierTarget> targets;
+    for (const auto& c : clusters.clusters()) {  // ADAPT
+      if (static_cast<int>(c.size) < options.min_cluster_size) continue;
+      if (visits(c.centre_W) >= options.max_cluster_visits) continue;
+      targets.push_back(FrontierTarget{static_cast<int>(c.id), c.centre_W, static_cast<double>(c.size)});
+    }
+    GlobalPlan gp = planGlobalPath(map, graph, s.p_W, s.yaw, targets, options.global);  // ADAPT
+    if (gp.status == GlobalPlanStatus::StartNotConnected) {
+      graph.addNode(map, s.p_W, s.yaw, s.time);
+      gp = planGlobalPath(map, graph, s.p_W, s.yaw, targets, options.global);  // ADAPT
+    }
+    diag.global_ms = msSince(t0);
+    if (gp.status == GlobalPlanStatus::Ok) {
+      if (auto t = refinedPath(s, gp.path.waypoints_W, gp.final_yaw)) {
+        trajectory = *t;
+        mode = ExplorerMode::Global;
+        goal_W = gp.path.waypoints_W.back();
+        target_cluster_W = gp.target_centre_W;
+        next_plan_time = s.time + options.global_check_period;
+        say("global flight to cluster " + std::to_string(gp.target_cluster_id));
+        PlanResult r = result(PlanStatus::NewTrajectory, why);
+        r.graph_path_W = gp.path.waypoints_W;
+        return r;
+      }
+      // No clear refinement from the moving state: stop first, then plan from rest.
+      if (!atRest(s)) return brakeThenReplan(s, why);
+      say("global path found but no clear refinement; giving up on its cluster");
+      visit(gp.target_centre_W);
+      visit(gp.target_centre_W);
+      return holdAndRetry(s, why);
+    }
+    if (!atRest(s)) return brakeThenReplan(s, why);
+    if (options.return_home && mode != ExplorerMode::ReturnHome && graph.size() > 1) {
+      return planHome(s);
+    }
+    mode = ExplorerMode::Finished;
+    trajectory = Trajectory::hoverTurn(s.p_W, s.yaw, s.yaw, options.yaw_rate_max, s.time);
+    next_plan_time = std::numeric_limits<double>::infinity();
+    say("exploration finished: no reachable frontier cluster");
+    return result(PlanStatus::Finished, Trigger::NoReachableFrontier);
+  }
+
+  PlanResult brakeThenReplan(const FlatState& s, Trigger why) {
+    // The current trajectory always ends with a checked brake; keep it when it is the one
+    // being flown, otherwise brake now.
+    if (!trajectory.empty() && s.time <= trajectory.endTime() &&
+        (trajectory.sample(s.time).p_W - s.p_W).norm() <= options.tracking_tolerance) {
+      next_plan_time = trajectory.endTime();
+      return result(PlanStatus::Unchanged, why);
+    }
+    if (auto b = brakeFrom(s)) {
+      trajectory = *b;
+      next_plan_time = trajectory.endTime();
+      return result(PlanStatus::NewTrajectory, why);
+    }
+    // Nothing clear at all (the map changed under the vehicle): hold position.
+    return holdAndRetry(s, why);
+  }
+
+  PlanResult holdAndRetry(const FlatState& s, Trigger why) {
+    trajectory = Trajectory::hoverTurn(s.p_W, s.yaw, wrapAngle(s.yaw + 1.0), options.yaw_rate_max, s.time);
+    mode = ExplorerMode::Local;
+    next_plan_time = trajectory.endTime();
+    return result(PlanStatus::NewTrajectory, why);
+  }
+
+  PlanResult planHome(const FlatState& s) {
+    const auto links = graph.connectPosition(map, s.p_W);
+    const GraphPath path = findPathFrom(graph, s.p_W, links, 0);
+    if (path.status == PathStatus::Found) {
+      if (auto t = refinedPath(s, path.waypoints_W, graph.node(0).yaw)) {
+        trajectory = *t;
+        mode = ExplorerMode::ReturnHome;
+        goal_W = graph.node(0).p_W;
+        next_plan_time = trajectory.endTime();
+        say("exploration finished: returning home");
+        PlanResult r = result(PlanStatus::NewTrajectory, Trigger::NoReachableFrontier);
+        r.graph_path_W = path.waypoints_W;
+        return r;
+      }
+    }
+    mode = ExplorerMode::Finished;
+    trajectory = Trajectory::hoverTurn(s.p_W, s.yaw, s.yaw, options.yaw_rate_max, s.time);
+    next_plan_time = std::numeric_limits<double>::infinity();
+    say("exploration finished; no clear way home found, holding position");
+    return result(PlanStatus::Finished, Trigger::NoReachableFrontier);
+  }
+
+  /// Active loop-closing at a new node (III.G, eq. 7-9).
+  std::optional<PlanResult> tryLoopClosing(const FlatState& s, std::size_t node) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const LoopClosingResult lc = loop.select(graph, node, options.v_max);  // ADAPT
+    diag.loop_ms = msSince(t0);
+    if (!lc.chosen) return std::nullopt;
+    const GraphPath path = findPath(graph, node, *lc.chosen);
+    if (path.status != PathStatus::Found) return std::nullopt;
+    std::vector<Vec3> waypoints = path.waypoints_W;
+    waypoints.front() = s.p_W;
+    if (auto t = refinedPath(s, waypoints, graph.node(*lc.chosen).yaw)) {
+      trajectory = *t;
+      mode = ExplorerMode::LoopClosing;
+      goal_W = graph.node(*lc.chosen).p_W;
+      next_plan_time = s.time + options.global_check_period;
+      ++diag.loop_closures_started;
+      say("loop-closing flight to node " + std::to_string(*lc.chosen));
+      PlanResult r = result(PlanStatus::NewTrajectory, Trigger::LoopCandidate);
+      r.graph_path_W = waypoints;
+      return r;
+    }
+    return std::nullopt;
+  }
+
+  /// During a global / loop-closing / home flight: abort test, re-check, arrival.
+  PlanResult planFlight(const FlatState& s) {
+    const bool arrived = s.time >= trajectory.endTime() - 1e-9;
+    if (arrived) {
+      if (mode == ExplorerMode::ReturnHome) {
+        mode = ExplorerMode::Finished;
+        next_plan_time = std::numeric_limits<double>::infinity();
+        say("home reached");
+        return result(PlanStatus::Finished, Trigger::GoalReached);
+      }
+      if (mode == ExplorerMode::Global && target_cluster_W) visit(*target_cluster_W);
+      mode = ExplorerMode::Local;
+      return planLocal(s, Trigger::GoalReached);
+    }
+    // Abort test of III.F: new frontier in view (F_new comes from the camera, so it is in
+    // the field of view by construction), or the rest of the path is no longer clear.
+    if (mode == ExplorerMode::Global && static_cast<int>(f_new_since_plan.size()) >= options.abort_new_frontier) {
+      const PlanResult r = planLocal(s, Trigger::NewFrontier);
+      if (r.mode == ExplorerMode::Local) return r;
+      return r;
+    }
+    if (!isTrajectoryClear(map, trajectory.from(s.time), options.vehicle_radius)) {
+      say("remaining path no longer clear");
+      return planGlobal(s, Trigger::PathBlocked);
+    }
+    f_new_since_plan.clear();
+    next_plan_time = std::min(trajectory.endTime(), s.time + options.global_check_period);
+    return result(PlanStatus::Unchanged, Trigger::None);
+  }
+
+  PlanResult plan(const FlatState& s) {
+    s.validate("Explorer.plan state");
+    requireTime(s.time, last_plan_time, "Explorer.plan state");
+    const auto t0 = std::chrono::steady_clock::now();
+    last_plan_time = s.time;
+    PlanResult r;
+    if (!started) {
+      r = startup(s);
+    } else {
+      if (!changed_since_plan.empty()) {
+        graph.revalidate(map, changed_since_plan);  // ADAPT
+        changed_since_plan.clear();
+      }
+      const bool on_track = !trajectory.empty() &&
+                            (trajectory.sample(s.time).p_W - s.p_W).norm() <= options.tracking_tolerance &&
+                            !pending_discontinuity;
+      pending_discontinuity = false;
+      std::optional<std::size_t> node;
+      if (mode == ExplorerMode::Local) node = graph.observe(map, s);
+      if (mode == ExplorerMode::Finished) {
+        r = result(PlanStatus::Finished, Trigger::None);
+      } else if (!on_track) {
+        mode = ExplorerMode::Local;
+        r = planLocal(s, Trigger::Discontinuity);
+      } else if (mode == ExplorerMode::Startup) {
+        if (s.time >= trajectory.endTime() - 1e-9) {
+          mode = ExplorerMode::Local;
+          r = planLocal(s, Trigger::None);
+        } else {
+          next_plan_time = trajectory.endTime();
+          r = result(PlanStatus::Unchanged, Trigger::None);
+        }
+      } else if (mode == ExplorerMode::Local) {
+        std::optional<PlanResult> lc;
+        if (node && options.loop_closing) lc = tryLoopClosing(s, *node);
+        r = lc ? *lc : planLocal(s, Trigger::None);
+      } else {
+        r = planFlight(s);
+      }
+    }
+    diag.plan_ms = msSince(t0);
+    diag.nodes = graph.size();
+    diag.edges = graph.edgeCount();
+    r.mode = mode;
+    r.next_plan_time = next_plan_time;
+    return r;
+  }
+};
+
+Explorer::Explorer(const ExplorerOptions& options) : impl_(std::make_unique<Impl>(options)) {}
+Explorer::~Explorer() = default;
+Explorer::Explorer(Explorer&&) noexcept = default;
+Explorer& Explorer::operator=(Explorer&&) noexcept = default;
+
+void Explorer::integrate(const DepthImage& image, const Eigen::Isometry3d& T_WC, double time) {
+  impl_->requireTime(time, impl_->last_integrate_time, "Explorer.integrate");
+  const auto t0 = std::chrono::steady_clock::now();
+  const InsertResult inserted = impl_->map.insertDepthImage(image, impl_->options.camera, T_WC);
+  impl_->afterInsert(inserted, time, t0);
+}
+
+void Explorer::integrate(const std::vector<Vec3>& points_W, const Vec3& o_W, double time) {
+  impl_->requireTime(time, impl_->last_integrate_time, "Explorer.integrate");
+  const auto t0 = std::chrono::steady_clock::now();
+  const InsertResult inserted = impl_->map.insertPointCloud(points_W, o_W);
+  impl_->afterInsert(inserted, time, t0);
+}
+
+PlanResult Explorer::plan(const FlatState& state) { return impl_->plan(state); }
+const Trajectory& Explorer::trajectory() const { return impl_->trajectory; }
+
+void Explorer::correctPoses(const std::vector<NodePoseCorrection>& corrections) {
+  impl_->graph.updateNodePoses(impl_->map, corrections);  // ADAPT
+  impl_->pending_discontinuity = true;
+}
+
+void Explorer::setLogCallback(std::function<void(const std::string&)> log) { impl_->log = std::move(log); }
+ExplorerMode Explorer::mode() const { return impl_->mode; }
+const ExplorerOptions& Explorer::options() const { return impl_->options; }
+const OccupancyMap& Explorer::map() const { return impl_->map; }
+const PoseGraph& Explorer::graph() const { return impl_->graph; }
+const ExplorerDiagnostics& Explorer::diagnostics() const { return impl_->diag; }
+std::vector<Vec3> Explorer::frontierCells() const {
+  std::vector<Vec3> out;
+  for (const VoxelIndex& v : impl_->frontier.cells()) out.push_back(impl_->map.centerOf(v));  // ADAPT
+  return out;
+}
+
+}  // namespace real

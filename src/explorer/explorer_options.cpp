@@ -1,0 +1,66 @@
+#include "real/explorer/explorer_options.hpp"
+
+namespace real {
+
+void StartupOptions::validate() const {
+  if (free_radius) detail::requireNonNegative(*free_radius, "ExplorerOptions.startup.free_radius");
+  detail::requireNonNegative(spin_angle, "ExplorerOptions.startup.spin_angle");
+  detail::require(spin_angle <= 4.0 * 3.14159265358979323846,
+                  "ExplorerOptions.startup.spin_angle must be <= 4 pi, got " + detail::toString(spin_angle));
+}
+
+ExplorerOptions ExplorerOptions::resolved() const {
+  ExplorerOptions o = *this;
+  o.map.bounds = bounds;
+  o.map.resolution = resolution;
+  o.map.max_range = max_range;
+  o.camera.max_range = std::min(o.camera.max_range, max_range);
+  o.peacock.v_max = v_max;
+  o.peacock.trajectory_length = trajectory_length;
+  o.peacock.yaw_rate_max = yaw_rate_max;
+  o.peacock.fov_horizontal = camera.horizontalFov();
+  o.peacock.fov_vertical = camera.verticalFov();
+  o.local.vehicle_radius = vehicle_radius;
+  o.local.yaw_rate_max = yaw_rate_max;
+  o.graph.r_max = max_range;
+  o.graph.vehicle_radius = vehicle_radius;
+  o.loop.enabled = loop_closing;
+  o.loop.r_max = max_range;
+  o.loop.v_max = v_max;
+  o.refinement.v_max = v_max;
+  return o;
+}
+
+void ExplorerOptions::validate() const {
+  bounds.validate("ExplorerOptions.bounds");
+  detail::requirePositive(v_max, "ExplorerOptions.v_max");
+  detail::requirePositive(yaw_rate_max, "ExplorerOptions.yaw_rate_max");
+  detail::requirePositive(vehicle_radius, "ExplorerOptions.vehicle_radius");
+  detail::requirePositive(max_range, "ExplorerOptions.max_range");
+  detail::requirePositive(trajectory_length, "ExplorerOptions.trajectory_length");
+  detail::requirePositive(resolution, "ExplorerOptions.resolution");
+  detail::requirePositive(tracking_tolerance, "ExplorerOptions.tracking_tolerance");
+  detail::require(replan_fraction > 0.0 && replan_fraction <= 1.0,
+                  "ExplorerOptions.replan_fraction must be in (0, 1], got " + detail::toString(replan_fraction));
+  detail::requirePositive(global_check_period, "ExplorerOptions.global_check_period");
+  detail::require(abort_new_frontier >= 1, "ExplorerOptions.abort_new_frontier must be >= 1, got " +
+                                               std::to_string(abort_new_frontier));
+  detail::require(min_cluster_size >= 1, "ExplorerOptions.min_cluster_size must be >= 1, got " +
+                                             std::to_string(min_cluster_size));
+  detail::require(max_cluster_visits >= 1, "ExplorerOptions.max_cluster_visits must be >= 1, got " +
+                                               std::to_string(max_cluster_visits));
+  camera.validate();
+  detail::require(T_BC.matrix().allFinite(), "ExplorerOptions.T_BC must be finite");
+  startup.validate();
+  const ExplorerOptions r = resolved();
+  r.map.validate();
+  r.clusters.validate();
+  r.peacock.validate();
+  r.local.validate();
+  r.graph.validate();
+  r.global.validate();
+  r.loop.validate();
+  r.refinement.validate();
+}
+
+}  // namespace real

@@ -1,0 +1,61 @@
+#include "real/explorer.hpp"
+#include "real/sim/agent.hpp"
+
+namespace real::sim {
+
+namespace {
+
+class ExplorerAgent final : public Agent {
+ public:
+  explicit ExplorerAgent(const ExplorerOptions& options) : explorer_(options) {}
+
+  std::string name() const override { return explorer_.options().loop_closing ? "real" : "real-nolc"; }
+
+  void integrate(const DepthImage& image, const Eigen::Isometry3d& T_WC, double time) override {
+    explorer_.integrate(image, T_WC, time);
+  }
+
+  AgentStep plan(const FlatState& state) override {
+    const ExplorerMode before = explorer_.mode();
+    const PlanResult r = explorer_.plan(state);
+    AgentStep step;
+    step.finished = r.status == PlanStatus::Finished;
+    step.next_plan_time = r.next_plan_time;
+    step.mode = toString(r.mode);
+    step.trigger = r.trigger == Trigger::None ? "" : toString(r.trigger);
+    const auto globalish = [](ExplorerMode m) {
+      return m == ExplorerMode::Global || m == ExplorerMode::LoopClosing || m == ExplorerMode::ReturnHome;
+    };
+    step.global_call = globalish(r.mode) || (globalish(before) && r.status == PlanStatus::NewTrajectory) ||
+                       !r.graph_path_W.empty();
+    step.graph_path_W = r.graph_path_W;
+    return step;
+  }
+
+  const Trajectory& trajectory() const override { return explorer_.trajectory(); }
+  const MapView& map() const override { return explorer_.map(); }
+  void saveMap(const std::string& path) const override { explorer_.map().save(path); }
+
+  void graph(std::vector<Vec3>& nodes, std::vector<std::pair<int, int>>& edges) const override {
+    const PoseGraph& g = explorer_.graph();
+    nodes.clear();
+    edges.clear();
+    for (std::size_t k = 0; k < g.size(); ++k) {
+      nodes.push_back(g.node(k).p_W);
+      for (const PoseEdge& e : g.edges(k)) {
+        if (e.to > k) edges.emplace_back(static_cast<int>(k), static_cast<int>(e.to));
+      }
+    }
+  }
+
+ private:
+  Explorer explorer_;
+};
+
+}  // namespace
+
+std::unique_ptr<Agent> makeExplorerAgent(const ExplorerOptions& options) {
+  return std::make_unique<ExplorerAgent>(options);
+}
+
+}  // namespace real::sim

@@ -1,0 +1,208 @@
+#include "real/sim/simulation.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "real/map/depth_image.hpp"
+#include "real/sim/ground_truth.hpp"
+
+namespace real::sim {
+
+namespace {
+
+Pose4 inverse(const Pose4& a) { return relativePose(a, Pose4{}); }
+
+Pose4 poseOf(const FlatState& s) { return Pose4{s.p_W, s.yaw}; }
+
+double seconds(std::chrono::steady_clock::time_point a, std::chrono::steady_clock::time_point b) {
+  return std::chrono::duration<double>(b - a).count();
+}
+
+}  // namespace
+
+void SimulationOptions::validate() const {
+  detail::requirePositive(max_time, "SimulationOptions.max_time");
+  detail::requirePositive(sensor_rate, "SimulationOptions.sensor_rate");
+  detail::requirePositive(step, "SimulationOptions.step");
+  detail::require(step <= 0.1, "SimulationOptions.step must be <= 0.1 s, got " + detail::toString(step));
+  detail::requirePositive(timeline_period, "SimulationOptions.timeline_period");
+  detail::requirePositive(stuck_time, "SimulationOptions.stuck_time");
+  detail::requireNonNegative(stuck_progress, "SimulationOptions.stuck_progress");
+  detail::requirePositive(body_radius, "SimulationOptions.body_radius");
+  detail::requirePositive(clearance, "SimulationOptions.clearance");
+  camera.validate();
+  estimator.validate();
+}
+
+RunRecord simulate(const SimulationTask& task, Agent& agent, const SimulationOptions& options,
+                   const ProgressCallback& progress) {
+  options.validate();
+  detail::require(task.world != nullptr, "SimulationTask.world must be set");
+  task.bounds.validate("SimulationTask.bounds");
+  detail::requireFinite(task.start_W, "SimulationTask.start_W");
+  detail::require(task.bounds.contains(task.start_W),
+                  "SimulationTask.start_W " + detail::toString(task.start_W) + " is outside the bounds");
+  const auto wall0 = std::chrono::steady_clock::now();
+  const World& world = *task.world;
+
+  RunRecord rec;
+  rec.planner = agent.name();
+  rec.world = task.world_name;
+  rec.seed = options.seed;
+  rec.v_max = task.v_max;
+  rec.bounds = task.bounds;
+
+  GroundTruthOptions gt_options;
+  gt_options.resolution = task.resolution;
+  gt_options.clearance = options.clearance;
+  const GroundTruth truth(world, task.bounds, task.start_W, gt_options);
+  detail::require(truth.status() == GroundTruthStatus::Ok,
+                  "SimulationTask.start_W " + detail::toString(task.start_W) +
+                      " is inside an obstacle (less than the clearance from the world or V's faces)");
+  rec.explorable_volume_m3 = truth.explorableVolume();
+
+  CollisionOptions collision_options;
+  collision_options.radius = options.body_radius;
+  const CollisionChecker collision(world, collision_options);
+  detail::require(!collision.sphereCollides(task.start_W, options.body_radius),
+                  "SimulationTask.start_W " + detail::toString(task.start_W) + " is inside an obstacle");
+
+  DepthCameraOptions camera_options = options.camera;
+  camera_options.seed = options.seed;
+  DepthCamera camera(world, camera_options);
+  const RayCaster& caster = camera.rayCaster();
+  PoseEstimator estimator(Pose4{task.start_W, task.start_yaw}, 0.0, options.seed, options.estimator,
+                          [&caster](const Vec3& a, const Vec3& b) { return caster.lineOfSight(a, b); });
+
+  // Frames: the planner flies setpoints in its frame P (the estimator's odometry frame);
+  // odom = D o truth. The reported estimate is est = C o odom, C the loop corrections so far.
+  Pose4 C{};  // accumulated loop corrections: est = C o odom
+  FlatState setpoint;
+  setpoint.p_W = task.start_W;
+  setpoint.yaw = task.start_yaw;
+  Pose4 true_pose{task.start_W, task.start_yaw};
+  Pose4 D{};  // odom = D o truth
+
+  const double frame_period = 1.0 / options.sensor_rate;
+  double t = 0.0, next_frame = 0.0, next_plan = 0.0, next_sample = 0.0;
+  double best_coverage = 0.0, last_progress_t = 0.0;
+  double ape_sq_sum = 0.0;
+  std::size_t ape_count = 0;
+  std::string mode = "startup";
+  bool done = false;
+  std::size_t loops_seen = 0;
+
+  const auto sampleTimeline = [&] {
+    const Coverage c = truth.coverage(agent.map());
+    const Pose4& est = estimator.estimate();
+    const double ape = (est.p_W - true_pose.p_W).norm();
+    rec.timeline.push_back(TimelineSample{t, c.coverage, ape});
+    rec.coverage = c.coverage;
+    rec.explored_volume_m3 = c.explored_volume_m3;
+    const auto mark = [&](std::optional<double>& slot, double level) {
+      if (!slot && c.coverage >= level) slot = t;
+    };
+    mark(rec.t90_s, 0.90);
+    mark(rec.t95_s, 0.95);
+    mark(rec.t99_s, 0.99);
+    if (c.coverage > best_coverage + options.stuck_progress) {
+      best_coverage = c.coverage;
+      last_progress_t = t;
+    }
+    if (progress) progress(Progress{t, c.coverage, mode, setpoint.v_W.norm()});
+  };
+
+  while (!done) {
+    if (t >= next_frame - 1e-9) {
+      const Eigen::Isometry3d T_WC_true = cameraPoseFromBody(true_pose.p_W, true_pose.yaw);
+      const Pose4 odom = composePose(D, true_pose);
+      const Eigen::Isometry3d T_WC_odom = cameraPoseFromBody(odom.p_W, odom.yaw);
+      agent.integrate(camera.render(T_WC_true), T_WC_odom, t);
+      next_frame += frame_period;
+      const Pose4 est = estimator.estimate();
+      rec.trajectory_gt.push_back(TimedPose{t, true_pose.p_W, true_pose.yaw});
+      rec.trajectory_est.push_back(TimedPose{t, est.p_W, est.yaw});
+      ape_sq_sum += (est.p_W - true_pose.p_W).squaredNorm();
+      ++ape_count;
+    }
+    if (t >= next_sample - 1e-9) {
+      sampleTimeline();
+      next_sample += options.timeline_period;
+    }
+    if (t >= next_plan - 1e-9) {
+      FlatState state = setpoint;
+      state.time = t;
+      const auto c0 = std::chrono::steady_clock::now();
+      const AgentStep step = agent.plan(state);
+      const double compute_s = seconds(c0, std::chrono::steady_clock::now());
+      (step.global_call ? rec.global_planning_ms : rec.local_planning_ms).push_back(compute_s * 1e3);
+      if (step.mode != mode) {
+        rec.events.push_back(RunEvent{t, "mode", step.mode, true_pose.p_W});
+        mode = step.mode;
+      }
+      if (!step.trigger.empty()) rec.events.push_back(RunEvent{t, "trigger", step.trigger, true_pose.p_W});
+      if (!step.graph_path_W.empty()) {
+        rec.global_paths.push_back(step.graph_path_W);
+        rec.events.push_back(RunEvent{t, "global_path", step.mode, true_pose.p_W});
+      }
+      if (step.finished) {
+        rec.outcome = RunRecord::Outcome::Complete;
+        rec.exploration_time_s = t;
+        rec.events.push_back(RunEvent{t, "finished", "", true_pose.p_W});
+        break;
+      }
+      next_plan = std::max(step.next_plan_time, t + options.step);
+      if (options.time_mode == TimeMode::ChargeCompute) next_plan = std::max(next_plan, t + compute_s);
+    }
+    if (t >= options.max_time) {
+      rec.outcome = RunRecord::Outcome::Timeout;
+      break;
+    }
+    if (t - last_progress_t >= options.stuck_time) {
+      rec.outcome = RunRecord::Outcome::Stuck;
+      rec.events.push_back(RunEvent{t, "stuck", "no coverage progress", true_pose.p_W});
+      break;
+    }
+
+    // Advance: the vehicle tracks the setpoint in the planner frame exactly.
+    const double t_next = t + options.step;
+    setpoint = agent.trajectory().sample(t_next);
+    const Pose4 next_true = composePose(inverse(D), poseOf(setpoint));
+    const double swept = (next_true.p_W - true_pose.p_W).norm();
+    if (collision.capsuleCollides(true_pose.p_W, next_true.p_W, options.body_radius)) {
+      ++rec.collisions;
+      rec.outcome = RunRecord::Outcome::Collision;
+      rec.events.push_back(RunEvent{t_next, "collision", "", next_true.p_W});
+      true_pose = next_true;
+      t = t_next;
+      break;
+    }
+    rec.path_length_m += swept;
+    true_pose = next_true;
+    t = t_next;
+    const PoseUpdate update = estimator.update(t, true_pose);
+    // The odometry (planner) frame does not jump at loop closures; the reported estimate does.
+    if (update.loop) {
+      C = composePose(update.current_correction, C);
+      rec.loop_closure_points.push_back(update.loop->p_true_W);
+      rec.events.push_back(RunEvent{t, "loop_closure",
+                                    "keyframe " + std::to_string(update.loop->current) + " -> " +
+                                        std::to_string(update.loop->earlier),
+                                    true_pose.p_W});
+    }
+    D = composePose(composePose(inverse(C), update.estimate), inverse(true_pose));
+    loops_seen = estimator.loopClosures().size();
+  }
+  sampleTimeline();
+
+  rec.sim_time_s = t;
+  rec.loop_closures = static_cast<int>(loops_seen);
+  rec.mean_speed_mps = t > 0.0 ? rec.path_length_m / t : 0.0;
+  if (ape_count > 0) rec.pose_rmse_m = std::sqrt(ape_sq_sum / static_cast<double>(ape_count));
+  agent.graph(rec.graph_nodes, rec.graph_edges);
+  rec.wall_time_s = seconds(wall0, std::chrono::steady_clock::now());
+  return rec;
+}
+
+}  // namespace real::sim

@@ -1,0 +1,115 @@
+#pragma once
+// A tiny host for Explorer tests: axis-aligned boxes ray-cast by hand as the depth sensor, and
+// a vehicle that flies the Explorer's trajectory exactly. Records every plan() outcome.
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include <real/explorer.hpp>
+
+namespace real::test {
+
+struct Box {
+  Vec3 lo, hi;
+};
+
+/// A world of solid boxes inside a room whose walls are the faces of `room` seen from inside.
+struct ToyWorld {
+  Aabb room;
+  std::vector<Box> solids;
+
+  /// Distance along the unit ray d from o to the first surface.
+  double cast(const Vec3& o, const Vec3& d) const {
+    double best = std::numeric_limits<double>::infinity();
+    const auto slab = [&](const Vec3& lo, const Vec3& hi, double& t0, double& t1) {
+      t0 = -std::numeric_limits<double>::infinity();
+      t1 = std::numeric_limits<double>::infinity();
+      for (int a = 0; a < 3; ++a) {
+        const double inv = 1.0 / d(a);
+        double ta = (lo(a) - o(a)) * inv, tb = (hi(a) - o(a)) * inv;
+        if (ta > tb) std::swap(ta, tb);
+        t0 = std::max(t0, ta);
+        t1 = std::min(t1, tb);
+      }
+      return t0 <= t1;
+    };
+    double t0, t1;
+    if (slab(room.min, room.max, t0, t1) && t1 > 0) best = t1;
+    for (const Box& b : solids) {
+      if (slab(b.lo, b.hi, t0, t1) && t0 > 1e-9) best = std::min(best, t0);
+    }
+    return best;
+  }
+
+  DepthImage render(const PinholeCamera& cam, const Eigen::Isometry3d& T_WC) const {
+    DepthImage img(cam.width, cam.height);
+    for (int v = 0; v < cam.height; ++v) {
+      for (int u = 0; u < cam.width; ++u) {
+        const Vec3 ray_C = cam.ray(u, v);
+        const double dist = cast(T_WC.translation(), T_WC.linear() * ray_C.normalized());
+        if (dist < cam.max_range) img.at(u, v) = static_cast<float>(dist / ray_C.norm());
+      }
+    }
+    return img;
+  }
+
+  /// Distance from p to the nearest surface (room walls or a solid).
+  double clearance(const Vec3& p) const {
+    double d = std::min((p - room.min).minCoeff(), (room.max - p).minCoeff());
+    for (const Box& b : solids) d = std::min(d, detail::distancePointBox(p, b.lo, b.hi));
+    return d;
+  }
+};
+
+struct PlanRecord {
+  double t = 0.0;
+  PlanResult result;
+  FlatState state;
+};
+
+/// Flies the Explorer in `world` from `start` until it finishes or `max_time` passes.
+struct ToyHost {
+  const ToyWorld& world;
+  Explorer& explorer;
+  std::vector<PlanRecord> plans;
+  std::vector<FlatState> flown;  ///< every controller step
+  double min_clearance = std::numeric_limits<double>::infinity();
+  bool finished = false;
+
+  void run(FlatState state, double max_time, double dt = 0.05) {
+    double next_plan = state.time;
+    int frames = 0;
+    const double t0 = state.time;
+    for (double t = t0; t < t0 + max_time; t += dt) {
+      if (frames <= static_cast<int>((t - t0) * 10.0 + 1e-9)) {
+        const Eigen::Isometry3d T_WC = cameraPoseFromBody(state.p_W, state.yaw);
+        explorer.integrate(world.render(explorer.options().camera, T_WC), T_WC, t);
+        ++frames;
+      }
+      if (t >= next_plan - 1e-9) {
+        state.time = t;
+        const PlanResult r = explorer.plan(state);
+        plans.push_back(PlanRecord{t, r, state});
+        next_plan = r.next_plan_time;
+        if (r.status == PlanStatus::Finished) {
+          finished = true;
+          return;
+        }
+      }
+      state = explorer.trajectory().sample(t + dt);
+      flown.push_back(state);
+      min_clearance = std::min(min_clearance, world.clearance(state.p_W));
+    }
+  }
+
+  bool sawMode(ExplorerMode m) const {
+    return std::any_of(plans.begin(), plans.end(), [m](const PlanRecord& p) { return p.result.mode == m; });
+  }
+  bool sawTrigger(Trigger tr) const {
+    return std::any_of(plans.begin(), plans.end(), [tr](const PlanRecord& p) { return p.result.trigger == tr; });
+  }
+};
+
+}  // namespace real::test
