@@ -28,7 +28,7 @@ target_link_libraries(real_explore_lib PUBLIC real::sim CLI11::CLI11 nlohmann_js
 real_set_warnings(real_explore_lib)
 
 add_executable(real-explore real-explore/main.cpp real-explore/run_one.cpp)
-target_link_libraries(real-explore PRIVATE real_explore_lib)
+target_link_libraries(real-explore PRIVATE real_explore_lib real::yaml)
 set_target_properties(real-explore PROPERTIES CXX_EXTENSIONS OFF)
 real_set_warnings(real-explore)
 install(TARGETS real-explore RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

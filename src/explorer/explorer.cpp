@@ -9,6 +9,8 @@
 #include <numeric>
 
 #include "real/planning/astar.hpp"
+#include "real/trajectory/braking.hpp"
+#include "real/trajectory/min_snap_segment.hpp"
 #include "real/planning/trajectory_check.hpp"
 
 namespace real {
@@ -66,12 +68,14 @@ struct Explorer::Impl {
   explicit Impl(const ExplorerOptions& o)
       : options((o.validate(), o.resolved())),
         map(options.map),
-        frontier(options.frontier),
-        clusters(options.clusters),
+        frontier(map),
+        clusters(frontier, options.clusters),
         bank(options.peacock),
         local(options.local),
         graph(options.graph),
-        loop(options.loop) {}
+        loop(options.loop) {
+    braking.sample_spacing = options.peacock.sample_spacing;
+  }
 
   ExplorerOptions options;
   OccupancyMap map;
@@ -80,7 +84,8 @@ struct Explorer::Impl {
   PeacockBank bank;
   LocalPlanner local;
   PoseGraph graph;
-  LoopClosing loop;
+  LoopClosingSelector loop;
+  BrakingOptions braking;
 
   Trajectory trajectory;
   ExplorerMode mode = ExplorerMode::Startup;
@@ -116,9 +121,9 @@ struct Explorer::Impl {
   void afterInsert(const InsertResult& inserted, double time, std::chrono::steady_clock::time_point t0) {
     diag.integrate_ms = msSince(t0);
     const auto t1 = std::chrono::steady_clock::now();
-    const FrontierUpdate update = frontier.update(map, inserted);  // ADAPT
-    for (const VoxelIndex& v : update.new_cells) f_new_since_plan.push_back(map.centerOf(v));
-    clusters.update(frontier, update);  // ADAPT
+    const FrontierUpdate update = frontier.update(inserted.changed);
+    for (const VoxelIndex& v : update.F_new) f_new_since_plan.push_back(map.centerOf(v));
+    clusters.update(update);
     changed_since_plan.insert(changed_since_plan.end(), inserted.changed.begin(), inserted.changed.end());
     diag.frontier_ms = msSince(t1);
     diag.frontier_cells = frontier.size();
@@ -139,38 +144,70 @@ struct Explorer::Impl {
   /// direction, when the whole of it is clear.
   std::optional<Trajectory> localTrajectory(const FlatState& s, const PlacedPeacockBank& placed,
                                             const EntryIndex& e) const {
-    Trajectory t(placed.firstStep(e.pitch, e.yaw), YawPlan::followVelocity(s.yaw), s.time);  // ADAPT
-    appendBrake(t);
+    Trajectory t = placed.firstStepTrajectory(e.pitch, e.yaw, s.time);
+    if (!appendBrake(t)) return std::nullopt;
     if (!isTrajectoryClear(map, t, options.vehicle_radius)) return std::nullopt;
     return t;
   }
 
-  /// Appends a brake to rest (min-snap, straight along the current motion).
-  void appendBrake(Trajectory& t) const {
+  /// Appends a brake to rest (min-snap, straight along the current motion) within one
+  /// Peacock step length; false when no such stop exists.
+  bool appendBrake(Trajectory& t) const {
     const FlatState end = t.sample(t.endTime());
-    if (atRest(end)) return;
-    t.append(brakingSegment(end, options.peacock), YawPlan::followVelocity(end.yaw));  // ADAPT
+    if (atRest(end)) return true;
+    const BrakingResult b = planBraking(end, options.trajectory_length, braking);
+    if (b.status != BrakingStatus::Ok) return false;
+    t.concatenate(b.trajectory);
+    return true;
   }
 
   /// A trajectory that brings the vehicle at `s` to rest, if it is clear.
   std::optional<Trajectory> brakeFrom(const FlatState& s) const {
     if (atRest(s)) return Trajectory::hoverTurn(s.p_W, s.yaw, s.yaw, options.yaw_rate_max, s.time);
-    Trajectory t(s.time);
-    t = Trajectory(brakingSegment(s, options.peacock), YawPlan::followVelocity(s.yaw), s.time);  // ADAPT
-    if (!isTrajectoryClear(map, t, options.vehicle_radius)) return std::nullopt;
-    return t;
+    const BrakingResult b = planBraking(s, options.trajectory_length, braking);
+    if (b.status != BrakingStatus::Ok) return std::nullopt;
+    if (!isTrajectoryClear(map, b.trajectory, options.vehicle_radius)) return std::nullopt;
+    return b.trajectory;
   }
 
   /// The refined, clear trajectory through `waypoints_W` from `s`, ending at rest and turned
   /// to `final_yaw`; nullopt when no clear refinement exists.
   std::optional<Trajectory> refinedPath(const FlatState& s, const std::vector<Vec3>& waypoints_W,
                                         double final_yaw) const {
-    const auto clear = [this](const Vec3& p) { return map.isSphereFree(p, options.vehicle_radius + 0.05); };
-    RefinementResult r = refineWaypoints(waypoints_W, s, options.refinement, clear);  // ADAPT
-    if (r.status != RefinementStatus::Ok) return std::nullopt;
-    Trajectory t = r.trajectory;
+    std::optional<Trajectory> path = refine(s, waypoints_W);
+    if (!path) return std::nullopt;
+    Trajectory t = *path;
     t.appendYawTurn(final_yaw, options.yaw_rate_max);
     if (!isTrajectoryClear(map, t, options.vehicle_radius)) return std::nullopt;
+    return t;
+  }
+
+  /// A trajectory along the straight, clear segments of a graph path. Until the multi-segment
+  /// refinement (III.H) is wired in, each segment is flown rest to rest (a minimum-snap segment
+  /// along the straight edge stays on it, so it is exactly as clear as the edge), with a turn
+  /// in place towards the next segment: slow at corners, but never leaving the checked edges.
+  std::optional<Trajectory> refine(const FlatState& s, const std::vector<Vec3>& waypoints_W) const {
+    if (!atRest(s) || waypoints_W.size() < 2) return std::nullopt;
+    Trajectory t = Trajectory::hoverTurn(s.p_W, s.yaw, s.yaw, options.yaw_rate_max, s.time);
+    double yaw = s.yaw;
+    for (std::size_t i = 1; i < waypoints_W.size(); ++i) {
+      const Vec3 a = i == 1 ? s.p_W : waypoints_W[i - 1];
+      const Vec3& b = waypoints_W[i];
+      const double length = (b - a).norm();
+      if (length < 1e-6) continue;
+      const Vec3 d = b - a;
+      if (std::hypot(d.x(), d.y()) > 1e-6) {
+        const double heading = std::atan2(d.y(), d.x());
+        t.appendYawTurn(heading, options.yaw_rate_max);
+        yaw = heading;
+      }
+      BoundaryState<3> from = BoundaryState<3>::Zero(), to = BoundaryState<3>::Zero();
+      from.row(0) = a.transpose();
+      to.row(0) = b.transpose();
+      // Rest to rest, the minimum-snap speed peaks at 35/16 of the mean: keep it <= v_max.
+      const double duration = 35.0 / 16.0 * length / options.v_max;
+      t.append(minSnapSegment<3>(from, to, duration), YawPlan::followVelocity(yaw));
+    }
     return t;
   }
 
@@ -214,13 +251,12 @@ struct Explorer::Impl {
   /// Local exploration (III.E). Falls through to global planning on a trigger.
   PlanResult planLocal(const FlatState& s, Trigger why) {
     const auto t0 = std::chrono::steady_clock::now();
-    const PlacedPeacockBank placed = bank.place(s);  // ADAPT
-    const PeacockSamples samples = toPeacockSamples(placed);  // ADAPT
+    const PlacedPeacockBank placed = bank.placeFrom(s);
     const Eigen::Isometry3d T_WC = cameraPose(s);
     const FrontierInViewQuery in_view = [&] {
-      return frontier.anyInFrustum(options.camera, T_WC);  // ADAPT
+      return frontier.inFrustum(options.camera, T_WC, options.camera.max_range, false).any;
     };
-    const LocalPlanResult lp = local.plan(map, samples, f_new_since_plan, in_view);
+    const LocalPlanResult lp = local.plan(map, placed, f_new_since_plan, in_view);
     diag.local_ms = msSince(t0);
     if (lp.status == LocalPlanStatus::TrajectoryChosen && lp.chosen) {
       // The chosen entry, or the best other one whose brake tail is clear too.
@@ -238,7 +274,7 @@ struct Explorer::Impl {
         if (auto t = localTrajectory(s, placed, e)) {
           trajectory = *t;
           mode = ExplorerMode::Local;
-          next_plan_time = s.time + options.replan_fraction * placed.firstStepDuration(e.pitch, e.yaw);  // ADAPT
+          next_plan_time = s.time + options.replan_fraction * placed.firstStepDuration();
           f_new_since_plan.clear();
           return result(PlanStatus::NewTrajectory, why);
         }
@@ -271,15 +307,15 @@ struct Explorer::Impl {
   PlanResult planGlobal(const FlatState& s, Trigger why) {
     const auto t0 = std::chrono::steady_clock::now();
     std::vector<FrontierTarget> targets;
-    for (const auto& c : clusters.clusters()) {  // ADAPT
+    for (const FrontierCluster& c : clusters.clusters()) {
       if (static_cast<int>(c.size) < options.min_cluster_size) continue;
-      if (visits(c.centre_W) >= options.max_cluster_visits) continue;
-      targets.push_back(FrontierTarget{static_cast<int>(c.id), c.centre_W, static_cast<double>(c.size)});
+      if (visits(c.p_W) >= options.max_cluster_visits) continue;
+      targets.push_back(FrontierTarget{static_cast<int>(c.id), c.p_W, static_cast<double>(c.size)});
     }
-    GlobalPlan gp = planGlobalPath(map, graph, s.p_W, s.yaw, targets, options.global);  // ADAPT
+    GlobalPlan gp = real::planGlobal(map, graph, s, targets, options.global);
     if (gp.status == GlobalPlanStatus::StartNotConnected) {
       graph.addNode(map, s.p_W, s.yaw, s.time);
-      gp = planGlobalPath(map, graph, s.p_W, s.yaw, targets, options.global);  // ADAPT
+      gp = real::planGlobal(map, graph, s, targets, options.global);
     }
     diag.global_ms = msSince(t0);
     if (gp.status == GlobalPlanStatus::Ok) {
@@ -361,20 +397,18 @@ struct Explorer::Impl {
   /// Active loop-closing at a new node (III.G, eq. 7-9).
   std::optional<PlanResult> tryLoopClosing(const FlatState& s, std::size_t node) {
     const auto t0 = std::chrono::steady_clock::now();
-    const LoopClosingResult lc = loop.select(graph, node, options.v_max);  // ADAPT
+    const LoopClosure lc = loop.select(graph, node);
     diag.loop_ms = msSince(t0);
-    if (!lc.chosen) return std::nullopt;
-    const GraphPath path = findPath(graph, node, *lc.chosen);
-    if (path.status != PathStatus::Found) return std::nullopt;
-    std::vector<Vec3> waypoints = path.waypoints_W;
+    if (lc.status != LoopClosureStatus::Found || lc.path.status != PathStatus::Found) return std::nullopt;
+    std::vector<Vec3> waypoints = lc.path.waypoints_W;
     waypoints.front() = s.p_W;
-    if (auto t = refinedPath(s, waypoints, graph.node(*lc.chosen).yaw)) {
+    if (auto t = refinedPath(s, waypoints, lc.target_yaw)) {
       trajectory = *t;
       mode = ExplorerMode::LoopClosing;
-      goal_W = graph.node(*lc.chosen).p_W;
+      goal_W = graph.node(lc.target_node).p_W;
       next_plan_time = s.time + options.global_check_period;
       ++diag.loop_closures_started;
-      say("loop-closing flight to node " + std::to_string(*lc.chosen));
+      say("loop-closing flight to node " + std::to_string(lc.target_node));
       PlanResult r = result(PlanStatus::NewTrajectory, Trigger::LoopCandidate);
       r.graph_path_W = waypoints;
       return r;
@@ -422,7 +456,7 @@ struct Explorer::Impl {
       r = startup(s);
     } else {
       if (!changed_since_plan.empty()) {
-        graph.revalidate(map, changed_since_plan);  // ADAPT
+        graph.revalidateVoxels(map, changed_since_plan);
         changed_since_plan.clear();
       }
       const bool on_track = !trajectory.empty() &&
@@ -484,7 +518,7 @@ PlanResult Explorer::plan(const FlatState& state) { return impl_->plan(state); }
 const Trajectory& Explorer::trajectory() const { return impl_->trajectory; }
 
 void Explorer::correctPoses(const std::vector<NodePoseCorrection>& corrections) {
-  impl_->graph.updateNodePoses(impl_->map, corrections);  // ADAPT
+  impl_->graph.updateNodePoses(impl_->map, corrections);
   impl_->pending_discontinuity = true;
 }
 
@@ -496,7 +530,7 @@ const PoseGraph& Explorer::graph() const { return impl_->graph; }
 const ExplorerDiagnostics& Explorer::diagnostics() const { return impl_->diag; }
 std::vector<Vec3> Explorer::frontierCells() const {
   std::vector<Vec3> out;
-  for (const VoxelIndex& v : impl_->frontier.cells()) out.push_back(impl_->map.centerOf(v));  // ADAPT
+  for (const VoxelIndex& v : impl_->frontier.cells()) out.push_back(impl_->map.centerOf(v));
   return out;
 }
 

@@ -27,7 +27,6 @@ ExplorerOptions ExplorerOptions::resolved() const {
   o.loop.enabled = loop_closing;
   o.loop.r_max = max_range;
   o.loop.v_max = v_max;
-  o.refinement.v_max = v_max;
   return o;
 }
 
@@ -60,7 +59,6 @@ void ExplorerOptions::validate() const {
   r.graph.validate();
   r.global.validate();
   r.loop.validate();
-  r.refinement.validate();
 }
 
 }  // namespace real

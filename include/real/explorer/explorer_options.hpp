@@ -12,7 +12,6 @@
 #include "real/planning/loop_closing.hpp"
 #include "real/planning/pose_graph.hpp"
 #include "real/trajectory/peacock_bank.hpp"
-#include "real/trajectory/refinement.hpp"
 
 namespace real {
 
@@ -70,14 +69,12 @@ struct ExplorerOptions {
 
   StartupOptions startup;
   OccupancyMapOptions map;            ///< bounds, resolution and max_range are overwritten
-  FrontierOptions frontier;
   FrontierClusterOptions clusters;
   PeacockOptions peacock;             ///< v_max, trajectory_length, yaw_rate_max overwritten
   LocalPlannerOptions local;          ///< vehicle_radius, yaw_rate_max overwritten
   PoseGraphOptions graph;             ///< r_max, vehicle_radius overwritten
   GlobalPlannerOptions global;
-  LoopClosingOptions loop;            ///< enabled overwritten by loop_closing
-  RefinementOptions refinement;       ///< v_max overwritten
+  LoopClosingOptions loop;            ///< enabled, r_max and v_max overwritten
 
   static Eigen::Isometry3d defaultCameraMount() {
     Eigen::Isometry3d T = Eigen::Isometry3d::Identity();

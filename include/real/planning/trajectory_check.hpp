@@ -15,7 +15,8 @@ inline bool isTrajectoryClear(const MapView& map, const Trajectory& trajectory, 
                               double spacing = 0.1) {
   if (trajectory.empty()) return false;
   const PathSamples samples = trajectory.samplePoints(spacing);
-  const double r = radius + 0.5 * samples.max_gap;
+  // 1 % and 1 mm of margin cover the arc-versus-chord excess and rounding.
+  const double r = radius + 0.505 * samples.max_gap + 1e-3;
   for (const Vec3& p_W : samples.points_W) {
     if (!map.isSphereFree(p_W, r)) return false;
   }
