@@ -10,3 +10,4 @@ endfunction()
 
 real_add_example(real_summary)
 real_add_example(peacock_summary)
+real_add_example(embed_minimal)

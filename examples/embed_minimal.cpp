@@ -63,6 +63,7 @@ int main() {
   options.bounds = real::Aabb{Vec3(0, 0, 0), Vec3(10, 8, 3)};
   options.v_max = 1.0;
   options.camera = real::PinholeCamera::fromFov(M_PI / 2, 67.5 * M_PI / 180, 64, 48, 6.0);
+  options.map.clear_no_return = true;  // this toy sensor misses only when nothing is in range
   real::Explorer explorer(options);  // throws real::Error on invalid options
 
   real::FlatState state;  // the vehicle: at rest at take-off

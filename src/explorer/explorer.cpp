@@ -21,6 +21,11 @@ double msSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
+/// Hovering at p_W with `yaw` for `duration` [s] from `time`.
+Trajectory holdAt(const Vec3& p_W, double yaw, double time, double duration = 0.5) {
+  return Trajectory(PolynomialSegment<3>::constant(p_W, duration), YawPlan::followVelocity(yaw), time);
+}
+
 bool atRest(const FlatState& s) {
   return s.v_W.norm() < 1e-3 && s.a_W.norm() < 1e-3 && s.j_W.norm() < 1e-2;
 }
@@ -105,6 +110,7 @@ struct Explorer::Impl {
   std::optional<Vec3> target_cluster_W;
   std::vector<std::pair<Vec3, int>> cluster_visits;  ///< cluster centres reached, and how often
   bool pending_discontinuity = false;
+  int turns_in_place = 0;  ///< consecutive turns in place without a local step in between
 
   void say(const std::string& s) {
     diag.last_reason = s;
@@ -163,7 +169,7 @@ struct Explorer::Impl {
 
   /// A trajectory that brings the vehicle at `s` to rest, if it is clear.
   std::optional<Trajectory> brakeFrom(const FlatState& s) const {
-    if (atRest(s)) return Trajectory::hoverTurn(s.p_W, s.yaw, s.yaw, options.yaw_rate_max, s.time);
+    if (atRest(s)) return holdAt(s.p_W, s.yaw, s.time);
     const BrakingResult b = planBraking(s, options.trajectory_length, braking);
     if (b.status != BrakingStatus::Ok) return std::nullopt;
     if (!isTrajectoryClear(map, b.trajectory, options.vehicle_radius)) return std::nullopt;
@@ -188,7 +194,7 @@ struct Explorer::Impl {
   /// in place towards the next segment: slow at corners, but never leaving the checked edges.
   std::optional<Trajectory> refine(const FlatState& s, const std::vector<Vec3>& waypoints_W) const {
     if (!atRest(s) || waypoints_W.size() < 2) return std::nullopt;
-    Trajectory t = Trajectory::hoverTurn(s.p_W, s.yaw, s.yaw, options.yaw_rate_max, s.time);
+    Trajectory t = holdAt(s.p_W, s.yaw, s.time);
     double yaw = s.yaw;
     for (std::size_t i = 1; i < waypoints_W.size(); ++i) {
       const Vec3 a = i == 1 ? s.p_W : waypoints_W[i - 1];
@@ -225,15 +231,20 @@ struct Explorer::Impl {
 
   PlanResult startup(const FlatState& s) {
     started = true;
-    const double r0 = options.startup.free_radius.value_or(options.vehicle_radius);
-    if (r0 > 0.0) map.setFreeSphere(s.p_W, r0);
+    const double r0 = options.startup.free_radius.value_or(2.0 * options.vehicle_radius);
+    if (r0 > 0.0) {
+      const InsertResult declared = map.setFreeSphere(s.p_W, r0);
+      const FrontierUpdate update = frontier.update(declared.changed);
+      for (const VoxelIndex& v : update.F_new) f_new_since_plan.push_back(map.centerOf(v));
+      clusters.update(update);
+    }
     detail::require(map.isSphereFree(s.p_W, options.vehicle_radius),
                     "Explorer start " + detail::toString(s.p_W) +
                         " is inside an obstacle or outside the exploration volume");
     graph.addNode(map, s.p_W, s.yaw, s.time);
     if (options.startup.spin_angle > 0.0 && atRest(s)) {
       // Turn in place in up to three legs (a single smooth turn takes the short way round).
-      Trajectory t = Trajectory::hoverTurn(s.p_W, s.yaw, s.yaw, options.yaw_rate_max, s.time);
+      Trajectory t = holdAt(s.p_W, s.yaw, s.time);
       const int legs = static_cast<int>(std::ceil(options.startup.spin_angle / 2.5));
       for (int k = 1; k <= legs; ++k) {
         t.appendYawTurn(s.yaw + options.startup.spin_angle * k / legs, options.yaw_rate_max);
@@ -272,6 +283,7 @@ struct Explorer::Impl {
         const EntryIndex e{static_cast<int>(k / lp.G_L.cols()), static_cast<int>(k % lp.G_L.cols())};
         if (!(lp.G_L(e.pitch, e.yaw) > 0.0)) break;
         if (auto t = localTrajectory(s, placed, e)) {
+          turns_in_place = 0;
           trajectory = *t;
           mode = ExplorerMode::Local;
           next_plan_time = s.time + options.replan_fraction * placed.firstStepDuration();
@@ -280,12 +292,57 @@ struct Explorer::Impl {
         }
       }
     }
+    if (log) {
+      int counts[4] = {0, 0, 0, 0};
+      for (EntryState e : lp.states) ++counts[static_cast<int>(e)];
+      log("local plan at " + detail::toString(s.p_W) + " yaw " + detail::toString(s.yaw) + ": " +
+          toString(lp.status) + ", entries yaw-rate " + std::to_string(counts[0]) + " first-blocked " +
+          std::to_string(counts[1]) + " no-second " + std::to_string(counts[2]) + " clear " +
+          std::to_string(counts[3]) + ", F_new " + std::to_string(f_new_since_plan.size()));
+    }
     const Trigger trigger = lp.status == LocalPlanStatus::DeadEnd          ? Trigger::DeadEnd
                             : lp.status == LocalPlanStatus::Blocked        ? Trigger::Blocked
                                                                            : Trigger::CollisionAhead;
     f_new_since_plan.clear();
+    if (atRest(s) && turns_in_place < 2) {
+      if (auto r = turnTowardsOpenSpace(s, trigger)) return *r;
+    }
+    turns_in_place = 0;
     say(std::string("local exploration stopped: ") + toString(trigger));
     return planGlobal(s, trigger);
+  }
+
+  /// At rest, the Peacock fan only covers the current heading. Before leaving local
+  /// exploration, try the fan at seven other headings (every 45 degrees) against the frontier
+  /// cells within r_max, and turn in place to the best heading that has a clear entry. The turn
+  /// itself never leaves the vehicle's (checked) ball.
+  std::optional<PlanResult> turnTowardsOpenSpace(const FlatState& s, Trigger why) {
+    if (!map.isSphereFree(s.p_W, options.vehicle_radius)) return std::nullopt;
+    std::vector<Vec3> nearby;
+    for (const VoxelIndex& v : frontier.cells()) {
+      const Vec3 c = map.centerOf(v);
+      if ((c - s.p_W).norm() <= options.max_range) nearby.push_back(c);
+    }
+    const FrontierInViewQuery anything = [] { return true; };
+    double best_score = 0.0, best_yaw = s.yaw;
+    for (int k = 1; k < 8; ++k) {
+      FlatState c = s;
+      c.yaw = wrapAngle(s.yaw + k * 0.7853981633974483);
+      const LocalPlanResult lp = local.plan(map, bank.placeFrom(c), nearby, anything);
+      if (!lp.chosen) continue;
+      const double score = lp.G_L.maxCoeff();
+      if (score > best_score) {
+        best_score = score;
+        best_yaw = c.yaw;
+      }
+    }
+    if (!(best_score > 0.0)) return std::nullopt;
+    ++turns_in_place;
+    trajectory = Trajectory::hoverTurn(s.p_W, s.yaw, best_yaw, options.yaw_rate_max, s.time);
+    mode = ExplorerMode::Local;
+    next_plan_time = trajectory.endTime();
+    say("turning in place towards open space");
+    return result(PlanStatus::NewTrajectory, why);
   }
 
   /// Remembers that the cluster near `c_W` was the goal of a flight once more.
@@ -342,7 +399,7 @@ struct Explorer::Impl {
       return planHome(s);
     }
     mode = ExplorerMode::Finished;
-    trajectory = Trajectory::hoverTurn(s.p_W, s.yaw, s.yaw, options.yaw_rate_max, s.time);
+    trajectory = holdAt(s.p_W, s.yaw, s.time);
     next_plan_time = std::numeric_limits<double>::infinity();
     say("exploration finished: no reachable frontier cluster");
     return result(PlanStatus::Finished, Trigger::NoReachableFrontier);
@@ -388,7 +445,7 @@ struct Explorer::Impl {
       }
     }
     mode = ExplorerMode::Finished;
-    trajectory = Trajectory::hoverTurn(s.p_W, s.yaw, s.yaw, options.yaw_rate_max, s.time);
+    trajectory = holdAt(s.p_W, s.yaw, s.time);
     next_plan_time = std::numeric_limits<double>::infinity();
     say("exploration finished; no clear way home found, holding position");
     return result(PlanStatus::Finished, Trigger::NoReachableFrontier);

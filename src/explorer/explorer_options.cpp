@@ -20,6 +20,19 @@ ExplorerOptions ExplorerOptions::resolved() const {
   o.peacock.yaw_rate_max = yaw_rate_max;
   o.peacock.fov_horizontal = camera.horizontalFov();
   o.peacock.fov_vertical = camera.verticalFov();
+  if (!peacock_yaw_spread) {
+    // The widest first-step fan (up to 0.6 rad) whose outermost step keeps yaw_rate_max.
+    for (double spread = 0.6; spread > 0.04; spread -= 0.05) {
+      o.peacock.yaw_spread = spread;
+      try {
+        o.peacock.validate();
+        break;
+      } catch (const Error&) {
+      }
+    }
+  } else {
+    o.peacock.yaw_spread = *peacock_yaw_spread;
+  }
   o.local.vehicle_radius = vehicle_radius;
   o.local.yaw_rate_max = yaw_rate_max;
   o.graph.r_max = max_range;

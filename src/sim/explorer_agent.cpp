@@ -1,3 +1,6 @@
+#include <cstdio>
+#include <cstdlib>
+
 #include "real/explorer.hpp"
 #include "real/sim/agent.hpp"
 
@@ -7,7 +10,12 @@ namespace {
 
 class ExplorerAgent final : public Agent {
  public:
-  explicit ExplorerAgent(const ExplorerOptions& options) : explorer_(options) {}
+  explicit ExplorerAgent(const ExplorerOptions& options) : explorer_(options) {
+    // REAL_EXPLORER_LOG=1 prints the Explorer's log lines to stderr (for debugging runs).
+    if (const char* env = std::getenv("REAL_EXPLORER_LOG"); env && *env == '1') {
+      explorer_.setLogCallback([](const std::string& line) { std::fprintf(stderr, "[explorer] %s\n", line.c_str()); });
+    }
+  }
 
   std::string name() const override { return explorer_.options().loop_closing ? "real" : "real-nolc"; }
 

@@ -23,6 +23,7 @@ real::ExplorerOptions optionsFor(const real::Aabb& bounds) {
   o.v_max = 1.0;
   // A small image keeps the tests fast; the field of view is the paper's.
   o.camera = real::PinholeCamera::fromFov(M_PI / 2, 67.5 * M_PI / 180, 48, 36, 6.0);
+  o.map.clear_no_return = true;  // the toy sensor has no return only when nothing is in range
   return o;
 }
 

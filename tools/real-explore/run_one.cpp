@@ -57,6 +57,10 @@ sim::RunRecord runOne(const RunRequest& request, const ProgressCallback& progres
   options.trajectory_length = scenario.trajectory_length;
   options.resolution = scenario.resolution;
   options.camera = scenario.camera();
+  // The simulated camera reports "no return" only when no surface lies within its range, so
+  // clearing those rays is the truth here (on a real camera a missing return may be a dark or
+  // shiny surface, which is why the library's default is off).
+  options.map.clear_no_return = true;
   if (request.config_path) options = loadExplorerOptions(*request.config_path, options);
   options.v_max = request.v_max;
   if (request.planner == "real-nolc") options.loop_closing = false;

@@ -22,7 +22,11 @@ namespace real {
 /// once around at the yaw-rate limit so the camera sees all around before the first flight.
 /// Neither step loosens the clearance rule: it is applied unchanged from the first trajectory on.
 struct StartupOptions {
-  /// [m] radius of the take-off ball declared free; defaults to the vehicle radius (0 = none).
+  /// [m] radius of the take-off ball declared free (only its Unknown voxels; 0 = none).
+  /// Default: twice the vehicle radius. The camera cannot see the space just below and beside
+  /// itself (a 67.5 deg vertical field of view at 1 m height first meets the floor 1.5 m
+  /// ahead), yet the first trajectory's clearance ball reaches into it; the vehicle took off
+  /// through that space, so it is empty.
   std::optional<double> free_radius;
   /// [rad] how far to turn in place before the first local plan (0 = none). 2 pi by default.
   double spin_angle = 6.283185307179586;
@@ -70,11 +74,23 @@ struct ExplorerOptions {
   StartupOptions startup;
   OccupancyMapOptions map;            ///< bounds, resolution and max_range are overwritten
   FrontierClusterOptions clusters;
-  PeacockOptions peacock;             ///< v_max, trajectory_length, yaw_rate_max overwritten
+  /// Peacock options; v_max, trajectory_length, yaw_rate_max and the FoV are overwritten.
+  /// The second-step fan defaults to +-1.2 rad: second steps are only checked, never flown
+  /// (III.D), so a wide fan lets the score see a corridor turning a corner ahead.
+  PeacockOptions peacock = widePeacock();
+  /// [rad] first-step yaw spread; unset = the widest (<= 0.6 rad, in 0.05 steps) whose
+  /// outermost first step keeps yaw_rate_max at v_max (PeacockOptions::validate decides).
+  std::optional<double> peacock_yaw_spread;
   LocalPlannerOptions local;          ///< vehicle_radius, yaw_rate_max overwritten
   PoseGraphOptions graph;             ///< r_max, vehicle_radius overwritten
   GlobalPlannerOptions global;
   LoopClosingOptions loop;            ///< enabled, r_max and v_max overwritten
+
+  static PeacockOptions widePeacock() {
+    PeacockOptions p;
+    p.second_yaw_spread = 1.2;
+    return p;
+  }
 
   static Eigen::Isometry3d defaultCameraMount() {
     Eigen::Isometry3d T = Eigen::Isometry3d::Identity();

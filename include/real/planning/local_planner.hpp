@@ -9,6 +9,7 @@
 
 #include "real/core/types.hpp"
 #include "real/map/map_view.hpp"
+#include "real/trajectory/peacock_bank.hpp"
 
 namespace real {
 
@@ -71,6 +72,14 @@ struct PeacockSamples {
   /// samples, or two consecutive samples further apart than max_sample_gap.
   void validate() const;
 };
+
+/// The placed Peacock bank as PeacockSamples (every second step evaluated; for drawing, tests,
+/// or a caller that edits the samples). Per first step: its samples in W, Δψ = end heading -
+/// current heading, and the peak |ψ̇| of the yaw it will fly (velocity heading, or placeFrom's
+/// smooth profile) over the sample instants and the midpoints between them. sample_reach is
+/// maxGap() / 2 + A dt^2 / 8, with A a bound on |p''| from the coefficients and dt the sampling
+/// interval: the chord bound alone would miss the bulge of a curved step between two samples.
+PeacockSamples samplesFromBank(const PlacedPeacockBank& placed);
 
 /// What the local planner found, as the flowchart of Fig. 2 needs it.
 ///
@@ -147,6 +156,14 @@ class LocalPlanner {
   /// Throws real::Error on an inconsistent bank, a non-finite frontier cell or an empty
   /// `f_map_in_view` callback.
   LocalPlanResult plan(const MapView& map, const PeacockSamples& bank,
+                       const std::vector<Vec3>& f_new_W,
+                       const FrontierInViewQuery& f_map_in_view) const;
+
+  /// The same on the placed Peacock bank (PeacockBank::place / placeFrom): what the Explorer
+  /// calls every planning step. Same result as plan(map, samplesFromBank(bank), ...), but the
+  /// second steps of blocked first steps are never evaluated. Throws real::Error on a
+  /// non-finite frontier cell or an empty `f_map_in_view` callback.
+  LocalPlanResult plan(const MapView& map, const PlacedPeacockBank& bank,
                        const std::vector<Vec3>& f_new_W,
                        const FrontierInViewQuery& f_map_in_view) const;
 
