@@ -1,53 +1,20 @@
 // The simulation loop behind `real-explore run`: scenario -> world -> planner -> simulate().
 #include "real-explore/run_one.hpp"
 
-#include <filesystem>
 #include <memory>
 
+#include "real-explore/scenario_request.hpp"
 #include "real/explorer.hpp"
 #include "real/io/options_yaml.hpp"
-#include "real/sim/builtin_worlds.hpp"
 #include "real/sim/scenario.hpp"
 #include "real/sim/simulation.hpp"
-#include "real/sim/world_loader.hpp"
 
 namespace real::tool {
 
-namespace {
-
-/// The scenario the request describes: a scenario file, a world file, or the built-in maze,
-/// with every command-line override applied.
-sim::Scenario scenarioOf(const RunRequest& request, sim::World& world) {
-  sim::Scenario scenario;
-  if (request.scenario_path) {
-    scenario = sim::loadScenario(*request.scenario_path);
-    if (!request.world_path) world = sim::loadScenarioWorld(scenario);
-  } else if (!request.world_path) {
-    sim::BuiltinWorld maze = sim::builtinMaze(1);
-    scenario = maze.scenario;
-    world = std::move(maze.world);
-  }
-  if (request.world_path) {
-    std::vector<std::string> paths = request.model_paths;
-    if (request.scenario_path) paths.insert(paths.end(), scenario.model_paths.begin(), scenario.model_paths.end());
-    world = sim::loadWorld(*request.world_path, paths);
-    scenario.world = *request.world_path;
-  }
-  scenario.name = worldName(request);
-  if (request.bounds) scenario.bounds = *request.bounds;
-  if (request.start) {
-    scenario.start_p_W = request.start->p_W;
-    scenario.start_yaw = request.start->yaw;
-  }
-  scenario.validate();
-  return scenario;
-}
-
-}  // namespace
 
 sim::RunRecord runOne(const RunRequest& request, const ProgressCallback& progress) {
-  sim::World world;
-  const sim::Scenario scenario = scenarioOf(request, world);
+  const sim::Scenario scenario = resolveScenario(request);
+  const sim::World world = sim::loadScenarioWorld(scenario);
 
   // Planner options: the scenario's Table I values, then the --config file, then --vmax.
   ExplorerOptions options;
