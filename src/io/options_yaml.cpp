@@ -114,26 +114,26 @@ struct Reader {
 };
 
 struct Writer {
-  YAML::Node root;
+  YAML::Node root = YAML::Node(YAML::NodeType::Map);
 
-  YAML::Node slot(const std::string& key) {
-    std::vector<std::string> parts;
-    std::stringstream ss(key);
-    for (std::string p; std::getline(ss, p, '.');) parts.push_back(p);
-    YAML::Node n = root;
-    for (std::size_t i = 0; i + 1 < parts.size(); ++i) n.reset(n[parts[i]]);
-    return n[parts.back()];
-  }
   template <typename T>
   void operator()(const std::string& key, const T& value) {
-    YAML::Node n = slot(key);
+    YAML::Node v;
     if constexpr (std::is_same_v<T, Vec3>) {
-      n.SetStyle(YAML::EmitterStyle::Flow);
-      for (int i = 0; i < 3; ++i) n.push_back(value(i));
+      v = YAML::Node(YAML::NodeType::Sequence);
+      v.SetStyle(YAML::EmitterStyle::Flow);
+      for (int i = 0; i < 3; ++i) v.push_back(value(i));
     } else if constexpr (std::is_same_v<T, std::optional<double>>) {
-      if (value) n = *value; else n = YAML::Node(YAML::NodeType::Null);
+      v = value ? YAML::Node(*value) : YAML::Node(YAML::NodeType::Null);
     } else {
-      n = value;
+      v = YAML::Node(value);
+    }
+    // Keys have at most one dot ("section.field").
+    const std::size_t dot = key.find('.');
+    if (dot == std::string::npos) {
+      root[key] = v;
+    } else {
+      root[key.substr(0, dot)][key.substr(dot + 1)] = v;
     }
   }
 };
