@@ -63,13 +63,16 @@ struct PeacockSamples {
   /// Samples of second step (i, j, b), index (i * yaw_count + j) * second_count + b; each starts
   /// at (or next to) the end point of its first step.
   std::vector<std::vector<Vec3>> second_points_W;
-  /// [m] bound on the ARC LENGTH of the curve between any two consecutive samples (a chord
-  /// bound is not enough; see the proof in local_planner.cpp). Must be > 0.
-  double max_sample_gap = 0.0;
+  /// [m] every point of every trajectory curve lies within this distance of one of its samples
+  /// (e.g. half the largest arc length between consecutive samples; half the largest chord is
+  /// NOT enough on a curved step, see samplesFromBank and the proof in local_planner.cpp).
+  /// Sample spheres get radius vehicle_radius + sample_reach. Must be > 0.
+  double sample_reach = 0.0;
 
   int entryCount() const { return pitch_count * yaw_count; }
   /// Throws real::Error naming what is inconsistent: sizes, non-finite points, fewer than two
-  /// samples, or two consecutive samples further apart than max_sample_gap.
+  /// samples, or two consecutive samples more than 2 sample_reach apart (then the midpoint of
+  /// their chord, and so some point of the curve near it, would be out of reach).
   void validate() const;
 };
 
@@ -140,7 +143,7 @@ using FrontierInViewQuery = std::function<bool()>;
 ///
 /// "Clear" means every point of the trajectory curve keeps `vehicle_radius` from every voxel
 /// that is not known Free inside V (unknown is never clear). It is decided by testing the
-/// sphere of radius vehicle_radius + max_sample_gap / 2 at every sample, in MapView's sense of
+/// sphere of radius vehicle_radius + sample_reach at every sample, in MapView's sense of
 /// a free sphere, which provably misses no voxel (local_planner.cpp). Work is shared: the start point,
 /// common to all first steps, is checked once; the second steps of a first step are checked
 /// only when it is clear and skip their first sample when it is that first step's (checked)
