@@ -91,7 +91,6 @@ TEST_CASE("Loop-closing never happens when disabled", "[explorer]") {
 TEST_CASE("Consecutive plans join continuously up to jerk and keep within v_max", "[explorer]") {
   const ToyWorld world{real::Aabb{Vec3(0, 0, 0), Vec3(22, 3, 3)}, {}};
   real::Explorer explorer(optionsFor(world.room));
-  ToyHost host{world, explorer};
   // Record each new trajectory's start against the state it was planned from.
   double t = 0.0, next_plan = 0.0;
   real::FlatState state = restAt(Vec3(3, 1.5, 1.5));

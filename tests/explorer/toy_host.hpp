@@ -71,6 +71,8 @@ struct PlanRecord {
 
 /// Flies the Explorer in `world` from `start` until it finishes or `max_time` passes.
 struct ToyHost {
+  ToyHost(const ToyWorld& w, Explorer& e) : world(w), explorer(e) {}
+
   const ToyWorld& world;
   Explorer& explorer;
   std::vector<PlanRecord> plans;
