@@ -77,6 +77,7 @@ struct ExplorerDiagnostics {
   std::size_t edges = 0;
   std::size_t frames = 0;
   int loop_closures_started = 0;
+  int escapes = 0;              ///< escape moves made (planning/escape.hpp)
   Trigger last_trigger = Trigger::None;
   std::string last_reason;      ///< one sentence on the last mode change
 };

@@ -9,6 +9,7 @@
 #include <numeric>
 
 #include "real/planning/astar.hpp"
+#include "real/planning/escape.hpp"
 #include "real/trajectory/braking.hpp"
 #include "real/trajectory/min_snap_segment.hpp"
 #include "real/planning/trajectory_check.hpp"
@@ -108,9 +109,16 @@ struct Explorer::Impl {
   /// Pose-graph node where the current global flight ends, and the cluster it serves.
   Vec3 goal_W = Vec3::Zero();
   std::optional<Vec3> target_cluster_W;
-  std::vector<std::pair<Vec3, int>> cluster_visits;  ///< cluster centres reached, and how often
+  struct ClusterVisits {
+    Vec3 p_W;             ///< [m] centre of the cluster that was a goal
+    int count = 0;        ///< how often, since the graph last came nearer to it
+    double nearest_node;  ///< [m] distance to the nearest graph node at the last visit
+  };
+  std::vector<ClusterVisits> cluster_visits;
   bool pending_discontinuity = false;
   int turns_in_place = 0;  ///< consecutive turns in place without a local step in between
+  /// Set when local exploration stopped while moving: the plan after the brake is global.
+  std::optional<Trigger> global_pending;
 
   void say(const std::string& s) {
     diag.last_reason = s;
@@ -284,6 +292,7 @@ struct Explorer::Impl {
         if (!(lp.G_L(e.pitch, e.yaw) > 0.0)) break;
         if (auto t = localTrajectory(s, placed, e)) {
           turns_in_place = 0;
+          global_pending.reset();
           trajectory = *t;
           mode = ExplorerMode::Local;
           next_plan_time = s.time + options.replan_fraction * placed.firstStepDuration();
@@ -304,6 +313,7 @@ struct Explorer::Impl {
                             : lp.status == LocalPlanStatus::Blocked        ? Trigger::Blocked
                                                                            : Trigger::CollisionAhead;
     f_new_since_plan.clear();
+    if (auto r = tryEscape(s, trigger)) return *r;
     if (atRest(s) && turns_in_place < 2) {
       if (auto r = turnTowardsOpenSpace(s, trigger)) return *r;
     }
@@ -345,17 +355,51 @@ struct Explorer::Impl {
     return result(PlanStatus::NewTrajectory, why);
   }
 
-  /// Remembers that the cluster near `c_W` was the goal of a flight once more.
-  int visit(const Vec3& c_W) {
-    for (auto& [p, n] : cluster_visits) {
-      if ((p - c_W).norm() < 1.5) return ++n;
-    }
-    cluster_visits.emplace_back(c_W, 1);
-    return 1;
+  /// At rest with the vehicle's ball (plus the trajectory check's margin) no longer free, e.g. a
+  /// later frame labelled a voxel inside it occupied, nothing is clear from here: move straight
+  /// out, never closer to any non-free voxel than now (planning/escape.hpp). nullopt when the
+  /// ball is free or no such move exists.
+  std::optional<PlanResult> tryEscape(const FlatState& s, Trigger why) {
+    if (!atRest(s)) return std::nullopt;
+    // isTrajectoryClear checks balls of radius + 0.505 gap + 1 mm (gap <= 0.1 m): a start with
+    // less clearance than that fails every check, so the escape aims for it.
+    const double check_radius = options.vehicle_radius + 0.06;
+    const EscapeResult e = planEscape(map, s, check_radius, options.escape);
+    if (e.status != EscapeStatus::Found) return std::nullopt;
+    trajectory = e.trajectory;
+    mode = ExplorerMode::Local;
+    next_plan_time = trajectory.endTime();
+    ++diag.escapes;
+    say("vehicle ball no longer free (clearance " + detail::toString(e.start_clearance) +
+        " m): escaping to " + detail::toString(e.goal_W));
+    return result(PlanStatus::NewTrajectory, why);
   }
-  int visits(const Vec3& c_W) const {
-    for (const auto& [p, n] : cluster_visits) {
-      if ((p - c_W).norm() < 1.5) return n;
+
+  /// [m] distance from c_W to the nearest graph node, r_max when none is within r_max.
+  double nearestNodeDistance(const Vec3& c_W) const {
+    double d = options.max_range;
+    for (std::size_t k : graph.nodesWithin(c_W, options.max_range)) d = std::min(d, (graph.node(k).p_W - c_W).norm());
+    return d;
+  }
+  /// Remembers that the cluster near `c_W` was the goal of a flight once more.
+  void visit(const Vec3& c_W) {
+    for (ClusterVisits& v : cluster_visits) {
+      if ((v.p_W - c_W).norm() >= 1.5) continue;
+      ++v.count;
+      v.nearest_node = nearestNodeDistance(c_W);
+      return;
+    }
+    cluster_visits.push_back(ClusterVisits{c_W, 1, nearestNodeDistance(c_W)});
+  }
+  /// How often the cluster near `c_W` was a goal. A give-up is not for ever: once the graph has
+  /// a node at least one node spacing nearer to the cluster than at the last visit (new sight
+  /// lines, new edges towards it) the count starts again. Nearer by a fixed step within r_max
+  /// bounds how often that can happen.
+  int visits(const Vec3& c_W) {
+    for (ClusterVisits& v : cluster_visits) {
+      if ((v.p_W - c_W).norm() >= 1.5) continue;
+      if (v.count > 0 && nearestNodeDistance(c_W) <= v.nearest_node - options.graph.node_spacing) v.count = 0;
+      return v.count;
     }
     return 0;
   }
@@ -375,6 +419,15 @@ struct Explorer::Impl {
       gp = real::planGlobal(map, graph, s, targets, options.global);
     }
     diag.global_ms = msSince(t0);
+    if (log) {
+      int counts[3] = {0, 0, 0};
+      for (const GlobalCandidate& c : gp.candidates) ++counts[static_cast<int>(c.status)];
+      log("t " + detail::toString(s.time) + " global plan at " + detail::toString(s.p_W) + ": " + std::to_string(clusters.clusters().size()) +
+          " clusters, " + std::to_string(targets.size()) + " targets (reachable " + std::to_string(counts[0]) +
+          ", no node in sight " + std::to_string(counts[1]) + ", unreachable " + std::to_string(counts[2]) +
+          "), status " + std::to_string(static_cast<int>(gp.status)) + ", graph " +
+          std::to_string(graph.size()) + " nodes");
+    }
     if (gp.status == GlobalPlanStatus::Ok) {
       if (auto t = refinedPath(s, gp.path.waypoints_W, gp.final_yaw)) {
         trajectory = *t;
@@ -387,14 +440,23 @@ struct Explorer::Impl {
         r.graph_path_W = gp.path.waypoints_W;
         return r;
       }
-      // No clear refinement from the moving state: stop first, then plan from rest.
-      if (!atRest(s)) return brakeThenReplan(s, why);
+      // No clear refinement from the moving state: stop first, then plan again from rest.
+      if (!atRest(s)) return brakeThenGlobal(s, why);
+      if (auto r = tryEscape(s, why)) return *r;  // the start itself was too close to a wall
       say("global path found but no clear refinement; giving up on its cluster");
       visit(gp.target_centre_W);
       visit(gp.target_centre_W);
       return holdAndRetry(s, why);
     }
-    if (!atRest(s)) return brakeThenReplan(s, why);
+    if (!atRest(s)) return brakeThenGlobal(s, why);
+    if (gp.status == GlobalPlanStatus::StartNotConnected) {
+      // Not the end of exploration (frontier may be left): the graph is out of reach from this
+      // position only. Move out if the ball is blocked, else turn in place and look again; a
+      // host that sees no progress for long decides the run is stuck.
+      if (auto r = tryEscape(s, why)) return *r;
+      say("no graph node reachable from here; turning in place to look again");
+      return holdAndRetry(s, why);
+    }
     if (options.return_home && mode != ExplorerMode::ReturnHome && graph.size() > 1) {
       return planHome(s);
     }
@@ -405,18 +467,31 @@ struct Explorer::Impl {
     return result(PlanStatus::Finished, Trigger::NoReachableFrontier);
   }
 
-  PlanResult brakeThenReplan(const FlatState& s, Trigger why) {
-    // The current trajectory always ends with a checked brake; keep it when it is the one
-    // being flown, otherwise brake now.
-    if (!trajectory.empty() && s.time <= trajectory.endTime() &&
-        (trajectory.sample(s.time).p_W - s.p_W).norm() <= options.tracking_tolerance) {
+  /// Local exploration stopped while moving: brake, and make the plan at rest a global one.
+  /// Without this the decision was lost: the plan at rest ran the local planner again, which
+  /// found a sliver of frontier nearby (or turned in place towards it), and the vehicle dithered
+  /// in explored space instead of flying to the frontier the global planner had chosen.
+  PlanResult brakeThenGlobal(const FlatState& s, Trigger why) {
+    global_pending = why;
+    // A local trajectory is one Peacock step and a checked brake: keep it when it is the one
+    // being flown and its rest is still clear. A global, loop-closing or home flight goes on for
+    // the whole graph path, possibly the very path found blocked: brake now instead.
+    const bool on_track = !trajectory.empty() && s.time <= trajectory.endTime() &&
+                          (trajectory.sample(s.time).p_W - s.p_W).norm() <= options.tracking_tolerance;
+    const auto restClear = [&] { return isTrajectoryClear(map, trajectory.from(s.time), options.vehicle_radius); };
+    if (on_track && mode == ExplorerMode::Local && restClear()) {
       next_plan_time = trajectory.endTime();
       return result(PlanStatus::Unchanged, why);
     }
     if (auto b = brakeFrom(s)) {
+      mode = ExplorerMode::Local;
       trajectory = *b;
       next_plan_time = trajectory.endTime();
       return result(PlanStatus::NewTrajectory, why);
+    }
+    if (on_track && restClear()) {
+      next_plan_time = trajectory.endTime();
+      return result(PlanStatus::Unchanged, why);
     }
     // Nothing clear at all (the map changed under the vehicle): hold position.
     return holdAndRetry(s, why);
@@ -535,6 +610,10 @@ struct Explorer::Impl {
           next_plan_time = trajectory.endTime();
           r = result(PlanStatus::Unchanged, Trigger::None);
         }
+      } else if (mode == ExplorerMode::Local && global_pending && s.time >= trajectory.endTime() - 1e-9) {
+        const Trigger why = *global_pending;
+        global_pending.reset();
+        r = planGlobal(s, why);
       } else if (mode == ExplorerMode::Local) {
         std::optional<PlanResult> lc;
         if (node && options.loop_closing) lc = tryLoopClosing(s, *node);

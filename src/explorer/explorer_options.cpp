@@ -61,6 +61,7 @@ void ExplorerOptions::validate() const {
                                              std::to_string(min_cluster_size));
   detail::require(max_cluster_visits >= 1, "ExplorerOptions.max_cluster_visits must be >= 1, got " +
                                                std::to_string(max_cluster_visits));
+  escape.validate();
   camera.validate();
   detail::require(T_BC.matrix().allFinite(), "ExplorerOptions.T_BC must be finite");
   startup.validate();

@@ -39,6 +39,10 @@ void visitFields(ExplorerOptions& o, CameraFields& cam, F&& f) {
   f("abort_new_frontier", o.abort_new_frontier);
   f("min_cluster_size", o.min_cluster_size);
   f("max_cluster_visits", o.max_cluster_visits);
+  f("escape.max_distance", o.escape.max_distance);
+  f("escape.step", o.escape.step);
+  f("escape.headings", o.escape.headings);
+  f("escape.speed", o.escape.speed);
   f("camera.width", cam.width);
   f("camera.height", cam.height);
   f("camera.h_fov_deg", cam.h_fov_deg);

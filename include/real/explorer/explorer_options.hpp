@@ -7,6 +7,7 @@
 #include "real/map/frontier.hpp"
 #include "real/map/frontier_clusters.hpp"
 #include "real/map/occupancy_map.hpp"
+#include "real/planning/escape.hpp"
 #include "real/planning/global_planner.hpp"
 #include "real/planning/local_planner.hpp"
 #include "real/planning/loop_closing.hpp"
@@ -67,8 +68,11 @@ struct ExplorerOptions {
   int abort_new_frontier = 8;
   /// [cells] clusters smaller than this are not global targets.
   int min_cluster_size = 4;
-  /// A cluster whose paired node was reached this many times without local exploration
-  /// resuming is given up (its frontier cannot be seen from the graph).
+  /// A cluster whose paired node was reached this many times (or whose path had no clear
+  /// trajectory) is given up (its frontier cannot be seen from the graph), until the graph has
+  /// a node at least graph.node_spacing nearer to it than at the last visit: then it is a
+  /// candidate again. (A give-up used to be for ever; in the maze that left whole clusters in
+  /// the west unexplored after two failed attempts early on.)
   int max_cluster_visits = 2;
 
   StartupOptions startup;
@@ -84,6 +88,8 @@ struct ExplorerOptions {
   LocalPlannerOptions local;          ///< vehicle_radius, yaw_rate_max overwritten
   PoseGraphOptions graph;             ///< r_max, vehicle_radius overwritten
   GlobalPlannerOptions global;
+  /// The recovery move when a frame labels a voxel inside the vehicle's ball occupied.
+  EscapeOptions escape;
   LoopClosingOptions loop;            ///< enabled, r_max and v_max overwritten
 
   static PeacockOptions widePeacock() {
