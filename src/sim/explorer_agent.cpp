@@ -62,6 +62,18 @@ class ExplorerAgent final : public Agent {
 
 }  // namespace
 
+ExplorerOptions scenarioExplorerOptions(const Scenario& scenario, int width, int height) {
+  ExplorerOptions options;
+  options.bounds = scenario.bounds;
+  options.yaw_rate_max = scenario.yaw_rate_max;
+  options.max_range = scenario.max_range;
+  options.trajectory_length = scenario.trajectory_length;
+  options.resolution = scenario.resolution;
+  options.camera = scenario.camera(width, height);
+  options.map.clear_no_return = true;
+  return options;
+}
+
 std::unique_ptr<Agent> makeExplorerAgent(const ExplorerOptions& options) {
   return std::make_unique<ExplorerAgent>(options);
 }

@@ -6,6 +6,7 @@
 
 #include "real/map/depth_image.hpp"
 #include "real/sim/ground_truth.hpp"
+#include "real/sim/metrics.hpp"
 
 namespace real::sim {
 
@@ -60,7 +61,12 @@ RunRecord simulate(const SimulationTask& task, Agent& agent, const SimulationOpt
   detail::require(truth.status() == GroundTruthStatus::Ok,
                   "SimulationTask.start_W " + detail::toString(task.start_W) +
                       " is inside an obstacle (less than the clearance from the world or V's faces)");
-  rec.explorable_volume_m3 = truth.explorableVolume();
+  // Every metric (coverage times, the stuck rule, path length, APE, loop closures, outcome)
+  // has one definition: MetricsRecorder's. The loop only feeds it.
+  MetricsOptions metrics_options;
+  metrics_options.stuck_time = options.stuck_time;
+  metrics_options.min_progress = options.stuck_progress;
+  MetricsRecorder metrics(truth.explorableVolume(), 0.0, metrics_options);
 
   CollisionOptions collision_options;
   collision_options.radius = options.body_radius;
@@ -86,34 +92,19 @@ RunRecord simulate(const SimulationTask& task, Agent& agent, const SimulationOpt
 
   const double frame_period = 1.0 / options.sensor_rate;
   double t = 0.0, next_frame = 0.0, next_plan = 0.0, next_sample = 0.0;
-  double best_coverage = 0.0, last_progress_t = 0.0;
-  double ape_sq_sum = 0.0;
-  std::size_t ape_count = 0;
   std::string mode = "startup";
-  bool done = false;
-  std::size_t loops_seen = 0;
+  double path_length = 0.0;
 
   const auto sampleTimeline = [&] {
     const Coverage c = truth.coverage(agent.map());
     const Pose4& est = estimator.estimate();
     const double ape = (est.p_W - true_pose.p_W).norm();
     rec.timeline.push_back(TimelineSample{t, c.coverage, ape});
-    rec.coverage = c.coverage;
-    rec.explored_volume_m3 = c.explored_volume_m3;
-    const auto mark = [&](std::optional<double>& slot, double level) {
-      if (!slot && c.coverage >= level) slot = t;
-    };
-    mark(rec.t90_s, 0.90);
-    mark(rec.t95_s, 0.95);
-    mark(rec.t99_s, 0.99);
-    if (c.coverage > best_coverage + options.stuck_progress) {
-      best_coverage = c.coverage;
-      last_progress_t = t;
-    }
+    metrics.recordCoverage(t, c.coverage, c.explored_volume_m3);
     if (progress) progress(Progress{t, c.coverage, mode, setpoint.v_W.norm()});
   };
 
-  while (!done) {
+  while (true) {
     if (t >= next_frame - 1e-9) {
       const Eigen::Isometry3d T_WC_true = cameraPoseFromBody(true_pose.p_W, true_pose.yaw);
       const Pose4 odom = composePose(D, true_pose);
@@ -123,8 +114,7 @@ RunRecord simulate(const SimulationTask& task, Agent& agent, const SimulationOpt
       const Pose4 est = estimator.estimate();
       rec.trajectory_gt.push_back(TimedPose{t, true_pose.p_W, true_pose.yaw});
       rec.trajectory_est.push_back(TimedPose{t, est.p_W, est.yaw});
-      ape_sq_sum += (est.p_W - true_pose.p_W).squaredNorm();
-      ++ape_count;
+      metrics.recordPose(t, true_pose.p_W, est.p_W);
     }
     if (t >= next_sample - 1e-9) {
       sampleTimeline();
@@ -136,7 +126,7 @@ RunRecord simulate(const SimulationTask& task, Agent& agent, const SimulationOpt
       const auto c0 = std::chrono::steady_clock::now();
       const AgentStep step = agent.plan(state);
       const double compute_s = seconds(c0, std::chrono::steady_clock::now());
-      (step.global_call ? rec.global_planning_ms : rec.local_planning_ms).push_back(compute_s * 1e3);
+      metrics.recordPlanning(step.global_call ? step.mode : std::string("local"), compute_s * 1e3);
       if (step.mode != mode) {
         rec.events.push_back(RunEvent{t, "mode", step.mode, true_pose.p_W});
         mode = step.mode;
@@ -147,20 +137,15 @@ RunRecord simulate(const SimulationTask& task, Agent& agent, const SimulationOpt
         rec.events.push_back(RunEvent{t, "global_path", step.mode, true_pose.p_W});
       }
       if (step.finished) {
-        rec.outcome = RunRecord::Outcome::Complete;
-        rec.exploration_time_s = t;
+        metrics.recordFinished(t);
         rec.events.push_back(RunEvent{t, "finished", "", true_pose.p_W});
         break;
       }
       next_plan = std::max(step.next_plan_time, t + options.step);
       if (options.time_mode == TimeMode::ChargeCompute) next_plan = std::max(next_plan, t + compute_s);
     }
-    if (t >= options.max_time) {
-      rec.outcome = RunRecord::Outcome::Timeout;
-      break;
-    }
-    if (t - last_progress_t >= options.stuck_time) {
-      rec.outcome = RunRecord::Outcome::Stuck;
+    if (t >= options.max_time) break;
+    if (metrics.stuck(t)) {
       rec.events.push_back(RunEvent{t, "stuck", "no coverage progress", true_pose.p_W});
       break;
     }
@@ -171,20 +156,21 @@ RunRecord simulate(const SimulationTask& task, Agent& agent, const SimulationOpt
     const Pose4 next_true = composePose(inverse(D), poseOf(setpoint));
     const double swept = (next_true.p_W - true_pose.p_W).norm();
     if (collision.capsuleCollides(true_pose.p_W, next_true.p_W, options.body_radius)) {
-      ++rec.collisions;
-      rec.outcome = RunRecord::Outcome::Collision;
+      metrics.recordCollision(t_next);
       rec.events.push_back(RunEvent{t_next, "collision", "", next_true.p_W});
       true_pose = next_true;
       t = t_next;
       break;
     }
-    rec.path_length_m += swept;
+    path_length += swept;
     true_pose = next_true;
     t = t_next;
+    metrics.recordPathLength(t, path_length);
     const PoseUpdate update = estimator.update(t, true_pose);
     // The odometry (planner) frame does not jump at loop closures; the reported estimate does.
     if (update.loop) {
       C = composePose(update.current_correction, C);
+      metrics.recordLoopClosure(t);
       rec.loop_closure_points.push_back(update.loop->p_true_W);
       rec.events.push_back(RunEvent{t, "loop_closure",
                                     "keyframe " + std::to_string(update.loop->current) + " -> " +
@@ -192,14 +178,10 @@ RunRecord simulate(const SimulationTask& task, Agent& agent, const SimulationOpt
                                     true_pose.p_W});
     }
     D = composePose(composePose(inverse(C), update.estimate), inverse(true_pose));
-    loops_seen = estimator.loopClosures().size();
   }
   sampleTimeline();
 
-  rec.sim_time_s = t;
-  rec.loop_closures = static_cast<int>(loops_seen);
-  rec.mean_speed_mps = t > 0.0 ? rec.path_length_m / t : 0.0;
-  if (ape_count > 0) rec.pose_rmse_m = std::sqrt(ape_sq_sum / static_cast<double>(ape_count));
+  metrics.fill(rec, t);
   agent.graph(rec.graph_nodes, rec.graph_edges);
   rec.wall_time_s = seconds(wall0, std::chrono::steady_clock::now());
   return rec;

@@ -6,6 +6,7 @@
 #include "real-explore/scenario_request.hpp"
 #include "real/explorer.hpp"
 #include "real/io/options_yaml.hpp"
+#include "real/sim/agent.hpp"
 #include "real/sim/scenario.hpp"
 #include "real/sim/simulation.hpp"
 
@@ -17,17 +18,7 @@ sim::RunRecord runOne(const RunRequest& request, const ProgressCallback& progres
   const sim::World world = sim::loadScenarioWorld(scenario);
 
   // Planner options: the scenario's Table I values, then the --config file, then --vmax.
-  ExplorerOptions options;
-  options.bounds = scenario.bounds;
-  options.yaw_rate_max = scenario.yaw_rate_max;
-  options.max_range = scenario.max_range;
-  options.trajectory_length = scenario.trajectory_length;
-  options.resolution = scenario.resolution;
-  options.camera = scenario.camera();
-  // The simulated camera reports "no return" only when no surface lies within its range, so
-  // clearing those rays is the truth here (on a real camera a missing return may be a dark or
-  // shiny surface, which is why the library's default is off).
-  options.map.clear_no_return = true;
+  ExplorerOptions options = sim::scenarioExplorerOptions(scenario);
   if (request.config_path) options = loadExplorerOptions(*request.config_path, options);
   options.v_max = request.v_max;
   if (request.planner == "real-nolc") options.loop_closing = false;

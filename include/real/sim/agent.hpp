@@ -18,6 +18,8 @@ struct ExplorerOptions;
 
 namespace real::sim {
 
+struct Scenario;
+
 /// What one planning call of an agent decided, in the simulator's terms.
 struct AgentStep {
   bool finished = false;        ///< the planner says exploration is complete
@@ -46,6 +48,13 @@ class Agent {
     edges.clear();
   }
 };
+
+/// The Explorer's options for a scenario: its Table I values (bounds, yaw rate, range,
+/// trajectory length, resolution), its camera at width x height px, and map.clear_no_return
+/// on, because the simulated camera reports "no return" only when no surface lies within
+/// its range (on a real camera a missing return may be a dark or shiny surface, which is why
+/// the library's default is off). Everything else keeps ExplorerOptions' defaults.
+ExplorerOptions scenarioExplorerOptions(const Scenario& scenario, int width = 160, int height = 120);
 
 /// REAL's Explorer as an agent ("real", or "real-nolc" when options.loop_closing is false).
 std::unique_ptr<Agent> makeExplorerAgent(const ExplorerOptions& options);

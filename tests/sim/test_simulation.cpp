@@ -1,0 +1,177 @@
+// The whole simulation loop (real::sim::simulate) with the REAL Explorer as the agent, on a
+// small generated maze: determinism, metrics that agree with the run's own records, safety,
+// and the errors a bad task gives.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+
+#include "real/explorer.hpp"
+#include "real/sim/agent.hpp"
+#include "real/sim/builtin_worlds.hpp"
+#include "real/sim/simulation.hpp"
+
+using real::Vec3;
+using namespace real::sim;
+
+namespace {
+
+std::uint64_t bits(double x) {
+  std::uint64_t b;
+  std::memcpy(&b, &x, sizeof b);
+  return b;
+}
+
+/// A 2 x 2-cell maze (8 x 8 x 3 m): big enough for a few corridors and a turn, small enough
+/// that 40 simulated seconds take a few seconds of CPU.
+const BuiltinWorld& smallMaze() {
+  static const BuiltinWorld maze = [] {
+    MazeOptions o;
+    o.cells_x = 2;
+    o.cells_y = 2;
+    return builtinMaze(3, o);
+  }();
+  return maze;
+}
+
+real::ExplorerOptions explorerOptions(const Scenario& scenario) {
+  real::ExplorerOptions o = scenarioExplorerOptions(scenario);
+  o.v_max = 1.5;
+  return o;
+}
+
+SimulationTask taskFor(const BuiltinWorld& w) {
+  SimulationTask task;
+  task.world_name = w.scenario.name;
+  task.world = &w.world;
+  task.bounds = w.scenario.bounds;
+  task.start_W = w.scenario.start_p_W;
+  task.start_yaw = w.scenario.start_yaw;
+  task.resolution = w.scenario.resolution;
+  task.v_max = 1.5;
+  return task;
+}
+
+RunRecord run(std::uint64_t seed, double max_time = 40.0) {
+  const BuiltinWorld& maze = smallMaze();
+  const real::ExplorerOptions options = explorerOptions(maze.scenario);
+  const auto agent = makeExplorerAgent(options);
+  SimulationOptions sim;
+  sim.max_time = max_time;
+  sim.seed = seed;
+  sim.camera.camera = options.camera;
+  sim.clearance = options.vehicle_radius;
+  return simulate(taskFor(maze), *agent, sim);
+}
+
+}  // namespace
+
+TEST_CASE("The same seed gives the same run, bit for bit", "[sim][simulation]") {
+  const RunRecord a = run(7);
+  const RunRecord b = run(7);
+  REQUIRE(a.trajectory_gt.size() == b.trajectory_gt.size());
+  REQUIRE(a.trajectory_gt.size() > 100);  // 40 s at the sensor rate: the loop really ran
+  for (std::size_t k = 0; k < a.trajectory_gt.size(); ++k) {
+    for (int i = 0; i < 3; ++i) {
+      REQUIRE(bits(a.trajectory_gt[k].p_W[i]) == bits(b.trajectory_gt[k].p_W[i]));
+      REQUIRE(bits(a.trajectory_est[k].p_W[i]) == bits(b.trajectory_est[k].p_W[i]));
+    }
+    REQUIRE(bits(a.trajectory_gt[k].yaw) == bits(b.trajectory_gt[k].yaw));
+  }
+  REQUIRE(a.events.size() == b.events.size());
+  for (std::size_t k = 0; k < a.events.size(); ++k) {
+    REQUIRE(a.events[k].kind == b.events[k].kind);
+    REQUIRE(a.events[k].detail == b.events[k].detail);
+    REQUIRE(bits(a.events[k].t) == bits(b.events[k].t));
+  }
+  REQUIRE(bits(a.coverage) == bits(b.coverage));
+  REQUIRE(bits(a.path_length_m) == bits(b.path_length_m));
+  REQUIRE(a.pose_rmse_m.has_value());
+  REQUIRE(bits(*a.pose_rmse_m) == bits(*b.pose_rmse_m));
+  REQUIRE(a.loop_closures == b.loop_closures);
+  REQUIRE(a.outcome == b.outcome);
+}
+
+TEST_CASE("A different seed changes the drift, not the world", "[sim][simulation]") {
+  const RunRecord a = run(7, 20.0);
+  const RunRecord b = run(8, 20.0);
+  REQUIRE(a.explorable_volume_m3 == b.explorable_volume_m3);
+  // The estimator's random walk is seeded: the estimated tracks must part somewhere.
+  bool differs = false;
+  const std::size_t n = std::min(a.trajectory_est.size(), b.trajectory_est.size());
+  for (std::size_t k = 0; k < n && !differs; ++k) {
+    differs = (a.trajectory_est[k].p_W - b.trajectory_est[k].p_W).norm() > 1e-9;
+  }
+  REQUIRE(differs);
+}
+
+TEST_CASE("The run's metrics agree with its own records and nothing collides", "[sim][simulation]") {
+  const RunRecord r = run(1);
+  INFO("outcome " << toString(r.outcome) << ", coverage " << r.coverage);
+  REQUIRE(r.collisions == 0);
+  REQUIRE(r.outcome != RunRecord::Outcome::Collision);
+  REQUIRE(r.sim_time_s > 0.0);
+  // The exploration made progress: the maze's first corridor is seen in 40 s.
+  REQUIRE(r.coverage > 0.2);
+  REQUIRE(r.coverage == r.timeline.back().coverage);
+  REQUIRE(r.explored_volume_m3 == Approx(r.coverage * r.explorable_volume_m3).epsilon(1e-9));
+
+  // Mean speed is the path length over the simulated time, and the path is at least as long
+  // as the polyline through the recorded true positions (a chord never exceeds its arc).
+  REQUIRE(r.mean_speed_mps == Approx(r.path_length_m / r.sim_time_s));
+  double chords = 0.0;
+  for (std::size_t k = 1; k < r.trajectory_gt.size(); ++k) {
+    chords += (r.trajectory_gt[k].p_W - r.trajectory_gt[k - 1].p_W).norm();
+  }
+  REQUIRE(r.path_length_m >= chords - 1e-9);
+  REQUIRE(r.mean_speed_mps <= 1.5 * 1.1);  // the Explorer's speed bound (tests/explorer)
+
+  // The pose RMSE is the root mean square of the recorded estimate errors.
+  double sq = 0.0;
+  for (std::size_t k = 0; k < r.trajectory_gt.size(); ++k) {
+    sq += (r.trajectory_est[k].p_W - r.trajectory_gt[k].p_W).squaredNorm();
+  }
+  REQUIRE(r.pose_rmse_m.has_value());
+  REQUIRE(*r.pose_rmse_m == Approx(std::sqrt(sq / static_cast<double>(r.trajectory_gt.size()))).epsilon(1e-9));
+
+  // Coverage times are the first timeline samples at or above each level.
+  const auto firstAt = [&](double level) -> std::optional<double> {
+    for (const TimelineSample& s : r.timeline) {
+      if (s.coverage >= level) return s.t;
+    }
+    return std::nullopt;
+  };
+  REQUIRE(r.t90_s == firstAt(0.90));
+  REQUIRE(r.t95_s == firstAt(0.95));
+
+  // Every planning call was timed, local or global.
+  REQUIRE(!r.local_planning_ms.empty());
+  std::size_t loops = 0;
+  for (const RunEvent& e : r.events) loops += e.kind == "loop_closure" ? 1u : 0u;
+  REQUIRE(static_cast<std::size_t>(r.loop_closures) == loops);
+}
+
+TEST_CASE("A bad task is refused with a message naming it", "[sim][simulation]") {
+  const BuiltinWorld& maze = smallMaze();
+  const real::ExplorerOptions options = explorerOptions(maze.scenario);
+  const auto agent = makeExplorerAgent(options);
+  SimulationOptions sim;
+  sim.camera.camera = options.camera;
+
+  SimulationTask outside = taskFor(maze);
+  outside.start_W = Vec3(-5.0, 1.0, 1.0);
+  REQUIRE_THROWS_WITH(simulate(outside, *agent, sim), Catch::Contains("outside the bounds"));
+
+  SimulationTask in_wall = taskFor(maze);
+  in_wall.start_W = Vec3(0.1, 2.0, 1.0);  // inside the outer wall at x = 0 (0.4 m thick), within V
+  REQUIRE_THROWS_WITH(simulate(in_wall, *agent, sim), Catch::Contains("inside an obstacle"));
+
+  SimulationTask no_world = taskFor(maze);
+  no_world.world = nullptr;
+  REQUIRE_THROWS_WITH(simulate(no_world, *agent, sim), Catch::Contains("SimulationTask.world"));
+
+  SimulationOptions bad = sim;
+  bad.max_time = 0.0;
+  REQUIRE_THROWS_WITH(simulate(taskFor(maze), *agent, bad), Catch::Contains("SimulationOptions.max_time"));
+}
