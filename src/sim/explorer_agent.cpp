@@ -3,6 +3,7 @@
 
 #include "real/explorer.hpp"
 #include "real/sim/agent.hpp"
+#include "real/sim/scenario.hpp"
 
 namespace real::sim {
 
