@@ -115,7 +115,7 @@ std::vector<real::FrontierTarget> clustersFor(const Scene& scene, std::size_t co
   std::vector<real::FrontierTarget> out;
   for (std::size_t w = 0; w < count; ++w) {
     const real::PoseNode& n = scene.graph.node(pick(rng));
-    out.push_back({static_cast<int>(w), n.p_W + Vec3(0.0, 0.0, 1.0), size(rng)});
+    out.push_back({static_cast<int>(w), n.p_W + Vec3(0.0, 0.0, 1.0), size(rng), {}});
   }
   return out;
 }

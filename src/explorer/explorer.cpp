@@ -119,6 +119,7 @@ struct Explorer::Impl {
   int turns_in_place = 0;  ///< consecutive turns in place without a local step in between
   /// Set when local exploration stopped while moving: the plan after the brake is global.
   std::optional<Trigger> global_pending;
+  int fragmented_retries = 0;  ///< global plans in a row that found only unreachable clusters
 
   void say(const std::string& s) {
     diag.last_reason = s;
@@ -411,7 +412,10 @@ struct Explorer::Impl {
     for (const FrontierCluster& c : clusters.clusters()) {
       if (static_cast<int>(c.size) < options.min_cluster_size) continue;
       if (visits(c.p_W) >= options.max_cluster_visits) continue;
-      targets.push_back(FrontierTarget{static_cast<int>(c.id), c.p_W, static_cast<double>(c.size)});
+      FrontierTarget t{static_cast<int>(c.id), c.p_W, static_cast<double>(c.size), {}};
+      const std::size_t stride = std::max<std::size_t>(1, c.cells.size() / 12);  // <= ~12 spread cells
+      for (std::size_t i = 0; i < c.cells.size(); i += stride) t.sight_points_W.push_back(map.centerOf(c.cells[i]));
+      targets.push_back(std::move(t));
     }
     GlobalPlan gp = real::planGlobal(map, graph, s, targets, options.global);
     if (gp.status == GlobalPlanStatus::StartNotConnected) {
@@ -429,6 +433,7 @@ struct Explorer::Impl {
           std::to_string(graph.size()) + " nodes");
     }
     if (gp.status == GlobalPlanStatus::Ok) {
+      fragmented_retries = 0;
       if (auto t = refinedPath(s, gp.path.waypoints_W, gp.final_yaw)) {
         trajectory = *t;
         mode = ExplorerMode::Global;
@@ -455,6 +460,26 @@ struct Explorer::Impl {
       // host that sees no progress for long decides the run is stuck.
       if (auto r = tryEscape(s, why)) return *r;
       say("no graph node reachable from here; turning in place to look again");
+      return holdAndRetry(s, why);
+    }
+    const bool fragmented = std::any_of(gp.candidates.begin(), gp.candidates.end(), [](const GlobalCandidate& c) {
+      return c.status == CandidateStatus::Unreachable;
+    });
+    if (fragmented && fragmented_retries < 3) {
+      // Clusters are paired with nodes the start cannot reach: the graph lost edges (voxels
+      // that turned occupied) and edges are never re-added by revalidation. Not the end:
+      // re-join the nodes around the vehicle to every node within r_max that is clear now
+      // (updateNodePoses with unchanged poses does exactly that), look around, and plan again.
+      ++fragmented_retries;
+      std::vector<NodePoseCorrection> same;
+      for (std::size_t k : graph.nodesWithin(s.p_W, 2.0 * options.max_range)) {
+        same.push_back(NodePoseCorrection{k, graph.node(k).p_W, graph.node(k).yaw});
+      }
+      const GraphUpdateResult g = graph.updateNodePoses(map, same);
+      say("no reachable cluster but " + std::to_string(std::count_if(gp.candidates.begin(), gp.candidates.end(),
+          [](const GlobalCandidate& c) { return c.status == CandidateStatus::Unreachable; })) +
+          " paired with nodes out of reach: re-joined the graph (" + std::to_string(g.edges_added) +
+          " edges added), looking again");
       return holdAndRetry(s, why);
     }
     if (options.return_home && mode != ExplorerMode::ReturnHome && graph.size() > 1) {

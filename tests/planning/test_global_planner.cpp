@@ -38,8 +38,8 @@ TEST_CASE("Global gain trades cluster size against path length as eq. 6 says",
           "[planning][global]") {
   Corridor c;
   const std::vector<real::FrontierTarget> clusters = {
-      {1, Vec3(4, 3.5, 1.2), 10.0},    // small, 3 m away along the graph
-      {2, Vec3(19, 3.5, 1.2), 100.0},  // large, 18 m away
+      {1, Vec3(4, 3.5, 1.2), 10.0, {}},    // small, 3 m away along the graph
+      {2, Vec3(19, 3.5, 1.2), 100.0, {}},  // large, 18 m away
   };
   // Hand computation: each centre pairs with the node straight below it (1.5 m, the nearest),
   // and l_tot is the distance along the corridor from x = 1.
@@ -84,8 +84,8 @@ TEST_CASE("Pairing takes the nearest node with line of sight, even if the centre
   g.addNode(map, Vec3(6, 4.5, 1.2), 0.0, 2.0);  // 2: 3.5 m from the centre, clear view
   REQUIRE(g.hasEdge(0, 1));
   REQUIRE(g.hasEdge(1, 2));
-  const real::FrontierTarget behind{7, Vec3(6, 1, 1.2), 50.0};
-  const real::FrontierTarget in_unknown{8, Vec3(8.85, 1.0, 1.2), 50.0};  // 0.15 m deep
+  const real::FrontierTarget behind{7, Vec3(6, 1, 1.2), 50.0, {}};
+  const real::FrontierTarget in_unknown{8, Vec3(8.85, 1.0, 1.2), 50.0, {}};  // 0.15 m deep
 
   real::GlobalPlan plan = real::planGlobal(map, g, at(Vec3(4, 1, 1.2)), {behind, in_unknown});
   REQUIRE(plan.status == GlobalPlanStatus::Ok);
@@ -103,6 +103,39 @@ TEST_CASE("Pairing takes the nearest node with line of sight, even if the centre
   CHECK(plan.candidates[1].status == CandidateStatus::NoNodeInSight);
 }
 
+TEST_CASE("A cluster whose centre no node sees is paired through a member cell in view",
+          "[planning][global]") {
+  Corridor c;
+  // A solid block at the corridor's side; the cluster's centre lies 0.5 m inside it (the mean
+  // of cells wrapped round the block), its cells on the block's free face.
+  c.map.setBox(real::Aabb{Vec3(9, 3, 0), Vec3(11, 4, 2.4)}, Occupancy::Occupied);
+  real::FrontierTarget t{3, Vec3(10, 3.5, 1.2), 20.0, {}};
+  const real::FlatState s = at(Vec3(1, 2, 1.2));
+  real::GlobalPlan plan = real::planGlobal(c.map, c.graph, s, {t});
+  REQUIRE(plan.candidates[0].status == CandidateStatus::NoNodeInSight);  // the paper's rule
+
+  t.sight_points_W = {Vec3(9.45, 2.85, 1.2), Vec3(10.05, 2.85, 1.2), Vec3(10.65, 2.85, 1.2)};
+  plan = real::planGlobal(c.map, c.graph, s, {t});
+  REQUIRE(plan.status == GlobalPlanStatus::Ok);
+  const real::GlobalCandidate& k = plan.candidates[0];
+  REQUIRE(k.status == CandidateStatus::Reachable);
+  // Reference: the paired node is within r_max of the point it sees and has a clear sight line
+  // to it, and that point is one of the sight points; the node nearest to the centre that can
+  // see any sight point is x = 10 (1.5 m below the centre), which sees (10.05, 2.85) 0.85 m away.
+  CHECK(c.graph.node(k.node).p_W.isApprox(Vec3(10, 2, 1.2)));
+  CHECK(k.seen_W.isApprox(Vec3(10.05, 2.85, 1.2)));
+  CHECK(k.sight_length == Approx((Vec3(10.05, 2.85, 1.2) - Vec3(10, 2, 1.2)).norm()));
+  CHECK(real::detail::hasLineOfSight(c.map, c.graph.node(k.node).p_W, k.seen_W, 0.1, 0.0));
+  CHECK(k.path_length == Approx(9.0));  // x = 1 to x = 10 along the corridor nodes
+  CHECK(plan.final_yaw == Approx(std::atan2(0.85, 0.05)));  // faces the point seen
+
+  real::GlobalPlannerOptions none;
+  none.sight_point_nodes = 0;  // no node tries sight points: back to the paper's rule
+  CHECK(real::planGlobal(c.map, c.graph, s, {t}, none).candidates[0].status == CandidateStatus::NoNodeInSight);
+  none.sight_point_nodes = -1;
+  CHECK_THROWS_WITH(none.validate(), Catch::Contains("GlobalPlannerOptions.sight_point_nodes must be >= 0, got -1"));
+}
+
 TEST_CASE("Global planner reports unreachable clusters, exploration finished and a lost start",
           "[planning][global]") {
   real::GridMap map(real::Aabb{Vec3(0, 0, 0), Vec3(12, 4, 2.4)}, 0.3);
@@ -110,8 +143,8 @@ TEST_CASE("Global planner reports unreachable clusters, exploration finished and
   map.setBox(real::Aabb{Vec3(5.7, 0.0, 0.0), Vec3(6.3, 4.0, 2.4)}, Occupancy::Occupied);  // sealed
   real::PoseGraph g;
   for (double x : {1.0, 3.0, 5.0, 7.0, 9.0, 11.0}) g.addNode(map, Vec3(x, 2, 1.2), 0.0, x);
-  const real::FrontierTarget near{1, Vec3(3, 3, 1.2), 5.0};
-  const real::FrontierTarget sealed{2, Vec3(9, 3, 1.2), 500.0};  // huge but behind the wall
+  const real::FrontierTarget near{1, Vec3(3, 3, 1.2), 5.0, {}};
+  const real::FrontierTarget sealed{2, Vec3(9, 3, 1.2), 500.0, {}};  // huge but behind the wall
 
   real::GlobalPlan plan = real::planGlobal(map, g, at(Vec3(1, 2, 1.2)), {sealed, near});
   REQUIRE(plan.status == GlobalPlanStatus::Ok);
@@ -142,7 +175,7 @@ TEST_CASE("One Dijkstra and one A star per cluster give the same plan", "[planni
   int id = 0;
   std::uniform_real_distribution<double> size(1.0, 200.0);
   for (const Vec3& p : real_test::randomPoints(rng, 30, Vec3(1, 1, 1), Vec3(29, 29, 2))) {
-    clusters.push_back({id++, p, size(rng)});
+    clusters.push_back({id++, p, size(rng), {}});
   }
   real::GlobalPlannerOptions a, b;
   a.search = real::GlobalSearch::SingleDijkstra;
@@ -167,9 +200,9 @@ TEST_CASE("One Dijkstra and one A star per cluster give the same plan", "[planni
 TEST_CASE("Global planner rejects bad input naming it", "[planning][global]") {
   Corridor c;
   const real::FlatState s = at(Vec3(1, 2, 1.2));
-  REQUIRE_THROWS_WITH(real::planGlobal(c.map, c.graph, s, {{4, Vec3(NAN, 0, 0), 1.0}}),
+  REQUIRE_THROWS_WITH(real::planGlobal(c.map, c.graph, s, {{4, Vec3(NAN, 0, 0), 1.0, {}}}),
                       Catch::Contains("FrontierTarget 4 centre_W must be finite"));
-  REQUIRE_THROWS_WITH(real::planGlobal(c.map, c.graph, s, {{5, Vec3(3, 3, 1), 0.0}}),
+  REQUIRE_THROWS_WITH(real::planGlobal(c.map, c.graph, s, {{5, Vec3(3, 3, 1), 0.0, {}}}),
                       Catch::Contains("FrontierTarget 5 size must be > 0, got 0"));
   real::GlobalPlannerOptions o;
   o.zeta = -1.0;

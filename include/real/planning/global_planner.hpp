@@ -21,6 +21,11 @@ struct FrontierTarget {
   int id = 0;                    ///< the caller's identifier, reported back in the plan
   Vec3 centre_W = Vec3::Zero();  ///< [m] centre p_w (may lie in unknown space)
   double size = 0.0;             ///< S_w, e.g. the number of frontier voxels (> 0)
+  /// [m] optional member cells (frontier voxels are known free) used for pairing when no node
+  /// sees the centre: the centre of a cluster that bends round a corner, or that spans the top
+  /// and bottom of a corridor, lies in unknown or occupied space that no node can see through,
+  /// although its cells are in plain view. Empty = the paper's centre-only pairing.
+  std::vector<Vec3> sight_points_W;
 };
 
 /// How the costs l_tot from the start to every paired node are found. Both give the same costs
@@ -44,8 +49,13 @@ struct GlobalPlannerOptions {
   /// 1.5 voxels of the paper's 0.3 m map.
   double sight_stop_distance = 0.45;
   GlobalSearch search = GlobalSearch::SingleDijkstra;
+  /// [-] how many of the nodes nearest to a cluster's centre try its sight points when no node
+  /// within r_max sees the centre itself (bounds the extra line-of-sight queries).
+  int sight_point_nodes = 10;
 
   void validate() const {
+    detail::require(sight_point_nodes >= 0, "GlobalPlannerOptions.sight_point_nodes must be >= 0, got " +
+                                                std::to_string(sight_point_nodes));
     detail::requireNonNegative(zeta, "GlobalPlannerOptions.zeta");
     detail::requireNonNegative(sight_radius, "GlobalPlannerOptions.sight_radius");
     detail::requireNonNegative(sight_stop_distance, "GlobalPlannerOptions.sight_stop_distance");
@@ -71,7 +81,8 @@ struct GlobalCandidate {
   int cluster_id = 0;
   CandidateStatus status = CandidateStatus::NoNodeInSight;
   std::size_t node = 0;        ///< n_w (valid unless NoNodeInSight)
-  double sight_length = 0.0;   ///< [m] |p_nw - p_w|, the pairing cost
+  double sight_length = 0.0;   ///< [m] |p_nw - p_w| (or to the sight point seen), the pairing cost
+  Vec3 seen_W = Vec3::Zero();  ///< [m] the point n_w sees: p_w, or one of the sight points
   double path_length = 0.0;    ///< [m] l_tot: graph path from the current position to n_w
   double gain = 0.0;           ///< G_G = S_w exp(-zeta l_tot), eq. 6 (0 unless Reachable)
 };
@@ -116,6 +127,8 @@ inline double yawFacing(const Vec3& p_W, const Vec3& target_W, double fallback) 
 ///  2. find l_tot from the current position (joined to its visible nodes) to every n_w;
 ///  3. choose xi_G = argmax S_w exp(-zeta l_tot); ties go to the earlier cluster in the input.
 /// The path ends at n_w (the centre itself may lie in unknown space) with the yaw facing p_w.
+/// Extension (not in the paper): a cluster that no node sees at its centre is paired through
+/// its sight points (FrontierTarget::sight_points_W), and the final yaw faces the point seen.
 /// Throws real::Error for invalid options, a non-finite state, or a cluster with a non-finite
 /// centre or a size that is not > 0.
 inline GlobalPlan planGlobal(const MapView& map, const PoseGraph& graph, const FlatState& current,
@@ -150,8 +163,32 @@ inline GlobalPlan planGlobal(const MapView& map, const PoseGraph& graph, const F
         c.status = CandidateStatus::Unreachable;
         c.node = k;
         c.sight_length = std::sqrt(d2);
+        c.seen_W = p_w;
         paired.push_back(k);
         break;
+      }
+    }
+    // No node sees the centre: the nearest nodes try the member cells, nearest cell first.
+    // A cell is known free, so the sight line may run all the way to it (stop 0).
+    const auto tries = std::min<std::size_t>(near.size(), static_cast<std::size_t>(options.sight_point_nodes));
+    for (std::size_t i = 0; i < tries && c.status == CandidateStatus::NoNodeInSight; ++i) {
+      const Vec3& p_n = graph.node(near[i].second).p_W;
+      std::vector<std::pair<double, Vec3>> points;
+      for (const Vec3& q : clusters[w].sight_points_W) {
+        const double d = (q - p_n).norm();
+        if (d <= r_max) points.emplace_back(d, q);
+      }
+      std::sort(points.begin(), points.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+      for (const auto& [d, q] : points) {
+        ++plan.sight_queries;
+        if (detail::hasLineOfSight(map, p_n, q, options.sight_radius, 0.0)) {
+          c.status = CandidateStatus::Unreachable;
+          c.node = near[i].second;
+          c.sight_length = d;
+          c.seen_W = q;
+          paired.push_back(c.node);
+          break;
+        }
       }
     }
   }
@@ -201,7 +238,7 @@ inline GlobalPlan planGlobal(const MapView& map, const PoseGraph& graph, const F
   plan.status = GlobalPlanStatus::Ok;
   plan.target_cluster_id = clusters[best].id;
   plan.target_centre_W = clusters[best].centre_W;
-  plan.final_yaw = yawFacing(graph.node(n_w).p_W, clusters[best].centre_W, current.yaw);
+  plan.final_yaw = yawFacing(graph.node(n_w).p_W, plan.candidates[best].seen_W, current.yaw);
   return plan;
 }
 
