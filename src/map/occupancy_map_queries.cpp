@@ -37,12 +37,11 @@ bool stencilClear(const OccupancyMap& map, const detail::Stencil& st, const Voxe
   const VoxelIndex ext = VoxelIndex::Constant(st.extent);
   const bool inside = grid.contains(cv - ext) && grid.contains(cv + ext);
   const std::size_t base = inside ? grid.linear(cv) : 0;
-  const double res = map.resolution();
   for (std::size_t k = 0; k < st.offsets.size(); ++k) {
     if (inside && state[base + st.linear[k]] == kFree) continue;
     const VoxelIndex v = cv + st.offsets[k];
     if (!inside && map.occupancy(v) == Occupancy::Free) continue;
-    if (touches(Vec3(v.cast<double>() * res))) return false;
+    if (touches(v)) return false;
   }
   return true;
 }
@@ -50,26 +49,24 @@ bool stencilClear(const OccupancyMap& map, const detail::Stencil& st, const Voxe
 }  // namespace
 
 // Sphere: the voxels of the bounding box whose squared distance to c (a sum of per-axis squared
-// gaps, precomputed per axis) is <= r^2 are exactly MapView's touched set; their state bytes
-// are read straight from the dense mirror.
+// gaps, precomputed per axis) is <= r^2 are exactly MapView's touched set (detail::ballTouchesVoxel,
+// also setFreeSphere's rule); their state bytes are read straight from the dense mirror.
 bool OccupancyMap::isSphereFree(const Vec3& c_W, double radius) const {
   detail::requireFinite(c_W, "OccupancyMap::isSphereFree c_W");
   detail::requireNonNegative(radius, "OccupancyMap::isSphereFree radius");
   const double res = options_.resolution;
-  const VoxelIndex a = voxelOf(c_W.array() - radius), b = voxelOf(c_W.array() + radius);
+  VoxelIndex a, b;
+  detail::ballVoxelRange(c_W, radius, res, a, b);
   const VoxelIndex n = (b - a).array() + 1;
   if ((n.array() > 64).any()) {  // huge radius: the stencil path bounds the work
-    return stencilClear(*this, stencils_->get(radius), voxelOf(c_W), [&](const Vec3& cmin) {
-      return detail::distancePointBox(c_W, cmin, cmin.array() + res) <= radius;
+    return stencilClear(*this, stencils_->get(radius), voxelOf(c_W), [&](const VoxelIndex& v) {
+      return detail::ballTouchesVoxel(c_W, radius, v, res);
     });
   }
+  // The same terms, summed in the same order, as detail::ballTouchesVoxel (setFreeSphere's rule).
   double gap2[3][64];
   for (int axis = 0; axis < 3; ++axis) {
-    for (int k = 0; k < n[axis]; ++k) {
-      const double lo = (a[axis] + k) * res, hi = lo + res, c = c_W[axis];
-      const double g = c < lo ? lo - c : (c > hi ? c - hi : 0.0);
-      gap2[axis][k] = g * g;
-    }
+    for (int k = 0; k < n[axis]; ++k) gap2[axis][k] = detail::squaredAxisGap(c_W[axis], (a[axis] + k) * res, res);
   }
   const double r2 = radius * radius;
   const bool inside = grid_.contains(a) && grid_.contains(b);
@@ -101,7 +98,9 @@ bool OccupancyMap::isCapsuleFree(const Vec3& a_W, const Vec3& b_W, double radius
   const int n = std::max(1, static_cast<int>(std::ceil(length / res)));
   const double step = length / n;
   const detail::Stencil& st = stencils_->get(radius + 0.5 * step);
-  const auto touches = [&](const Vec3& cmin) { return segmentTouches(a_W, b_W, cmin, res, radius); };
+  const auto touches = [&](const VoxelIndex& v) {
+    return segmentTouches(a_W, b_W, Vec3(v.cast<double>() * res), res, radius);
+  };
   for (int i = 0; i <= n; ++i) {
     const Vec3 s_W = a_W + (b_W - a_W) * (double(i) / n);
     if (!stencilClear(*this, st, voxelOf(s_W), touches)) return false;
@@ -114,14 +113,14 @@ InsertResult OccupancyMap::setFreeSphere(const Vec3& c_W, double radius) {
   detail::requireNonNegative(radius, "OccupancyMap::setFreeSphere radius");
   InsertResult result;
   const double res = options_.resolution;
-  const VoxelIndex lo = voxelOf(c_W.array() - radius), hi = voxelOf(c_W.array() + radius);
+  VoxelIndex lo, hi;
+  detail::ballVoxelRange(c_W, radius, res, lo, hi);
   for (int z = lo.z(); z <= hi.z(); ++z) {
     for (int y = lo.y(); y <= hi.y(); ++y) {
       for (int x = lo.x(); x <= hi.x(); ++x) {
         const VoxelIndex v(x, y, z);
         if (!grid_.contains(v)) continue;
-        const Vec3 cmin = v.cast<double>() * res;
-        if (detail::distancePointBox(c_W, cmin, cmin.array() + res) > radius) continue;
+        if (!detail::ballTouchesVoxel(c_W, radius, v, res)) continue;
         const std::uint32_t idx = static_cast<std::uint32_t>(grid_.linear(v));
         if (!std::isnan(log_odds_[idx])) continue;
         log_odds_[idx] = clamp_min_log_;

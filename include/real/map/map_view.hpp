@@ -25,6 +25,36 @@ inline double distancePointBox(const Vec3& p, const Vec3& lo, const Vec3& hi) {
   return d.norm();
 }
 
+/// Squared gap between c and [lo, lo + res] along one axis (0 inside).
+inline double squaredAxisGap(double c, double lo, double res) {
+  const double hi = lo + res;
+  const double g = c < lo ? lo - c : (c > hi ? c - hi : 0.0);
+  return g * g;
+}
+
+/// THE rule for "the ball (c, r) touches voxel v" shared by every sphere query and by
+/// OccupancyMap::setFreeSphere: the squared distance from c to v's closed cube, summed per axis
+/// as (gy^2 + gz^2) + gx^2, is <= r^2. Written once so that all callers round identically: a
+/// voxel at distance exactly r is touched by all of them (sqrt-based distances can round either
+/// way there).
+inline bool ballTouchesVoxel(const Vec3& c, double radius, const Eigen::Vector3i& v, double res) {
+  const double gyz = squaredAxisGap(c.y(), v.y() * res, res) + squaredAxisGap(c.z(), v.z() * res, res);
+  return gyz + squaredAxisGap(c.x(), v.x() * res, res) <= radius * radius;
+}
+
+/// The box of voxels [lo, hi] holding every voxel ballTouchesVoxel accepts: floor((c -+ r) / res)
+/// per axis, widened by one where the neighbouring voxel's own gap is within r after rounding
+/// (c + r can round below a face the gap reaches exactly).
+inline void ballVoxelRange(const Vec3& c, double radius, double res, Eigen::Vector3i& lo, Eigen::Vector3i& hi) {
+  const double r2 = radius * radius;
+  for (int a = 0; a < 3; ++a) {
+    lo[a] = static_cast<int>(std::floor((c[a] - radius) / res));
+    hi[a] = static_cast<int>(std::floor((c[a] + radius) / res));
+    if (squaredAxisGap(c[a], (lo[a] - 1) * res, res) <= r2) --lo[a];
+    if (squaredAxisGap(c[a], (hi[a] + 1) * res, res) <= r2) ++hi[a];
+  }
+}
+
 /// Euclidean distance from the segment [a, b] to the closed box [lo, hi]. The distance along
 /// the segment is convex in the segment parameter, so a golden-section search converges to it;
 /// 80 iterations shrink the bracket by 0.618^80 ~ 1e-17, below double resolution of t.
@@ -54,7 +84,8 @@ inline double distanceSegmentBox(const Vec3& a, const Vec3& b, const Vec3& lo, c
 ///  - a voxel belongs to the exploration volume V when its centre lies in bounds();
 ///    voxels outside V read as Unknown and are never written;
 ///  - a voxel is *touched* by a ball or capsule of radius r when its closed cube is at
-///    distance <= r from the centre point or the axis segment;
+///    distance <= r from the centre point or the axis segment (for a ball: squared distance
+///    <= r^2 exactly as detail::ballTouchesVoxel sums it, so distance exactly r is touched);
 ///  - a ball or capsule is *free* when every voxel it touches is known Free (inside V).
 class MapView {
  public:
@@ -100,17 +131,18 @@ class MapView {
     const double res = resolution();
     const Vec3 lo = a_W.cwiseMin(b_W).array() - radius;
     const Vec3 hi = a_W.cwiseMax(b_W).array() + radius;
-    const VoxelIndex vlo = voxelOf(lo), vhi = voxelOf(hi);
+    VoxelIndex vlo = voxelOf(lo), vhi = voxelOf(hi);
     const bool point = (a_W - b_W).squaredNorm() == 0.0;
+    if (point) detail::ballVoxelRange(a_W, radius, res, vlo, vhi);
     for (int x = vlo.x(); x <= vhi.x(); ++x) {
       for (int y = vlo.y(); y <= vhi.y(); ++y) {
         for (int z = vlo.z(); z <= vhi.z(); ++z) {
           const VoxelIndex v(x, y, z);
           const Vec3 cmin = v.cast<double>() * res;
           const Vec3 cmax = cmin.array() + res;
-          const double d = point ? detail::distancePointBox(a_W, cmin, cmax)
-                                 : detail::distanceSegmentBox(a_W, b_W, cmin, cmax);
-          if (d <= radius && occupancy(v) != Occupancy::Free) return false;
+          const bool touched = point ? detail::ballTouchesVoxel(a_W, radius, v, res)
+                                     : detail::distanceSegmentBox(a_W, b_W, cmin, cmax) <= radius;
+          if (touched && occupancy(v) != Occupancy::Free) return false;
         }
       }
     }
