@@ -1,7 +1,8 @@
 // Occupancy map, frontier and clusters on realistic frames: 640 x 480 depth images (90 x 67.5
 // deg, r_max 6 m, 0.3 m voxels) ray-cast in a 12 x 10 x 3 m room with 14 box obstacles, taken
 // along a loop through the room. Every timed insertion is a new frame into a map that already
-// holds the earlier frames of the loop (kWarmup of them at least).
+// holds the earlier frames of the loop (kWarmup of them at least). Maps use the default
+// InsertionMode::Downsampled unless a benchmark says otherwise.
 #include <memory>
 #include <random>
 
@@ -32,11 +33,7 @@ struct Scenario {
     options.bounds = Aabb{Vec3(0.05, 0.05, 0.05), Vec3(11.95, 9.95, 2.95)};
     const auto boxes = test::roomScene(1, 14);
     for (int i = 0; i < kFrames; ++i) {
-      const double a = 2.0 * M_PI * i / kFrames;
-      const Vec3 p(6.0 + 3.5 * std::cos(a), 5.0 + 2.8 * std::sin(a), 1.4 + 0.2 * std::sin(3 * a));
-      // Look ahead along the loop, swinging 40 deg to either side.
-      const double yaw = a + M_PI / 2 + 0.7 * std::sin(5 * a);
-      poses.push_back(cameraPoseFromBody(p, yaw, 0.1 * std::sin(2 * a)));
+      poses.push_back(test::roomLoopPose(i, kFrames));
       images.push_back(test::renderBoxes(boxes, camera, poses.back()));
       octomap::Pointcloud cloud;
       for (const Vec3& q : backProjectDepth(images.back(), camera, poses.back()))
@@ -52,6 +49,7 @@ struct Scenario {
 
 /// A map holding frames [0, kWarmup) and the index of the next frame to insert.
 struct Session {
+  InsertionMode mode = InsertionMode::Downsampled;
   std::unique_ptr<OccupancyMap> map;
   std::unique_ptr<Frontier> frontier;
   std::unique_ptr<FrontierClusters> clusters;
@@ -61,7 +59,9 @@ struct Session {
     const Scenario& s = Scenario::get();
     clusters.reset();
     frontier.reset();
-    map = std::make_unique<OccupancyMap>(s.options);
+    OccupancyMapOptions options = s.options;
+    options.insertion = mode;
+    map = std::make_unique<OccupancyMap>(options);
     frontier = std::make_unique<Frontier>(*map);
     clusters = std::make_unique<FrontierClusters>(*frontier);
     for (next = 0; next < kWarmup; ++next) step();
@@ -84,16 +84,31 @@ struct Session {
   }
 };
 
-void BM_MapInsertFrame(benchmark::State& state) {
+/// Inserts frames in `mode`; counts the rays traced and voxels updated per frame.
+void insertFrames(benchmark::State& state, InsertionMode mode) {
   Session s;
+  s.mode = mode;
   s.reset();
+  double rays = 0, updates = 0;
   for (auto _ : state) {
     s.wrap(state);
-    benchmark::DoNotOptimize(s.insertNext());
+    const InsertResult r = s.insertNext();
+    rays += double(r.rays);
+    updates += double(r.touched.size());
+    benchmark::DoNotOptimize(r);
     ++s.next;
   }
+  state.counters["rays"] = rays / double(state.iterations());
+  state.counters["voxel_updates"] = updates / double(state.iterations());
 }
+
+// The default, InsertionMode::Downsampled: one ray per distinct end voxel.
+void BM_MapInsertFrame(benchmark::State& state) { insertFrames(state, InsertionMode::Downsampled); }
 BENCHMARK(BM_MapInsertFrame)->Unit(benchmark::kMillisecond)->Iterations(64);
+
+// InsertionMode::Exact: every ray, equal to plain insertPointCloud voxel for voxel.
+void BM_MapInsertFrameExact(benchmark::State& state) { insertFrames(state, InsertionMode::Exact); }
+BENCHMARK(BM_MapInsertFrameExact)->Unit(benchmark::kMillisecond)->Iterations(16);
 
 // Insertion plus bringing the octree up to date (what save() or octree() costs on top).
 void BM_MapInsertFrameWithOctreeSync(benchmark::State& state) {

@@ -6,6 +6,8 @@
 #include <octomap/OcTree.h>
 
 #include "clearance_stencils.hpp"
+#include "depth_points.hpp"
+#include "end_voxel_table.hpp"
 
 namespace real {
 
@@ -48,6 +50,9 @@ void OccupancyMapOptions::validate() const {
   detail::require(max_voxels > 0 && max_voxels < std::numeric_limits<std::uint32_t>::max(),
                   "OccupancyMapOptions.max_voxels must be in 1..2^32-2, got " +
                       std::to_string(max_voxels));
+  detail::require(insertion == InsertionMode::Downsampled || insertion == InsertionMode::Exact,
+                  "OccupancyMapOptions.insertion must be Downsampled or Exact, got " +
+                      std::to_string(static_cast<int>(insertion)));
   detail::require(max_points > 0, "OccupancyMapOptions.max_points must be >= 1, got 0");
 }
 
@@ -55,10 +60,12 @@ std::vector<Vec3> backProjectDepth(const DepthImage& image, const PinholeCamera&
                                    const Eigen::Isometry3d& T_WC) {
   std::vector<Vec3> points;
   points.reserve(image.depth.size());
+  const Eigen::Matrix3d R = T_WC.linear();
   for (int v = 0; v < image.height; ++v) {
     for (int u = 0; u < image.width; ++u) {
       const float d = image.at(u, v);
-      if (DepthImage::isReturn(d)) points.push_back(T_WC * (camera.ray(u, v) * double(d)));
+      const Vec3 ray = camera.ray(u, v);
+      if (DepthImage::isReturn(d)) points.push_back(detail::pixelPoint(R, T_WC.translation(), ray.x(), ray.y(), d));
     }
   }
   return points;
@@ -88,6 +95,7 @@ OccupancyMap::OccupancyMap(const OccupancyMapOptions& options) : options_(option
   occ_log_ = tree_->getOccupancyThresLog();
   res_factor_ = 1.0 / options_.resolution;
   stencils_ = std::make_unique<detail::ClearanceStencils>(grid_, options_.resolution);
+  end_voxels_ = std::make_unique<detail::EndVoxelTable>();
 }
 
 OccupancyMap::~OccupancyMap() = default;
@@ -104,6 +112,8 @@ InsertResult OccupancyMap::insertPointCloud(const std::vector<Vec3>& points_W, c
                   "OccupancyMap::insertPointCloud got " + std::to_string(points_W.size()) +
                       " points, more than OccupancyMapOptions.max_points = " +
                       std::to_string(options_.max_points));
+  if (options_.insertion == InsertionMode::Downsampled)
+    return downsampleCloud(points_W, o_W, options_.max_range);
   return integrate(points_W, 0, o_W, options_.max_range, InsertResult{});
 }
 
@@ -123,6 +133,7 @@ InsertResult OccupancyMap::insertDepthImage(const DepthImage& image, const Pinho
                       " depths, camera is " + std::to_string(camera.width) + " x " +
                       std::to_string(camera.height));
   const double r_max = std::min(options_.max_range, camera.max_range);
+  if (options_.insertion == InsertionMode::Downsampled) return downsampleDepth(image, camera, T_WC, r_max);
   InsertResult result;
   scratch_points_.clear();
   scratch_points_.reserve(image.depth.size());
@@ -131,7 +142,8 @@ InsertResult OccupancyMap::insertDepthImage(const DepthImage& image, const Pinho
   for (int v = 0; v < image.height; ++v) {
     for (int u = 0; u < image.width; ++u) {
       const float d = image.at(u, v);
-      if (DepthImage::isReturn(d)) scratch_points_.push_back(T_WC * (camera.ray(u, v) * double(d)));
+      const Vec3 ray = camera.ray(u, v);
+      if (DepthImage::isReturn(d)) scratch_points_.push_back(detail::pixelPoint(R, T_WC.translation(), ray.x(), ray.y(), d));
     }
   }
   const std::size_t returns = scratch_points_.size();
@@ -155,15 +167,8 @@ InsertResult OccupancyMap::insertDepthImage(const DepthImage& image, const Pinho
 InsertResult OccupancyMap::integrate(const std::vector<Vec3>& points, std::size_t free_only_tail,
                                      const Vec3& o_W, double r_max, InsertResult result) {
   result.points += points.size() - free_only_tail;
-  if (frame_ >= (std::numeric_limits<std::uint32_t>::max() >> 1) - 1) {
-    std::fill(mark_.begin(), mark_.end(), 0u);
-    frame_ = 0;
-  }
-  ++frame_;
-  const std::uint32_t mark_free = 2u * frame_;
+  const std::uint32_t mark_free = beginFrame();
   const std::uint32_t mark_hit = mark_free + 1u;
-  frame_voxels_.clear();
-  frame_voxels_.reserve(grid_.size() < 200000 ? grid_.size() : 200000);
 
   const float origin[3] = {float(o_W.x()), float(o_W.y()), float(o_W.z())};
   const std::size_t n_returns = points.size() - free_only_tail;
@@ -201,12 +206,24 @@ InsertResult OccupancyMap::integrate(const std::vector<Vec3>& points, std::size_
     }
     rays.push_back(ray);
   }
+  result.rays = rays.size();
   // Pass 2: free space.
   for (const Ray& ray : rays) traverse(origin, ray.end, mark_free);
   // Pass 3: one update per voxel.
   result.touched.reserve(frame_voxels_.size());
   for (const std::uint32_t idx : frame_voxels_) applyUpdate(idx, mark_[idx] == mark_hit, result);
   return result;
+}
+
+std::uint32_t OccupancyMap::beginFrame() {
+  if (frame_ >= (std::numeric_limits<std::uint32_t>::max() >> 1) - 1) {
+    std::fill(mark_.begin(), mark_.end(), 0u);
+    frame_ = 0;
+  }
+  ++frame_;
+  frame_voxels_.clear();
+  frame_voxels_.reserve(grid_.size() < 200000 ? grid_.size() : 200000);
+  return 2u * frame_;
 }
 
 // OctoMap's computeRayKeys (Amanatides & Woo) with its float/double arithmetic, so that the

@@ -62,4 +62,13 @@ inline std::vector<Aabb> roomScene(unsigned seed, int n_obstacles) {
   return boxes;
 }
 
+/// Camera pose i of n along the benchmarks' loop through roomScene's room: a 3.5 x 2.8 m ellipse
+/// around the centre at 1.2 to 1.6 m height, looking ahead and swinging 40 deg to either side.
+inline Eigen::Isometry3d roomLoopPose(int i, int n) {
+  const double a = 2.0 * M_PI * i / n;
+  const Vec3 p(6.0 + 3.5 * std::cos(a), 5.0 + 2.8 * std::sin(a), 1.4 + 0.2 * std::sin(3 * a));
+  const double yaw = a + M_PI / 2 + 0.7 * std::sin(5 * a);
+  return cameraPoseFromBody(p, yaw, 0.1 * std::sin(2 * a));
+}
+
 }  // namespace real::test

@@ -82,10 +82,12 @@ TEST_CASE("Incremental F_map equals brute force on random maps with random edits
 }
 
 TEST_CASE("Incremental F_map equals brute force after every integrated frame", "[map][frontier]") {
+  const InsertionMode mode = GENERATE(InsertionMode::Downsampled, InsertionMode::Exact);
   for (unsigned seed : {21u, 22u}) {
     const auto boxes = test::roomScene(seed, 10);
     OccupancyMapOptions opt;
     opt.bounds = Aabb{Vec3(0.05, 0.05, 0.05), Vec3(11.95, 9.95, 2.95)};
+    opt.insertion = mode;
     OccupancyMap map(opt);
     Frontier f(map);
     const PinholeCamera cam = PinholeCamera::fromFov(M_PI / 2, 67.5 * M_PI / 180, 80, 60, 6.0);

@@ -61,6 +61,7 @@ TEST_CASE("Clusters partition F_map and stay within max_radius over a frame sequ
   const auto boxes = test::roomScene(41, 10);
   OccupancyMapOptions opt;
   opt.bounds = Aabb{Vec3(0.05, 0.05, 0.05), Vec3(11.95, 9.95, 2.95)};
+  opt.insertion = GENERATE(InsertionMode::Downsampled, InsertionMode::Exact);
   OccupancyMap map(opt);
   Frontier f(map);
   FrontierClusterOptions copt;

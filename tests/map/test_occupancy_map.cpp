@@ -10,38 +10,26 @@
 #include <catch2/catch.hpp>
 #include <octomap/OcTree.h>
 
+#include <real/map/grid_map.hpp>
 #include <real/map/occupancy_map.hpp>
 
 #include "box_scene.hpp"
+#include "octomap_reference.hpp"
 
 using namespace real;
+using real::test::plainInsert;
+using real::test::plainTree;
 
 namespace {
 
 using Key = std::tuple<int, int, int>;
 Key keyOf(const VoxelIndex& v) { return {v.x(), v.y(), v.z()}; }
 
-OccupancyMapOptions roomOptions() {
+OccupancyMapOptions roomOptions(InsertionMode mode = InsertionMode::Downsampled) {
   OccupancyMapOptions o;
   o.bounds = Aabb{Vec3(0.05, 0.05, 0.05), Vec3(11.95, 9.95, 2.95)};
+  o.insertion = mode;
   return o;
-}
-
-octomap::OcTree plainTree(const OccupancyMapOptions& o) {
-  octomap::OcTree tree(o.resolution);
-  tree.setProbHit(o.prob_hit);
-  tree.setProbMiss(o.prob_miss);
-  tree.setClampingThresMin(o.clamp_min);
-  tree.setClampingThresMax(o.clamp_max);
-  tree.setOccupancyThres(o.occupancy_threshold);
-  return tree;
-}
-
-void plainInsert(octomap::OcTree& tree, const std::vector<Vec3>& points, const Vec3& o, double r_max) {
-  octomap::Pointcloud cloud;
-  for (const Vec3& p : points) cloud.push_back(float(p.x()), float(p.y()), float(p.z()));
-  tree.insertPointCloud(cloud, octomap::point3d(float(o.x()), float(o.y()), float(o.z())), r_max,
-                        false, false);
 }
 
 /// Every voxel of V: known in one iff known in the other, and the same float log-odds (the
@@ -93,6 +81,8 @@ TEST_CASE("OccupancyMapOptions validate names the bad field", "[map][occupancy]"
                       Catch::Contains("clamp_min < occupancy_threshold < clamp_max"));
   REQUIRE_THROWS_WITH(bad([](auto& o) { o.bounds.max.x() = 1e5; }).validate(),
                       Catch::Contains("beyond OctoMap's key range"));
+  REQUIRE_THROWS_WITH(bad([](auto& o) { o.insertion = static_cast<InsertionMode>(7); }).validate(),
+                      Catch::Contains("OccupancyMapOptions.insertion must be Downsampled or Exact, got 7"));
   REQUIRE_THROWS_WITH(bad([](auto& o) { o.max_points = 0; }).validate(),
                       Catch::Contains("OccupancyMapOptions.max_points"));
   OccupancyMapOptions huge = roomOptions();
@@ -106,8 +96,11 @@ TEST_CASE("A depth frame of a wall marks exactly the hit voxels occupied and the
   // x = 4.07 that fills the whole image. The reference is plain geometry, not a DDA: a voxel is
   // free iff some pixel's segment origin -> hit point passes through its cube and leaves it
   // before the hit point, and it is not a hit voxel; occupied iff a hit point lies in it.
+  // Exact mode: every pixel's ray is traced (Downsampled is bounded against Exact in
+  // test_insertion_modes.cpp).
   OccupancyMapOptions opt;
   opt.bounds = Aabb{Vec3(0, -3, -1), Vec3(6, 3, 3)};
+  opt.insertion = InsertionMode::Exact;
   OccupancyMap map(opt);
   const PinholeCamera cam = PinholeCamera::fromFov(M_PI / 2, 67.5 * M_PI / 180, 48, 36, 6.0);
   const Vec3 o(1.6712, 0.1237, 1.0419);
@@ -165,12 +158,12 @@ TEST_CASE("A depth frame of a wall marks exactly the hit voxels occupied and the
   REQUIRE(map.knownCount() == occ.size() + fr.size());
 }
 
-TEST_CASE("Downsampled integration equals plain insertPointCloud voxel for voxel", "[map][occupancy]") {
+TEST_CASE("Exact integration equals plain insertPointCloud voxel for voxel", "[map][occupancy]") {
   // Random rooms, random camera poses, 4 frames each: our map and a plain OcTree fed the same
   // float cloud agree on every voxel of V, in known/unknown state and in log-odds.
   for (unsigned seed : {1u, 2u, 3u}) {
     const auto boxes = test::roomScene(seed, 8);
-    const OccupancyMapOptions opt = roomOptions();
+    const OccupancyMapOptions opt = roomOptions(InsertionMode::Exact);
     OccupancyMap map(opt);
     octomap::OcTree plain = plainTree(opt);
     const PinholeCamera cam = PinholeCamera::fromFov(M_PI / 2, 67.5 * M_PI / 180, 160, 120, 6.0);
@@ -198,7 +191,8 @@ TEST_CASE("Downsampled integration equals plain insertPointCloud voxel for voxel
 
 TEST_CASE("Point clouds: returns beyond r_max become free rays, NaN points are skipped and counted",
           "[map][occupancy]") {
-  const OccupancyMapOptions opt = roomOptions();
+  const InsertionMode mode = GENERATE(InsertionMode::Exact, InsertionMode::Downsampled);
+  const OccupancyMapOptions opt = roomOptions(mode);
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> x(0.0, 12.0), y(0.0, 10.0), z(0.0, 3.0);
   std::vector<Vec3> cloud, clean;
@@ -218,9 +212,11 @@ TEST_CASE("Point clouds: returns beyond r_max become free rays, NaN points are s
   REQUIRE(beyond > 0);
   REQUIRE(r.truncated == beyond);
   REQUIRE(r.hits == clean.size() - beyond);
-  octomap::OcTree plain = plainTree(opt);
-  plainInsert(plain, clean, o, opt.max_range);
-  requireSameAsPlain(map, plain);
+  if (mode == InsertionMode::Exact) {
+    octomap::OcTree plain = plainTree(opt);
+    plainInsert(plain, clean, o, opt.max_range);
+    requireSameAsPlain(map, plain);
+  }
 
   // One far return: free up to r_max along its ray, its end voxel stays unknown.
   OccupancyMap one(opt);
@@ -239,7 +235,7 @@ TEST_CASE("Point clouds: returns beyond r_max become free rays, NaN points are s
 }
 
 TEST_CASE("Pixels without a return are cleared only when clear_no_return is set", "[map][occupancy]") {
-  OccupancyMapOptions opt = roomOptions();
+  OccupancyMapOptions opt = roomOptions(GENERATE(InsertionMode::Exact, InsertionMode::Downsampled));
   const PinholeCamera cam = PinholeCamera::fromFov(M_PI / 2, 67.5 * M_PI / 180, 32, 24, 4.0);
   const Eigen::Isometry3d T_WC = cameraPoseFromBody(Vec3(5.11, 5.07, 1.43), 0.3);
   DepthImage image(32, 24);  // all NaN
@@ -265,6 +261,7 @@ TEST_CASE("Pixels without a return are cleared only when clear_no_return is set"
 TEST_CASE("Nothing outside V is written", "[map][occupancy]") {
   OccupancyMapOptions opt;
   opt.bounds = Aabb{Vec3(0, 0, 0), Vec3(3, 3, 3)};
+  opt.insertion = GENERATE(InsertionMode::Exact, InsertionMode::Downsampled);
   OccupancyMap map(opt);
   const Vec3 o(1.51, 1.49, 1.52);
   std::vector<Vec3> cloud;
@@ -379,4 +376,46 @@ TEST_CASE("setFreeSphere frees the unknown voxels the take-off ball touches and 
         ++touched_unknown_before;
       }
   REQUIRE(r.changed.size() < touched_unknown_before);  // the previously known ones were skipped
+}
+
+TEST_CASE("setFreeSphere and the sphere queries use one rule for voxels at distance exactly r",
+          "[map][occupancy]") {
+  // Radii equal to the distance of some voxel's cube (one, two or three axis gaps), where a
+  // sqrt-based distance can round to either side of r. After setFreeSphere(c, r) the same ball
+  // must be free for OccupancyMap::isSphereFree and for MapView's brute force (GridMap), and a
+  // ball reaching one voxel further must not be (that voxel is still unknown). V holds every
+  // ball with room to spare.
+  OccupancyMapOptions opt = roomOptions();
+  opt.bounds = Aabb{Vec3(-2, -2, -2), Vec3(13, 13, 5)};
+  std::mt19937 rng(61);
+  std::uniform_real_distribution<double> pos(2.0, 9.0), frac(0.0, 1.0);
+  std::uniform_int_distribution<int> off(1, 3), axes(1, 3);
+  const double res = opt.resolution;
+  int boundary_cases = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    OccupancyMap map(opt);
+    const Vec3 c(pos(rng), pos(rng), 1.0 + frac(rng));
+    const VoxelIndex cv = map.voxelOf(c);
+    VoxelIndex v = cv;
+    const int n_axes = axes(rng);
+    for (int a = 0; a < n_axes; ++a) v[a] += off(rng);
+    // The squared gaps in the rule's order (y, z, then x).
+    const double gy = detail::squaredAxisGap(c.y(), v.y() * res, res), gz = detail::squaredAxisGap(c.z(), v.z() * res, res);
+    const double d2 = gy + gz + detail::squaredAxisGap(c.x(), v.x() * res, res);
+    const double r = std::sqrt(d2);
+    const Vec3 cmin = v.cast<double>() * res;
+    if (detail::distancePointBox(c, cmin, cmin.array() + res) != r || r * r != d2) ++boundary_cases;
+    const InsertResult set = map.setFreeSphere(c, r);
+    REQUIRE(set.free_updates > 0);
+    GridMap grid(opt.bounds, res);
+    for (const VoxelIndex& t : set.touched) grid.set(t, Occupancy::Free);
+    const bool touched_v = detail::ballTouchesVoxel(c, r, v, res);
+    REQUIRE(map.occupancy(v) == (touched_v ? Occupancy::Free : Occupancy::Unknown));
+    REQUIRE(map.isSphereFree(c, r));
+    REQUIRE(grid.isSphereFree(c, r));
+    REQUIRE_FALSE(map.isSphereFree(c, r + res));
+    REQUIRE_FALSE(grid.isSphereFree(c, r + res));
+  }
+  // Some trials really sit on the rounding edge (r * r != d2 or sqrt-distance != r).
+  CHECK(boundary_cases > 10);
 }

@@ -22,7 +22,27 @@ namespace real {
 
 namespace detail {
 class ClearanceStencils;
+class EndVoxelTable;
 }
+
+/// How a frame's rays are integrated (section III.B).
+enum class InsertionMode {
+  /// Default. The frame is downsampled to the voxel grid first: its returns are grouped by end
+  /// voxel and ONE ray is traced per distinct end voxel, to the mean of the returns in it
+  /// (truncated rays alike, grouped by the voxel their r_max end lies in). OctoMap's
+  /// discretised insertion does the same to the voxel centre, which measured worse. A frame
+  /// updates exactly Exact mode's voxels as hit; its free voxels are a thin rim short of the union
+  /// of all rays, at the edges of ray fans (frustum sides, silhouettes): on the benchmark loop
+  /// and random rooms 1-5 % of the reference's known voxels stay unknown, <= 0.06 % become
+  /// known that the full cloud leaves unknown, and no voxel the full cloud finds occupied is
+  /// free (tests/map/test_insertion_modes.cpp, docs/performance.md). A 640 x 480 frame costs
+  /// about a tenth of Exact.
+  Downsampled,
+  /// Every ray traced with OctoMap's own DDA arithmetic: the map equals plain
+  /// octomap::OcTree::insertPointCloud of the full float cloud voxel for voxel, in state and
+  /// log-odds.
+  Exact,
+};
 
 /// Options of the occupancy map (section III.B). Probabilities are OctoMap's defaults.
 struct OccupancyMapOptions {
@@ -36,6 +56,7 @@ struct OccupancyMapOptions {
   /// along it would mark a real obstacle free. With it off such pixels leave the map unknown,
   /// which the planners treat as not free (safe).
   bool clear_no_return = false;
+  InsertionMode insertion = InsertionMode::Downsampled;  ///< see InsertionMode
   double prob_hit = 0.7;               ///< [-] P(occupied | return in the voxel)
   double prob_miss = 0.4;              ///< [-] P(occupied | ray passes through the voxel)
   double clamp_min = 0.1192;           ///< [-] lower clamping probability
@@ -57,6 +78,7 @@ struct InsertResult {
   std::size_t non_finite = 0;  ///< points with a NaN or infinite coordinate, skipped
   std::size_t occupied_updates = 0;  ///< distinct voxels updated as hit
   std::size_t free_updates = 0;      ///< distinct voxels updated as miss
+  std::size_t rays = 0;  ///< rays traced: every point in Exact mode, one per end voxel in Downsampled
   std::vector<VoxelIndex> touched;   ///< every voxel this frame updated (hit or miss)
   std::vector<VoxelIndex> changed;   ///< the touched voxels whose Occupancy changed
 };
@@ -71,11 +93,13 @@ std::vector<Vec3> backProjectDepth(const DepthImage& image, const PinholeCamera&
 /// stencils. Conventions are MapView's: a voxel is in V iff its centre is; outside V is Unknown
 /// and never written.
 ///
-/// Integration (III.B) matches octomap::OcTree::insertPointCloud (not discretised) of the same
-/// float cloud voxel for voxel, in state *and* log-odds, inside V: every ray is traversed with
-/// OctoMap's own 3-D DDA arithmetic, but each voxel is updated once per frame and the end-voxel
-/// set is formed on the dense grid instead of hash sets. The octree itself is brought up to date
-/// lazily, when octree() or save() is called (same log-odds, written with setNodeValue).
+/// Integration (III.B) updates each voxel at most once per frame, an end voxel as hit, every
+/// other voxel a ray passes through as miss ("occupied wins", as in OctoMap). Rays are traversed
+/// with OctoMap's own 3-D DDA arithmetic; which rays is options.insertion's choice: one per end
+/// voxel (Downsampled, the default) or every ray (Exact, which then equals plain
+/// octomap::OcTree::insertPointCloud of the same float cloud voxel for voxel, in state *and*
+/// log-odds, inside V). Free voxels are deduplicated on the dense grid of V. The octree itself is
+/// brought up to date lazily, when octree() or save() is called (same log-odds, setNodeValue).
 ///
 /// Not thread-safe, const members included (lazy octree, stencil cache).
 class OccupancyMap final : public MapView {
@@ -135,6 +159,12 @@ class OccupancyMap final : public MapView {
  private:
   InsertResult integrate(const std::vector<Vec3>& points, std::size_t free_only_tail,
                          const Vec3& o_W, double r_max, InsertResult result);
+  InsertResult downsampleDepth(const DepthImage& image, const PinholeCamera& camera,
+                               const Eigen::Isometry3d& T_WC, double r_max);
+  InsertResult downsampleCloud(const std::vector<Vec3>& points_W, const Vec3& o_W, double r_max);
+  void addEndPoint(const float* origin, double r_max, const float* p, InsertResult& result, bool is_return);
+  InsertResult traceEndVoxels(const Vec3& o_W, InsertResult result);
+  std::uint32_t beginFrame();
   void traverse(const float* origin, const float* end, std::uint32_t mark_free);
   void applyUpdate(std::uint32_t index, bool hit, InsertResult& result);
   void markDirty(std::uint32_t index) const;
@@ -155,6 +185,7 @@ class OccupancyMap final : public MapView {
   mutable std::vector<std::uint8_t> dirty_flag_;
   mutable std::unique_ptr<octomap::OcTree> tree_;
   std::unique_ptr<detail::ClearanceStencils> stencils_;
+  std::unique_ptr<detail::EndVoxelTable> end_voxels_;  ///< scratch: Downsampled's end voxels
 };
 
 }  // namespace real
