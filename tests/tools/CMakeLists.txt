@@ -18,6 +18,11 @@ target_compile_definitions(real_tool_tests PRIVATE
   REAL_TOOL_TEST_DIR="${CMAKE_CURRENT_BINARY_DIR}/work"
   REAL_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
 add_dependencies(real_tool_tests real_explore_synthetic)
+if(TARGET real-explore)
+  # The real executable, for the bench test that runs the simulation loop itself.
+  target_compile_definitions(real_tool_tests PRIVATE REAL_EXPLORE_EXE="$<TARGET_FILE:real-explore>")
+  add_dependencies(real_tool_tests real-explore)
+endif()
 real_set_warnings(real_tool_tests)
 catch_discover_tests(real_tool_tests)
 

@@ -243,6 +243,33 @@ TEST_CASE("bench runs child processes and its table agrees with its results", "[
   CHECK(text.str().find("∞ (1)") != std::string::npos);
 }
 
+#ifdef REAL_EXPLORE_EXE
+// The same check on the real simulation loop: every planner, including the two baselines, on
+// two seeds of a 2 x 2-cell cut of the built-in maze.
+TEST_CASE("real-explore bench with the baselines writes a table that agrees with its results", "[tool][bench][sim]") {
+  const auto dir = test::freshDir("bench_real_loop");
+  const std::vector<std::string> planners{"real", "nearest-frontier", "nbvp"};
+  const std::vector<std::string> args{"bench", "--world", "builtin:maze", "--bounds", "0,0,0,8,8,3",
+                                      "--planners", "real,nearest-frontier,nbvp", "--vmax", "1.5", "--runs", "2",
+                                      "--jobs", "2", "--max-time", "300", "--out", (dir / "sweep").string()};
+  const auto status = runChildren(REAL_EXPLORE_EXE, {ChildSpec{args, dir / "bench.log"}}, 1, nullptr);
+  INFO(std::ifstream(dir / "bench.log").rdbuf());
+  REQUIRE(status[0] == 0);
+  for (const char* f : {"results.csv", "table.md", "ape.png"}) CHECK(std::filesystem::exists(dir / "sweep" / f));
+  for (const auto& p : planners) {
+    for (const char* seed : {"1", "2"}) {
+      const auto run = dir / "sweep" / "runs" / (p + "-v1.5-s" + seed);
+      REQUIRE(std::filesystem::exists(run / "metrics.json"));
+      const RunMetrics m = readMetrics(run / "metrics.json");
+      CHECK(m.planner == p);
+      CHECK(m.collisions == 0);
+      CHECK(std::filesystem::exists(run / "topdown.png"));
+    }
+  }
+  CHECK(checkTableAgainstResults(dir / "sweep", planners, {"1.5"}) == 3);
+}
+#endif
+
 TEST_CASE("runChildren limits parallelism and reports exit statuses", "[tool][bench]") {
   const auto dir = test::freshDir("bench_children");
   std::vector<ChildSpec> specs;

@@ -7,6 +7,7 @@
 #include "real/explorer.hpp"
 #include "real/io/options_yaml.hpp"
 #include "real/sim/agent.hpp"
+#include "real/sim/baseline_agents.hpp"
 #include "real/sim/scenario.hpp"
 #include "real/sim/simulation.hpp"
 
@@ -21,12 +22,10 @@ sim::RunRecord runOne(const RunRequest& request, const ProgressCallback& progres
   ExplorerOptions options = sim::scenarioExplorerOptions(scenario);
   if (request.config_path) options = loadExplorerOptions(*request.config_path, options);
   options.v_max = request.v_max;
-  if (request.planner == "real-nolc") options.loop_closing = false;
-  detail::require(request.planner == "real" || request.planner == "real-nolc",
-                  "--planner '" + request.planner + "' is not available in this build");
   options.validate();
 
-  std::shared_ptr<sim::Agent> agent = sim::makeExplorerAgent(options);
+  // REAL, REAL without loop-closing, or a baseline on the same vehicle (docs/baselines.md).
+  std::shared_ptr<sim::Agent> agent = sim::makeAgent(request.planner, options, request.seed);
 
   sim::SimulationOptions sim_options;
   sim_options.max_time = request.max_time_s;

@@ -1,0 +1,44 @@
+#!/usr/bin/env bash
+# Reproduces the paper's Table II setting with real-explore bench (issue 10; docs/RESULTS.md):
+#   small_maze at v_max 0.75, 1.5, 2.5 m/s and pittsburgh_mine at 2.5, 3.5 m/s,
+#   planners real, real-nolc, nearest-frontier, nbvp, 10 seeds each, Table I settings from the
+#   scenario files. Not part of CI: on 2 cores it takes many hours.
+#
+# Usage: benchmarks/reproduce_table2.sh [OUT_DIR] [JOBS]
+#   OUT_DIR  default: table2 (relative paths are taken from the repository root)
+#   JOBS     parallel runs, default: the number of cores
+# Environment: REAL_EXPLORE (the executable, default build/release/tools/real-explore),
+#              REAL_SHARED_DIR (default ../shared from the repository root), RUNS (default 10).
+set -euo pipefail
+
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$root"
+out="${1:-table2}"
+jobs="${2:-$(nproc 2>/dev/null || echo 2)}"
+runs="${RUNS:-10}"
+exe="${REAL_EXPLORE:-build/release/tools/real-explore}"
+shared="${REAL_SHARED_DIR:-../shared}"
+planners="real,real-nolc,nearest-frontier,nbvp"
+
+if [[ ! -x "$exe" ]]; then
+  echo "reproduce_table2.sh: real-explore not found at '$exe' (build with: cmake --preset release && cmake --build --preset release, or set REAL_EXPLORE)" >&2
+  exit 2
+fi
+for world in small_maze pittsburgh_mine; do
+  if [[ ! -f "$shared/worlds/$world/scenario.yaml" ]]; then
+    echo "reproduce_table2.sh: the shared worlds are missing: '$shared/worlds/$world/scenario.yaml' does not exist" >&2
+    echo "  (they live in ../shared/worlds next to the repository; set REAL_SHARED_DIR to their parent folder)" >&2
+    exit 2
+  fi
+done
+
+mkdir -p "$out"
+echo "real-explore: $exe; shared worlds: $shared; $runs seeds; $jobs jobs; out: $out"
+echo "commit: $(git -C "$root" rev-parse HEAD 2>/dev/null || echo unknown)" | tee "$out/commit.txt"
+
+"$exe" bench --scenario "$shared/worlds/small_maze/scenario.yaml" --vmax 0.75,1.5,2.5 \
+  --planners "$planners" --runs "$runs" --jobs "$jobs" --out "$out/small_maze"
+"$exe" bench --scenario "$shared/worlds/pittsburgh_mine/scenario.yaml" --vmax 2.5,3.5 \
+  --planners "$planners" --runs "$runs" --jobs "$jobs" --out "$out/pittsburgh_mine"
+
+echo "tables: $out/small_maze/table.md and $out/pittsburgh_mine/table.md"

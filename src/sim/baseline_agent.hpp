@@ -1,0 +1,65 @@
+#pragma once
+// What both baseline agents share: REAL's map, sensor, start-up rule and safety rule.
+
+#include <string>
+
+#include "real/baselines/baseline_vehicle.hpp"
+#include "real/map/occupancy_map.hpp"
+#include "real/planning/trajectory_check.hpp"
+#include "real/sim/agent.hpp"
+
+namespace real::sim::detail {
+
+class BaselineAgent : public Agent {
+ public:
+  explicit BaselineAgent(const BaselineVehicle& vehicle) : vehicle_(vehicle), map_(vehicle.mapOptions()) {}
+
+  void integrate(const DepthImage& image, const Eigen::Isometry3d& T_WC, double /*time*/) override {
+    onInsert(map_.insertDepthImage(image, vehicle_.camera, T_WC));
+  }
+  const Trajectory& trajectory() const override { return trajectory_; }
+  const MapView& map() const override { return map_; }
+  void saveMap(const std::string& path) const override { map_.save(path); }
+
+ protected:
+  /// Every change of the map (frames and the take-off ball).
+  virtual void onInsert(const InsertResult& /*inserted*/) {}
+
+  /// The first plan, as REAL's Explorer begins (StartupOptions): the take-off ball is declared
+  /// free and the vehicle turns in place. Returns false when there is no turn to make.
+  bool startup(const FlatState& s) {
+    started_ = true;
+    const double r0 = vehicle_.startup_free_radius.value_or(2.0 * vehicle_.vehicle_radius);
+    if (r0 > 0.0) onInsert(map_.setFreeSphere(s.p_W, r0));
+    real::detail::require(map_.isSphereFree(s.p_W, vehicle_.vehicle_radius),
+                          name() + " start " + real::detail::toString(s.p_W) +
+                              " is inside an obstacle or outside the exploration volume");
+    if (!(vehicle_.spin_angle > 0.0) || !isAtRest(s)) return false;
+    trajectory_ = spinInPlace(s.p_W, s.yaw, vehicle_.spin_angle, vehicle_.yaw_rate_max, s.time);
+    return true;
+  }
+
+  static AgentStep step(const std::string& mode, double next_plan_time, const std::string& trigger = "") {
+    AgentStep st;
+    st.mode = mode;
+    st.next_plan_time = next_plan_time;
+    st.trigger = trigger;
+    return st;
+  }
+
+  /// True when the part of the trajectory still to fly from `time` is clear in today's map.
+  bool restClear(double time) const {
+    if (trajectory_.empty()) return false;
+    if (time >= trajectory_.endTime() - 1e-9) {
+      return map_.isSphereFree(trajectory_.sample(time).p_W, vehicle_.vehicle_radius);
+    }
+    return isTrajectoryClear(map_, trajectory_.from(time), vehicle_.vehicle_radius, vehicle_.sample_spacing);
+  }
+
+  BaselineVehicle vehicle_;
+  OccupancyMap map_;
+  Trajectory trajectory_;
+  bool started_ = false;
+};
+
+}  // namespace real::sim::detail

@@ -1,0 +1,143 @@
+#include <catch2/catch.hpp>
+
+#include <cstring>
+#include <memory>
+
+#include "real/explorer/explorer_options.hpp"
+#include "real/planning/trajectory_check.hpp"
+#include "real/sim/baseline_agents.hpp"
+#include "real/sim/builtin_worlds.hpp"
+#include "real/sim/simulation.hpp"
+
+using real::Vec3;
+using namespace real::sim;
+
+namespace {
+
+/// Forwards to an agent and checks the safety rule at every plan: the part of the trajectory
+/// still to fly keeps the vehicle radius from occupied and unknown space in the agent's map
+/// as it is at that moment (isTrajectoryClear, the rule REAL's trajectories obey).
+class CheckedAgent final : public Agent {
+ public:
+  CheckedAgent(std::unique_ptr<Agent> agent, double radius) : agent_(std::move(agent)), radius_(radius) {}
+  std::string name() const override { return agent_->name(); }
+  void integrate(const real::DepthImage& image, const Eigen::Isometry3d& T_WC, double time) override {
+    agent_->integrate(image, T_WC, time);
+  }
+  AgentStep plan(const real::FlatState& state) override {
+    AgentStep step = agent_->plan(state);
+    ++plans;
+    const real::Trajectory& t = agent_->trajectory();
+    if (state.time < t.endTime() - 1e-9) {
+      // 2 cm samples: the baselines' spacing (any spacing gives a rigorous check).
+      if (!real::isTrajectoryClear(agent_->map(), t.from(state.time), radius_, 0.02)) ++unsafe;
+    } else if (!agent_->map().isSphereFree(t.sample(state.time).p_W, radius_)) {
+      ++unsafe;
+    }
+    return step;
+  }
+  const real::Trajectory& trajectory() const override { return agent_->trajectory(); }
+  const real::MapView& map() const override { return agent_->map(); }
+  void saveMap(const std::string& path) const override { agent_->saveMap(path); }
+
+  int plans = 0;
+  int unsafe = 0;
+
+ private:
+  std::unique_ptr<Agent> agent_;
+  double radius_;
+};
+
+struct SmallRun {
+  RunRecord record;
+  int plans = 0;
+  int unsafe = 0;
+};
+
+/// A 3 x 3-cell maze (12 x 12 x 3 m), the paper's sensor, 1.5 m/s, perfect odometry (a drift
+/// collision would be the estimator's doing, not the planner's).
+SmallRun runSmallMaze(const std::string& planner, std::uint64_t seed, double max_time) {
+  MazeOptions mo;
+  mo.cells_x = 3;
+  mo.cells_y = 3;
+  const BuiltinWorld maze = builtinMaze(5, mo);
+  real::ExplorerOptions o;
+  o.bounds = maze.scenario.bounds;
+  o.camera = maze.scenario.camera();
+  o.map.clear_no_return = true;  // the simulated camera has no return only when nothing is in range
+  o.v_max = 1.5;
+  CheckedAgent agent(makeAgent(planner, o, seed), o.vehicle_radius);
+
+  SimulationOptions so;
+  so.max_time = max_time;
+  so.stuck_time = 60.0;
+  so.seed = seed;
+  so.camera.camera = o.camera;
+  so.clearance = o.vehicle_radius;
+  so.estimator.perfect_odometry = true;
+  SimulationTask task;
+  task.world_name = "small3x3";
+  task.world = &maze.world;
+  task.bounds = maze.scenario.bounds;
+  task.start_W = maze.scenario.start_p_W;
+  task.start_yaw = maze.scenario.start_yaw;
+  task.v_max = o.v_max;
+  SmallRun run;
+  run.record = simulate(task, agent, so);
+  run.plans = agent.plans;
+  run.unsafe = agent.unsafe;
+  return run;
+}
+
+}  // namespace
+
+TEST_CASE("Each baseline explores a small maze to 90 percent without collision", "[sim][baselines]") {
+  for (const std::string planner : {"nearest-frontier", "nbvp"}) {
+    const SmallRun run = runSmallMaze(planner, 1, 600.0);
+    INFO(planner << ": coverage " << run.record.coverage << ", outcome "
+                 << toString(run.record.outcome) << ", t " << run.record.sim_time_s << " s");
+    CHECK(run.record.planner == planner);
+    CHECK(run.record.collisions == 0);
+    CHECK(run.record.outcome != RunRecord::Outcome::Collision);
+    CHECK(run.unsafe == 0);
+    CHECK(run.plans > 10);
+    CHECK(run.record.coverage >= 0.9);
+  }
+}
+
+TEST_CASE("A baseline run is the same for the same seed", "[sim][baselines]") {
+  // 40 simulated seconds: start-up turn and several NBVP trees.
+  const SmallRun a = runSmallMaze("nbvp", 3, 40.0), b = runSmallMaze("nbvp", 3, 40.0);
+  const SmallRun c = runSmallMaze("nbvp", 4, 40.0);
+  REQUIRE(a.record.trajectory_gt.size() == b.record.trajectory_gt.size());
+  bool same = true;
+  for (std::size_t k = 0; k < a.record.trajectory_gt.size(); ++k) {
+    same = same && a.record.trajectory_gt[k].p_W == b.record.trajectory_gt[k].p_W;
+  }
+  CHECK(same);
+  CHECK(a.record.path_length_m == b.record.path_length_m);
+  CHECK(a.record.path_length_m != c.record.path_length_m);  // the sampler follows the seed
+  const SmallRun f = runSmallMaze("nearest-frontier", 3, 40.0), g = runSmallMaze("nearest-frontier", 3, 40.0);
+  CHECK(f.record.path_length_m == g.record.path_length_m);
+  CHECK(f.record.path_length_m > 1.0);
+}
+
+TEST_CASE("makeAgent names every planner and rejects others", "[sim][baselines]") {
+  real::ExplorerOptions o;
+  o.bounds = real::Aabb{Vec3(0, 0, 0), Vec3(10, 10, 3)};
+  for (const std::string& name : agentNames()) CHECK(makeAgent(name, o, 1)->name() == name);
+  REQUIRE_THROWS_WITH(makeAgent("astar", o, 1),
+                      "planner 'astar' is unknown; the planners are real, real-nolc, nearest-frontier, nbvp");
+  const real::BaselineVehicle v = baselineVehicleFrom(o);
+  CHECK(v.v_max == o.v_max);
+  CHECK(v.vehicle_radius == o.vehicle_radius);
+  CHECK(v.camera.fx == o.camera.fx);
+  real::NbvpOptions bad;
+  bad.vehicle = v;
+  bad.lambda = -0.5;
+  REQUIRE_THROWS_WITH(makeNbvpAgent(bad), "NbvpOptions.lambda must be >= 0, got -0.5");
+  real::NearestFrontierOptions nf;
+  nf.vehicle = v;
+  nf.vehicle.vehicle_radius = 0.0;
+  REQUIRE_THROWS_WITH(makeNearestFrontierAgent(nf), "NearestFrontierOptions.vehicle.vehicle_radius must be > 0, got 0");
+}
