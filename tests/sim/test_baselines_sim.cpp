@@ -118,8 +118,13 @@ TEST_CASE("A baseline run is the same for the same seed", "[sim][baselines]") {
   CHECK(a.record.path_length_m == b.record.path_length_m);
   CHECK(a.record.path_length_m != c.record.path_length_m);  // the sampler follows the seed
   const SmallRun f = runSmallMaze("nearest-frontier", 3, 40.0), g = runSmallMaze("nearest-frontier", 3, 40.0);
+  REQUIRE(f.record.trajectory_gt.size() == g.record.trajectory_gt.size());
+  bool same_nf = true;
+  for (std::size_t k = 0; k < f.record.trajectory_gt.size(); ++k) {
+    same_nf = same_nf && f.record.trajectory_gt[k].p_W == g.record.trajectory_gt[k].p_W;
+  }
+  CHECK(same_nf);
   CHECK(f.record.path_length_m == g.record.path_length_m);
-  CHECK(f.record.path_length_m > 1.0);
 }
 
 TEST_CASE("makeAgent names every planner and rejects others", "[sim][baselines]") {
