@@ -101,8 +101,14 @@ SmoothFlight smoothFlight(const MapView& map, const FlatState& start, const std:
       return out;
     }
     const double peak = peakYawRate(r.trajectory, 0.02, 0.1 * vehicle.v_max);
-    if (peak > vehicle.yaw_rate_max * 1.02 && attempt < 4) {
-      ro.v_max *= 0.95 * vehicle.yaw_rate_max / peak;
+    if (peak > vehicle.yaw_rate_max * 1.02) {
+      // At most halve the speed per attempt: a heading that swings at a near-stop would
+      // otherwise slow the flight to hours (and its samples past any memory).
+      if (attempt == 4) {
+        out.status = SmoothFlightStatus::RepairFailed;
+        return out;
+      }
+      ro.v_max *= std::max(0.5, 0.95 * vehicle.yaw_rate_max / peak);
       continue;
     }
     Trajectory t = r.trajectory;

@@ -120,7 +120,7 @@ FrontierSearchResult search(const MapView& map, const Vec3& start_W, const std::
     if (++out.expanded > o.max_expansions) break;
     if (goal[u]) {
       std::vector<Vec3> reversed;
-      for (std::uint32_t k = u; k != kStart; k = parent[k]) reversed.push_back(map.centerOf(grid.voxel(k)));
+      for (std::uint32_t k = u; k != kStart && k != kNone; k = parent[k]) reversed.push_back(map.centerOf(grid.voxel(k)));
       reversed.push_back(start_W);
       out.path_W.assign(reversed.rbegin(), reversed.rend());
       out.status = FrontierSearchStatus::Found;

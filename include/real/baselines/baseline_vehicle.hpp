@@ -77,8 +77,8 @@ struct SmoothFlight {
 /// The minimum-snap trajectory (eq. 10, refineTrajectory) from the state `start` through the
 /// straight, clear path start.p_W -> waypoints_W, to rest at the last waypoint, then turned in
 /// place to `final_yaw`. The heading follows the velocity; where that turns faster than
-/// yaw_rate_max the whole trajectory is re-solved slower (speed scaled by limit / peak, up to
-/// four times), so the vehicle limits hold. The result is checked with isTrajectoryClear.
+/// yaw_rate_max the whole trajectory is re-solved slower (speed scaled by limit / peak, at most
+/// halved per attempt, four times; still too fast is RepairFailed), so the vehicle limits hold. The result is checked with isTrajectoryClear.
 SmoothFlight smoothFlight(const MapView& map, const FlatState& start, const std::vector<Vec3>& waypoints_W,
                           double final_yaw, const BaselineVehicle& vehicle);
 
