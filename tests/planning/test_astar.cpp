@@ -154,6 +154,10 @@ TEST_CASE("A star handles one node, no links, and rejects bad indices", "[planni
   CHECK(self.length == 0.0);
   CHECK(self.nodes == std::vector<std::size_t>{0});
   CHECK(real::findPathFrom(g, Vec3(3, 3, 1), {}, 0).status == real::PathStatus::Unreachable);
+  // A free start on the node itself is not repeated as a zero-length first segment.
+  const real::GraphPath on = real::findPathFrom(g, Vec3(2, 2, 1), g.connectPosition(map, Vec3(2, 2, 1)), 0);
+  REQUIRE(on.status == real::PathStatus::Found);
+  CHECK(on.waypoints_W == std::vector<Vec3>{Vec3(2, 2, 1)});
   REQUIRE_THROWS_WITH(real::findPath(g, 0, 1),
                       Catch::Contains("PoseGraph.node index must be < 1 (the node count), got 1"));
   REQUIRE_THROWS_WITH(real::findPathFrom(g, Vec3(NAN, 0, 0), {}, 0),

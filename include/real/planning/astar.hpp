@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstddef>
+#include <cstdint>
 #include <functional>
 #include <limits>
 #include <optional>
@@ -23,7 +24,7 @@ enum class PathStatus {
 
 /// A path over the pose graph. `nodes` lists graph nodes up to the goal (the start node first
 /// when the search started at a node); `waypoints_W` lists positions from the start (a node or
-/// a free position) to the goal. Consecutive waypoints are joined by straight, clear segments
+/// a free position; a free start within 1 mm of the first node is left out) to the goal. Consecutive waypoints are joined by straight, clear segments
 /// (graph edges or the start's links): the input of the trajectory refinement (III.H).
 struct GraphPath {
   PathStatus status = PathStatus::Unreachable;
@@ -35,12 +36,13 @@ struct GraphPath {
 
 namespace detail {
 
-constexpr std::size_t kNoNode = std::numeric_limits<std::size_t>::max();
+constexpr std::uint32_t kNoNode = std::numeric_limits<std::uint32_t>::max();
 
-/// Per-node record of a search: cost, parent and closed flag on one cache line.
+/// Per-node record of a search: cost, parent and closed flag in 16 bytes, so that four share a
+/// cache line (graphs hold far fewer than 2^32 nodes).
 struct SearchSlot {
   double g = std::numeric_limits<double>::infinity();
-  std::size_t parent = kNoNode;
+  std::uint32_t parent = kNoNode;
   bool closed = false;
 };
 
@@ -74,7 +76,7 @@ inline SearchState bestFirstSearch(const PoseGraph& graph, std::optional<std::si
     SearchSlot& s = st.slot[to];
     if (!s.closed && cost < s.g) {
       s.g = cost;
-      s.parent = from;
+      s.parent = static_cast<std::uint32_t>(from);
       heap.emplace_back(heuristic_goal ? cost + (nodes[to].p_W - goal_p).norm() : cost, to);
       std::push_heap(heap.begin(), heap.end(), later);
     }
@@ -110,7 +112,11 @@ inline GraphPath tracePath(const PoseGraph& graph, const std::vector<SearchSlot>
   path.length = slot[goal].g;
   for (std::size_t v = goal; v != kNoNode; v = slot[v].parent) path.nodes.push_back(v);
   std::reverse(path.nodes.begin(), path.nodes.end());
-  if (from_position) path.waypoints_W.push_back(start_p_W);
+  // A start that sits on its first node (within 1 mm) is not repeated: the refinement gets no
+  // zero-length segment.
+  if (from_position && (graph.node(path.nodes.front()).p_W - start_p_W).norm() > 1e-3) {
+    path.waypoints_W.push_back(start_p_W);
+  }
   for (std::size_t v : path.nodes) path.waypoints_W.push_back(graph.node(v).p_W);
   return path;
 }

@@ -118,6 +118,7 @@ class PoseGraph {
     detail::requireFinite(yaw, "PoseGraph.addNode yaw");
     detail::requireFinite(time, "PoseGraph.addNode time");
     const std::size_t k = nodes_.size();
+    detail::require(k < 0xffffffffu, "PoseGraph holds at most 2^32 - 1 nodes");
     const std::vector<std::size_t> near = nodesWithin(p_W, options_.r_max);
     nodes_.push_back(PoseNode{p_W, wrapAngle(yaw), time, k});
     adjacency_.emplace_back();
