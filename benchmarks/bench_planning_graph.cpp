@@ -12,6 +12,7 @@
 
 #include <real/planning/astar.hpp>
 #include <real/planning/global_planner.hpp>
+#include <real/planning/graph_flight.hpp>
 #include <real/planning/loop_closing.hpp>
 #include <real/planning/pose_graph.hpp>
 
@@ -133,8 +134,11 @@ void globalPlan(benchmark::State& state, real::GlobalSearch search) {
     benchmark::DoNotOptimize(plan.path.length);
   }
   if (plan.status != real::GlobalPlanStatus::Ok) state.SkipWithError("no plan");
+  if (plan.flight.status != real::GraphFlightStatus::Refined) state.SkipWithError("path not refined");
   state.counters["sight_queries"] = static_cast<double>(plan.sight_queries);
   state.counters["path_m"] = plan.path.length;
+  state.counters["refined_points"] = static_cast<double>(plan.flight.waypoints_W.size());
+  state.counters["repair_rounds"] = static_cast<double>(plan.flight.repair_iterations);
 }
 void BM_GlobalPlan(benchmark::State& state) { globalPlan(state, real::GlobalSearch::SingleDijkstra); }
 BENCHMARK(BM_GlobalPlan)->Unit(benchmark::kMicrosecond);

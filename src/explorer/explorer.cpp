@@ -10,9 +10,9 @@
 
 #include "real/planning/astar.hpp"
 #include "real/planning/escape.hpp"
-#include "real/trajectory/braking.hpp"
-#include "real/trajectory/min_snap_segment.hpp"
+#include "real/planning/graph_flight.hpp"
 #include "real/planning/trajectory_check.hpp"
+#include "real/trajectory/braking.hpp"
 
 namespace real {
 
@@ -185,45 +185,15 @@ struct Explorer::Impl {
     return b.trajectory;
   }
 
-  /// The refined, clear trajectory through `waypoints_W` from `s`, ending at rest and turned
-  /// to `final_yaw`; nullopt when no clear refinement exists.
-  std::optional<Trajectory> refinedPath(const FlatState& s, const std::vector<Vec3>& waypoints_W,
-                                        double final_yaw) const {
-    std::optional<Trajectory> path = refine(s, waypoints_W);
-    if (!path) return std::nullopt;
-    Trajectory t = *path;
-    t.appendYawTurn(final_yaw, options.yaw_rate_max);
-    if (!isTrajectoryClear(map, t, options.vehicle_radius)) return std::nullopt;
-    return t;
-  }
-
-  /// A trajectory along the straight, clear segments of a graph path. Until the multi-segment
-  /// refinement (III.H) is wired in, each segment is flown rest to rest (a minimum-snap segment
-  /// along the straight edge stays on it, so it is exactly as clear as the edge), with a turn
-  /// in place towards the next segment: slow at corners, but never leaving the checked edges.
-  std::optional<Trajectory> refine(const FlatState& s, const std::vector<Vec3>& waypoints_W) const {
-    if (!atRest(s) || waypoints_W.size() < 2) return std::nullopt;
-    Trajectory t = holdAt(s.p_W, s.yaw, s.time);
-    double yaw = s.yaw;
-    for (std::size_t i = 1; i < waypoints_W.size(); ++i) {
-      const Vec3 a = i == 1 ? s.p_W : waypoints_W[i - 1];
-      const Vec3& b = waypoints_W[i];
-      const double length = (b - a).norm();
-      if (length < 1e-6) continue;
-      const Vec3 d = b - a;
-      if (std::hypot(d.x(), d.y()) > 1e-6) {
-        const double heading = std::atan2(d.y(), d.x());
-        t.appendYawTurn(heading, options.yaw_rate_max);
-        yaw = heading;
-      }
-      BoundaryState<3> from = BoundaryState<3>::Zero(), to = BoundaryState<3>::Zero();
-      from.row(0) = a.transpose();
-      to.row(0) = b.transpose();
-      // Rest to rest, the minimum-snap speed peaks at 35/16 of the mean: keep it <= v_max.
-      const double duration = 35.0 / 16.0 * length / options.v_max;
-      t.append(minSnapSegment<3>(from, to, duration), YawPlan::followVelocity(yaw));
-    }
-    return t;
+  /// The flight along a graph path (loop-closing, return home): refined from the moving state
+  /// (III.H, eq. 10), else brake and refine from rest, else stop-and-go (planGraphFlight). The
+  /// global flight gets the same from planGlobal. nullopt when nothing clear exists.
+  std::optional<Trajectory> flyPath(const FlatState& s, const GraphPath& path, double final_yaw,
+                                    const std::string& what) {
+    const GraphFlight flight = planGraphFlight(map, graph, s, path, final_yaw, options.global.flight);
+    if (log) log(what + ": " + describe(flight));
+    if (flight.status == GraphFlightStatus::NoClearTrajectory) return std::nullopt;
+    return flight.trajectory;
   }
 
   // ---- the flowchart --------------------------------------------------------------------
@@ -434,21 +404,22 @@ struct Explorer::Impl {
     }
     if (gp.status == GlobalPlanStatus::Ok) {
       fragmented_retries = 0;
-      if (auto t = refinedPath(s, gp.path.waypoints_W, gp.final_yaw)) {
-        trajectory = *t;
+      if (gp.flight.status != GraphFlightStatus::NoClearTrajectory) {
+        trajectory = gp.flight.trajectory;
         mode = ExplorerMode::Global;
         goal_W = gp.path.waypoints_W.back();
         target_cluster_W = gp.target_centre_W;
         next_plan_time = s.time + options.global_check_period;
-        say("global flight to cluster " + std::to_string(gp.target_cluster_id));
+        say("global flight to cluster " + std::to_string(gp.target_cluster_id) + ": " + describe(gp.flight));
         PlanResult r = result(PlanStatus::NewTrajectory, why);
         r.graph_path_W = gp.path.waypoints_W;
         return r;
       }
-      // No clear refinement from the moving state: stop first, then plan again from rest.
+      // Nothing clear from the moving state, not even a brake and a flight from rest: stop
+      // first, then plan again from rest.
       if (!atRest(s)) return brakeThenGlobal(s, why);
       if (auto r = tryEscape(s, why)) return *r;  // the start itself was too close to a wall
-      say("global path found but no clear refinement; giving up on its cluster");
+      say("global path found but no clear flight (" + describe(gp.flight) + "); giving up on its cluster");
       visit(gp.target_centre_W);
       visit(gp.target_centre_W);
       return holdAndRetry(s, why);
@@ -533,7 +504,7 @@ struct Explorer::Impl {
     const auto links = graph.connectPosition(map, s.p_W);
     const GraphPath path = findPathFrom(graph, s.p_W, links, 0);
     if (path.status == PathStatus::Found) {
-      if (auto t = refinedPath(s, path.waypoints_W, graph.node(0).yaw)) {
+      if (auto t = flyPath(s, path, graph.node(0).yaw, "return home")) {
         trajectory = *t;
         mode = ExplorerMode::ReturnHome;
         goal_W = graph.node(0).p_W;
@@ -557,9 +528,11 @@ struct Explorer::Impl {
     const LoopClosure lc = loop.select(graph, node);
     diag.loop_ms = msSince(t0);
     if (lc.status != LoopClosureStatus::Found || lc.path.status != PathStatus::Found) return std::nullopt;
-    std::vector<Vec3> waypoints = lc.path.waypoints_W;
-    waypoints.front() = s.p_W;
-    if (auto t = refinedPath(s, waypoints, lc.target_yaw)) {
+    GraphPath path = lc.path;  // from n_K, which was just added at (about) the vehicle
+    path.waypoints_W.front() = s.p_W;
+    const std::vector<Vec3>& waypoints = path.waypoints_W;
+    // On arrival the yaw is brought to psi of n_LC* (eq. 9).
+    if (auto t = flyPath(s, path, lc.target_yaw, "loop-closing to node " + std::to_string(lc.target_node))) {
       trajectory = *t;
       mode = ExplorerMode::LoopClosing;
       goal_W = graph.node(lc.target_node).p_W;

@@ -37,6 +37,10 @@ ExplorerOptions ExplorerOptions::resolved() const {
   o.local.yaw_rate_max = yaw_rate_max;
   o.graph.r_max = max_range;
   o.graph.vehicle_radius = vehicle_radius;
+  o.global.flight.vehicle_radius = vehicle_radius;
+  o.global.flight.yaw_rate_max = yaw_rate_max;
+  o.global.flight.refinement.v_max = v_max;
+  o.global.flight.max_braking_distance = trajectory_length;
   o.loop.enabled = loop_closing;
   o.loop.r_max = max_range;
   o.loop.v_max = v_max;

@@ -17,22 +17,8 @@ using real::test::ToyWorld;
 
 namespace {
 
-real::ExplorerOptions optionsFor(const real::Aabb& bounds) {
-  real::ExplorerOptions o;
-  o.bounds = bounds;
-  o.v_max = 1.0;
-  // A small image keeps the tests fast; the field of view is the paper's.
-  o.camera = real::PinholeCamera::fromFov(M_PI / 2, 67.5 * M_PI / 180, 48, 36, 6.0);
-  o.map.clear_no_return = true;  // the toy sensor has no return only when nothing is in range
-  return o;
-}
-
-real::FlatState restAt(const Vec3& p, double yaw = 0.0) {
-  real::FlatState s;
-  s.p_W = p;
-  s.yaw = yaw;
-  return s;
-}
+real::ExplorerOptions optionsFor(const real::Aabb& bounds) { return real::test::toyOptions(bounds); }
+using real::test::restAt;
 
 // Every handed-out trajectory keeps the vehicle radius from every true surface. The map's
 // occupied voxels cover the surfaces and unknown space is never entered, so the true distance

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <vector>
 
@@ -63,10 +64,30 @@ struct ToyWorld {
   }
 };
 
+/// Explorer options for toy worlds: v_max 1 m/s and a small image (the paper's field of view)
+/// keep the tests fast.
+inline ExplorerOptions toyOptions(const Aabb& bounds) {
+  ExplorerOptions o;
+  o.bounds = bounds;
+  o.v_max = 1.0;
+  o.camera = PinholeCamera::fromFov(M_PI / 2, 67.5 * M_PI / 180, 48, 36, 6.0);
+  o.map.clear_no_return = true;  // the toy sensor has no return only when nothing is in range
+  return o;
+}
+
+inline FlatState restAt(const Vec3& p, double yaw = 0.0) {
+  FlatState s;
+  s.p_W = p;
+  s.yaw = yaw;
+  return s;
+}
+
 struct PlanRecord {
   double t = 0.0;
   PlanResult result;
   FlatState state;
+  Trajectory trajectory;  ///< the trajectory handed out (empty unless NewTrajectory)
+  Trajectory previous;    ///< the one flown until then (empty unless NewTrajectory)
 };
 
 /// Flies the Explorer in `world` from `start` until it finishes or `max_time` passes.
@@ -79,6 +100,8 @@ struct ToyHost {
   std::vector<FlatState> flown;  ///< every controller step
   double min_clearance = std::numeric_limits<double>::infinity();
   bool finished = false;
+  /// Called right after each plan(), while the map is as the Explorer planned on it.
+  std::function<void(const PlanRecord&)> on_plan;
 
   void run(FlatState state, double max_time, double dt = 0.05) {
     double next_plan = state.time;
@@ -92,8 +115,18 @@ struct ToyHost {
       }
       if (t >= next_plan - 1e-9) {
         state.time = t;
+        const Trajectory previous = explorer.trajectory();
         const PlanResult r = explorer.plan(state);
-        plans.push_back(PlanRecord{t, r, state});
+        PlanRecord record;
+        record.t = t;
+        record.result = r;
+        record.state = state;
+        if (r.status == PlanStatus::NewTrajectory) {
+          record.trajectory = explorer.trajectory();
+          record.previous = previous;
+        }
+        if (on_plan) on_plan(record);
+        plans.push_back(std::move(record));
         next_plan = r.next_plan_time;
         if (r.status == PlanStatus::Finished) {
           finished = true;

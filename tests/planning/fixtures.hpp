@@ -37,6 +37,25 @@ class OpenSpace final : public real::MapView {
   real::Aabb bounds_;
 };
 
+/// Reference clearance by brute force, independent of any backend's fast query: every voxel
+/// whose closed cube lies within `radius` of p_W is known Free (Occupied and Unknown both fail).
+inline bool denseBallFree(const real::MapView& map, const real::Vec3& p_W, double radius) {
+  const double res = map.resolution();
+  const real::VoxelIndex lo = map.voxelOf(p_W.array() - radius), hi = map.voxelOf(p_W.array() + radius);
+  for (int x = lo.x(); x <= hi.x(); ++x)
+    for (int y = lo.y(); y <= hi.y(); ++y)
+      for (int z = lo.z(); z <= hi.z(); ++z) {
+        const real::VoxelIndex v(x, y, z);
+        const real::Vec3 cmin = v.cast<double>() * res;
+        const real::Vec3 cmax = cmin.array() + res;
+        if (real::detail::distancePointBox(p_W, cmin, cmax) <= radius &&
+            map.occupancy(v) != real::Occupancy::Free) {
+          return false;
+        }
+      }
+  return true;
+}
+
 /// Uniform random points in the box [lo, hi].
 inline std::vector<real::Vec3> randomPoints(std::mt19937& rng, std::size_t n, const real::Vec3& lo,
                                             const real::Vec3& hi) {

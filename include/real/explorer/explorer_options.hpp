@@ -87,6 +87,8 @@ struct ExplorerOptions {
   std::optional<double> peacock_yaw_spread;
   LocalPlannerOptions local;          ///< vehicle_radius, yaw_rate_max overwritten
   PoseGraphOptions graph;             ///< r_max, vehicle_radius overwritten
+  /// flight.vehicle_radius, yaw_rate_max, refinement.v_max and max_braking_distance
+  /// (= trajectory_length) are overwritten; the loop-closing and home flights use it too.
   GlobalPlannerOptions global;
   /// The recovery move when a frame labels a voxel inside the vehicle's ball occupied.
   EscapeOptions escape;

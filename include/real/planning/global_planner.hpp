@@ -11,6 +11,7 @@
 #include "real/core/types.hpp"
 #include "real/map/map_view.hpp"
 #include "real/planning/astar.hpp"
+#include "real/planning/graph_flight.hpp"
 #include "real/planning/pose_graph.hpp"
 
 namespace real {
@@ -52,6 +53,10 @@ struct GlobalPlannerOptions {
   /// [-] how many of the nodes nearest to a cluster's centre try its sight points when no node
   /// within r_max sees the centre itself (bounds the extra line-of-sight queries).
   int sight_point_nodes = 10;
+  /// How the chosen path is flown (III.H): refined from the current state, with the fallbacks
+  /// of planGraphFlight. The Explorer writes its vehicle radius, v_max, yaw-rate limit and
+  /// Peacock step length into it.
+  GraphFlightOptions flight;
 
   void validate() const {
     detail::require(sight_point_nodes >= 0, "GlobalPlannerOptions.sight_point_nodes must be >= 0, got " +
@@ -59,6 +64,7 @@ struct GlobalPlannerOptions {
     detail::requireNonNegative(zeta, "GlobalPlannerOptions.zeta");
     detail::requireNonNegative(sight_radius, "GlobalPlannerOptions.sight_radius");
     detail::requireNonNegative(sight_stop_distance, "GlobalPlannerOptions.sight_stop_distance");
+    flight.validate();
   }
 };
 
@@ -94,6 +100,9 @@ struct GlobalPlan {
   Vec3 target_centre_W = Vec3::Zero();
   GraphPath path;                  ///< xi_G: current position, then graph nodes up to n_w
   double final_yaw = 0.0;          ///< [rad] heading at n_w that faces the cluster centre
+  /// xi_G refined into the trajectory to fly (III.H, eq. 10), from `current` (moving or not)
+  /// to rest at n_w turned to final_yaw; status NoClearTrajectory when nothing clear exists.
+  GraphFlight flight;
   std::vector<GlobalCandidate> candidates;  ///< one per input cluster, in input order
   std::size_t sight_queries = 0;  ///< line-of-sight queries made while pairing
 };
@@ -125,7 +134,9 @@ inline double yawFacing(const Vec3& p_W, const Vec3& target_W, double fallback) 
 ///  1. pair every cluster C_w with the node n_w within r_max of p_w whose line of sight to p_w
 ///     (detail::hasLineOfSight) is shortest;
 ///  2. find l_tot from the current position (joined to its visible nodes) to every n_w;
-///  3. choose xi_G = argmax S_w exp(-zeta l_tot); ties go to the earlier cluster in the input.
+///  3. choose xi_G = argmax S_w exp(-zeta l_tot); ties go to the earlier cluster in the input;
+///  4. refine xi_G into one minimum-snap trajectory from the current p, v, a, j (III.H, eq. 10;
+///     planGraphFlight, with its brake-and-refine-from-rest and stop-and-go fallbacks).
 /// The path ends at n_w (the centre itself may lie in unknown space) with the yaw facing p_w.
 /// Extension (not in the paper): a cluster that no node sees at its centre is paired through
 /// its sight points (FrontierTarget::sight_points_W), and the final yaw faces the point seen.
@@ -239,6 +250,8 @@ inline GlobalPlan planGlobal(const MapView& map, const PoseGraph& graph, const F
   plan.target_cluster_id = clusters[best].id;
   plan.target_centre_W = clusters[best].centre_W;
   plan.final_yaw = yawFacing(graph.node(n_w).p_W, plan.candidates[best].seen_W, current.yaw);
+  // 4. The flight: refined from the current state, turning to face the cluster on arrival.
+  plan.flight = planGraphFlight(map, graph, current, plan.path, plan.final_yaw, options.flight);
   return plan;
 }
 

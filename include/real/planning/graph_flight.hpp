@@ -1,0 +1,95 @@
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "real/core/types.hpp"
+#include "real/map/map_view.hpp"
+#include "real/planning/astar.hpp"
+#include "real/planning/pose_graph.hpp"
+#include "real/trajectory/braking.hpp"
+#include "real/trajectory/refinement.hpp"
+#include "real/trajectory/trajectory.hpp"
+
+namespace real {
+
+/// Options of flying a graph path: the global (III.F), loop-closing (III.G) and return-home
+/// flights, all refined the same way (III.H, eq. 10).
+struct GraphFlightOptions {
+  /// [m] clearance kept by every sample: a ball of vehicle_radius + sample_spacing / 2 (plus
+  /// margin, clearanceRadius in trajectory_check.hpp) must be known free.
+  double vehicle_radius = 0.4;
+  double yaw_rate_max = 1.0;          ///< [rad/s] the turn to the target yaw on arrival
+  double max_braking_distance = 2.5;  ///< [m] longest fallback stop (the Peacock step l_traj)
+  RefinementOptions refinement;       ///< v_max of eq. 10, sample spacing, repair rounds
+  /// [-] eq. 10 sets every interior segment's MEAN speed to v_max; the minimum-snap curve
+  /// through fixed points peaks above it on long segments (by ~30 % at worst in our tests).
+  /// When the peak exceeds speed_factor * v_max, the segment times are stretched by the
+  /// overshoot and the problem solved again (at most max_time_stretches times; from rest that
+  /// is an exact time scaling, from a moving start a curve still too fast counts as failed).
+  double speed_factor = 1.1;
+  int max_time_stretches = 3;         ///< [-] re-solves allowed for the speed bound
+  BrakingOptions braking;             ///< the fallback stop
+
+  /// Throws real::Error naming the field and value.
+  void validate() const;
+};
+
+/// | Status            | meaning                                                              |
+/// |-------------------|----------------------------------------------------------------------|
+/// | Refined           | one refinement (eq. 10) from the given state, moving or not          |
+/// | BrakedThenRefined | that failed: brake to rest, re-route from the rest point, refine     |
+/// | StopAndGo         | no clear refinement: each straight edge flown rest to rest, turning  |
+/// |                   | in place at the corners (slow, but never leaves the checked edges)   |
+/// | NoClearTrajectory | nothing clear was found; the trajectory is empty                     |
+enum class GraphFlightStatus { Refined, BrakedThenRefined, StopAndGo, NoClearTrajectory };
+
+const char* toString(GraphFlightStatus status);
+
+struct GraphFlight;
+
+/// One sentence for a log: which of the steps of planGraphFlight gave the trajectory, and why
+/// the refinement from the moving state failed when it did.
+std::string describe(const GraphFlight& flight);
+
+/// A flight along a graph path.
+struct GraphFlight {
+  GraphFlightStatus status = GraphFlightStatus::NoClearTrajectory;
+  /// Starts at start.time at the start's p, v, a, j (continuous with whatever the vehicle
+  /// flies), passes the path's nodes, ends at rest at its last node turned to final_yaw.
+  /// Every sample keeps vehicle_radius from occupied and unknown space.
+  Trajectory trajectory;
+  /// Outcome of the refinement from the given state (the first attempt).
+  RefinementStatus first_attempt = RefinementStatus::RepairFailed;
+  /// The first attempt was clear but stayed faster than speed_factor v_max after
+  /// max_time_stretches (first_attempt then reads RepairFailed).
+  bool first_too_fast = false;
+  /// Points the refined part passes: its start, the graph nodes, inserted midpoints.
+  std::vector<Vec3> waypoints_W;
+  int repair_iterations = 0;  ///< rounds of corner-cut repair of the refinement flown
+};
+
+/// The trajectory along a graph path `path` (waypoints from start.p_W, as findPathFrom gives
+/// them) from the vehicle's state `start`, which may be moving, to rest at the last node,
+/// turned to `final_yaw` (facing a cluster, eq. 9's psi of n_LC*, or the home yaw):
+///  1. refineTrajectory from start's p, v, a, j (eq. 10) with a conservative point predicate
+///     (clearancePredicate: known-free balls, unknown is never free); yaw follows velocity;
+///     re-solved with longer segment times while the peak speed exceeds speed_factor v_max
+///     (from a moving start it fails when it still does after max_time_stretches);
+///  2. if that fails and the start moves: a clear brake (planBraking), a new A* path from the
+///     rest point to the same goal node, and its refinement from rest appended;
+///  3. if that fails too: the stop-and-go flight along the (re-routed) path's straight edges.
+/// Throws real::Error on invalid options, a non-finite state or final_yaw, or a path that is
+/// not Found.
+GraphFlight planGraphFlight(const MapView& map, const PoseGraph& graph, const FlatState& start,
+                            const GraphPath& path, double final_yaw,
+                            const GraphFlightOptions& options = {});
+
+/// The stop-and-go flight from `rest` (at rest) along straight edges rest.p_W -> waypoints_W[0]
+/// -> ... : turn in place to each edge's heading, a rest-to-rest minimum-snap segment along the
+/// edge (it stays on the edge, so it is exactly as clear as the edge) whose speed peaks at
+/// v_max, then the turn to final_yaw. Not checked against a map here.
+Trajectory stopAndGoTrajectory(const FlatState& rest, const std::vector<Vec3>& waypoints_W,
+                               double final_yaw, double v_max, double yaw_rate_max);
+
+}  // namespace real

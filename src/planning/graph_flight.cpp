@@ -1,0 +1,241 @@
+#include "real/planning/graph_flight.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "real/planning/trajectory_check.hpp"
+#include "real/trajectory/min_snap_segment.hpp"
+
+namespace real {
+
+namespace {
+
+constexpr double kHoldDuration = 0.5;    ///< [s] hover handed out when there is nothing to fly
+constexpr double kSettleDuration = 0.1;  ///< [s] see settle()
+
+/// At rest to the precision Trajectory::append demands, so a hover can follow or precede.
+bool exactlyAtRest(const FlatState& s) {
+  return s.v_W.norm() <= 1e-9 && s.a_W.norm() <= 1e-9 && s.j_W.norm() <= 1e-9;
+}
+
+/// Trajectory::append and appendYawTurn demand rest to 1e-6, but a brake or a refinement ends
+/// at rest only up to rounding of its polynomial (|j| ~ 1e-6 after long segments). A short
+/// minimum-snap settle from the exact end state to rest where it is makes the end exact; it
+/// moves by far less than the 1 mm margin of clearanceRadius, so it stays inside the balls
+/// already checked there.
+void settle(Trajectory& t) {
+  const FlatState end = t.sample(t.endTime());
+  if (exactlyAtRest(end)) return;
+  detail::require(std::max({end.v_W.norm(), end.a_W.norm(), end.j_W.norm()}) < 1e-3,
+                  "planGraphFlight: a stop that does not end at rest");
+  BoundaryState<3> from, to = BoundaryState<3>::Zero();
+  from << end.p_W.transpose(), end.v_W.transpose(), end.a_W.transpose(), end.j_W.transpose();
+  to.row(0) = end.p_W.transpose();
+  t.append(minSnapSegment<3>(from, to, kSettleDuration), YawPlan::followVelocity(end.yaw));
+}
+
+/// [m/s] Peak speed of a trajectory, from 32 samples per piece (a degree-7 piece's speed has
+/// at most a few maxima; the bound only decides whether to stretch the timing).
+double peakSpeed(const Trajectory& t) {
+  double peak = 0.0;
+  for (const TrajectoryPiece& piece : t.pieces()) {
+    const double T = piece.position_W.duration();
+    for (int i = 0; i <= 32; ++i) {
+      peak = std::max(peak, piece.position_W.evaluate(T * i / 32.0, 1).norm());
+    }
+  }
+  return peak;
+}
+
+/// The refinement of `waypoints_W` from `start`, turned on arrival to final_yaw. From rest the
+/// vehicle first turns in place to the heading the refined curve leaves in (its yaw follows
+/// the velocity), so the yaw never jumps.
+RefinementResult refineFrom(const MapView& map, const FlatState& start, const std::vector<Vec3>& waypoints_W,
+                            double final_yaw, const GraphFlightOptions& o, bool* too_fast) {
+  const PointPredicate clear = clearancePredicate(map, o.vehicle_radius, o.refinement.sample_spacing);
+  RefinementOptions ro = o.refinement;
+  RefinementResult r = refineTrajectory(start, waypoints_W, std::nullopt, clear, ro);
+  // Stretch the time allocation while the peak speed overshoots (eq. 10 fixes mean speeds).
+  // From rest this is an exact time scaling of the same curve; from a moving start the curve
+  // changes, and one that still overshoots (a sharp reversal at speed) counts as failed.
+  for (int k = 0; r.status == RefinementStatus::Ok; ++k) {
+    const double peak = peakSpeed(r.trajectory);
+    if (peak <= o.speed_factor * o.refinement.v_max) break;
+    if (k == o.max_time_stretches) {
+      r.status = RefinementStatus::RepairFailed;
+      r.trajectory = Trajectory(start.time);
+      *too_fast = true;
+      return r;
+    }
+    ro.v_max *= o.refinement.v_max / peak;
+    r = refineTrajectory(start, waypoints_W, std::nullopt, clear, ro);
+  }
+  if (r.status != RefinementStatus::Ok) return r;
+  Trajectory t = std::move(r.trajectory);
+  const double leave_yaw = t.sample(t.startTime()).yaw;
+  if (exactlyAtRest(start) && std::abs(wrapAngle(leave_yaw - start.yaw)) > 1e-6) {
+    Trajectory turned = Trajectory::hoverTurn(start.p_W, start.yaw, leave_yaw, o.yaw_rate_max, start.time);
+    turned.concatenate(t);
+    t = std::move(turned);
+  }
+  settle(t);
+  t.appendYawTurn(final_yaw, o.yaw_rate_max);
+  r.trajectory = std::move(t);
+  return r;
+}
+
+void take(GraphFlight& flight, GraphFlightStatus status, RefinementResult&& r) {
+  flight.status = status;
+  flight.trajectory = std::move(r.trajectory);
+  flight.waypoints_W = std::move(r.waypoints_W);
+  flight.repair_iterations = r.repair_iterations;
+}
+
+}  // namespace
+
+void GraphFlightOptions::validate() const {
+  detail::requirePositive(vehicle_radius, "GraphFlightOptions.vehicle_radius");
+  detail::requirePositive(yaw_rate_max, "GraphFlightOptions.yaw_rate_max");
+  detail::requirePositive(max_braking_distance, "GraphFlightOptions.max_braking_distance");
+  detail::require(speed_factor >= 1.0, "GraphFlightOptions.speed_factor must be >= 1, got " +
+                                           detail::toString(speed_factor));
+  detail::require(max_time_stretches >= 0, "GraphFlightOptions.max_time_stretches must be >= 0, got " +
+                                               std::to_string(max_time_stretches));
+  refinement.validate();
+  braking.validate();
+}
+
+const char* toString(GraphFlightStatus status) {
+  switch (status) {
+    case GraphFlightStatus::Refined: return "refined";
+    case GraphFlightStatus::BrakedThenRefined: return "braked-then-refined";
+    case GraphFlightStatus::StopAndGo: return "stop-and-go";
+    case GraphFlightStatus::NoClearTrajectory: return "no-clear-trajectory";
+  }
+  return "unknown";
+}
+
+std::string describe(const GraphFlight& flight) {
+  const auto first = [&] {
+    if (flight.first_too_fast) return "faster than speed_factor v_max";
+    switch (flight.first_attempt) {
+      case RefinementStatus::Ok: return "ok";
+      case RefinementStatus::AlreadyThere: return "already there";
+      case RefinementStatus::PathBlocked: return "path blocked";
+      case RefinementStatus::RepairFailed: return "corner-cut repair failed";
+    }
+    return "unknown";
+  };
+  const std::string points = std::to_string(flight.waypoints_W.size()) + " waypoints, " +
+                             std::to_string(flight.repair_iterations) + " repair rounds";
+  switch (flight.status) {
+    case GraphFlightStatus::Refined: return "refined from the current state (" + points + ")";
+    case GraphFlightStatus::BrakedThenRefined:
+      return std::string("refinement from the moving state failed (") + first() +
+             "): braking, then refined from rest (" + points + ")";
+    case GraphFlightStatus::StopAndGo:
+      return std::string("no clear refinement (") + first() + "): stop-and-go along the graph edges";
+    case GraphFlightStatus::NoClearTrajectory:
+      return std::string("no clear refinement (") + first() + "), no clear brake or stop-and-go flight";
+  }
+  return "unknown";
+}
+
+Trajectory stopAndGoTrajectory(const FlatState& rest, const std::vector<Vec3>& waypoints_W, double final_yaw,
+                               double v_max, double yaw_rate_max) {
+  Trajectory t(rest.time);
+  double yaw = rest.yaw;
+  Vec3 a = rest.p_W;
+  for (const Vec3& b : waypoints_W) {
+    const Vec3 d = b - a;
+    const double length = d.norm();
+    if (length < 1e-6) continue;
+    if (std::hypot(d.x(), d.y()) > 1e-6) {
+      const double heading = std::atan2(d.y(), d.x());
+      t.concatenate(Trajectory::hoverTurn(a, yaw, heading, yaw_rate_max, t.endTime()));
+      yaw = heading;
+    }
+    BoundaryState<3> from = BoundaryState<3>::Zero(), to = BoundaryState<3>::Zero();
+    from.row(0) = a.transpose();
+    to.row(0) = b.transpose();
+    // Rest to rest, the minimum-snap speed peaks at 35/16 of the mean: keep it <= v_max.
+    t.append(minSnapSegment<3>(from, to, 35.0 / 16.0 * length / v_max), YawPlan::followVelocity(yaw));
+    a = b;
+  }
+  t.concatenate(Trajectory::hoverTurn(a, yaw, final_yaw, yaw_rate_max, t.endTime()));
+  if (t.empty()) t = Trajectory(PolynomialSegment<3>::constant(a, kHoldDuration), YawPlan::followVelocity(yaw), rest.time);
+  return t;
+}
+
+GraphFlight planGraphFlight(const MapView& map, const PoseGraph& graph, const FlatState& start,
+                            const GraphPath& path, double final_yaw, const GraphFlightOptions& options) {
+  options.validate();
+  start.validate("planGraphFlight start");
+  detail::requireFinite(final_yaw, "planGraphFlight final_yaw");
+  detail::require(path.status == PathStatus::Found && !path.waypoints_W.empty(),
+                  "planGraphFlight path must be Found and hold waypoints");
+  GraphFlight flight;
+
+  // 1. One refinement from the state the vehicle is in (eq. 10).
+  RefinementResult first = refineFrom(map, start, path.waypoints_W, final_yaw, options, &flight.first_too_fast);
+  flight.first_attempt = first.status;
+  if (first.status == RefinementStatus::Ok) {
+    take(flight, GraphFlightStatus::Refined, std::move(first));
+    return flight;
+  }
+  if (first.status == RefinementStatus::AlreadyThere && exactlyAtRest(start)) {
+    flight.status = GraphFlightStatus::Refined;
+    flight.trajectory = stopAndGoTrajectory(start, {}, final_yaw, options.refinement.v_max, options.yaw_rate_max);
+    flight.waypoints_W = {start.p_W};
+    return flight;
+  }
+
+  // 2. Brake to rest (when moving), re-route from the rest point, refine from rest.
+  Trajectory prefix(start.time);
+  FlatState rest = start;
+  GraphPath route = path;
+  const bool moving = !exactlyAtRest(start);
+  if (moving) {
+    const BrakingResult b = planBraking(start, options.max_braking_distance, options.braking);
+    if (b.status != BrakingStatus::Ok ||
+        !isTrajectoryClear(map, b.trajectory, options.vehicle_radius, options.refinement.sample_spacing)) {
+      return flight;
+    }
+    prefix = b.trajectory;
+    settle(prefix);
+    rest = prefix.sample(prefix.endTime());
+    rest.v_W.setZero();
+    rest.a_W.setZero();
+    rest.j_W.setZero();
+    route = path.nodes.empty() ? GraphPath{}
+                               : findPathFrom(graph, rest.p_W, graph.connectPosition(map, rest.p_W),
+                                              path.nodes.back());
+    if (route.status != PathStatus::Found) return flight;
+    bool too_fast = false;
+    RefinementResult second = refineFrom(map, rest, route.waypoints_W, final_yaw, options, &too_fast);
+    if (second.status == RefinementStatus::Ok || second.status == RefinementStatus::AlreadyThere) {
+      Trajectory t = prefix;
+      if (second.status == RefinementStatus::Ok) {
+        t.concatenate(second.trajectory);
+      } else {
+        t.appendYawTurn(final_yaw, options.yaw_rate_max);
+      }
+      second.trajectory = std::move(t);
+      take(flight, GraphFlightStatus::BrakedThenRefined, std::move(second));
+      return flight;
+    }
+  }
+
+  // 3. Stop and go along the straight edges, from rest.
+  Trajectory t = prefix;
+  const Trajectory edges =
+      stopAndGoTrajectory(rest, route.waypoints_W, final_yaw, options.refinement.v_max, options.yaw_rate_max);
+  if (!isTrajectoryClear(map, edges, options.vehicle_radius, options.refinement.sample_spacing)) return flight;
+  t.concatenate(edges);
+  flight.status = GraphFlightStatus::StopAndGo;
+  flight.trajectory = std::move(t);
+  flight.waypoints_W = route.waypoints_W;
+  return flight;
+}
+
+}  // namespace real

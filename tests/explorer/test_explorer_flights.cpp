@@ -1,0 +1,213 @@
+// Global, loop-closing and return-home flights of the Explorer: refined from the moving state
+// (III.H, eq. 10), clear, continuous, not stopping at graph nodes.
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include <real/explorer.hpp>
+
+#include "../planning/fixtures.hpp"
+#include "toy_host.hpp"
+
+using real::ExplorerMode;
+using real::PlanStatus;
+using real::Trigger;
+using real::Vec3;
+using real::test::Box;
+using real::test::PlanRecord;
+using real::test::ToyHost;
+using real::test::ToyWorld;
+
+namespace {
+
+real::ExplorerOptions optionsFor(const real::Aabb& bounds) { return real::test::toyOptions(bounds); }
+using real::test::restAt;
+
+/// Number of samples (2 cm of arc apart) whose ball of `radius` touches a voxel of the
+/// Explorer's map that is not known Free, by brute force over the voxels.
+std::size_t blockedSamples(const real::MapView& map, const real::Trajectory& t, double radius) {
+  std::size_t blocked = 0;
+  for (const Vec3& p : t.samplePoints(0.02).points_W) blocked += real_test::denseBallFree(map, p, radius) ? 0 : 1;
+  return blocked;
+}
+
+/// Largest p, v, a, j difference between the new and the previous trajectory at the switch.
+double switchJump(const PlanRecord& r) {
+  if (r.previous.empty()) return 0.0;
+  const real::FlatState a = r.previous.sample(r.t), b = r.trajectory.sample(r.t);
+  return std::max({(a.p_W - b.p_W).norm(), (a.v_W - b.v_W).norm(), (a.a_W - b.a_W).norm(),
+                   (a.j_W - b.j_W).norm()});
+}
+
+/// Total heading change [rad] along a polyline.
+double turning(const std::vector<Vec3>& w) {
+  double sum = 0.0;
+  for (std::size_t i = 1; i + 1 < w.size(); ++i) {
+    const Vec3 in = (w[i] - w[i - 1]).normalized(), out = (w[i + 1] - w[i]).normalized();
+    sum += std::acos(std::clamp(in.dot(out), -1.0, 1.0));
+  }
+  return sum;
+}
+
+/// Speed where a trajectory passes p_W at a piece boundary (the refinement passes every
+/// graph node there); NaN when it does not pass it.
+double speedAt(const real::Trajectory& t, const Vec3& p_W) {
+  for (const real::TrajectoryPiece& piece : t.pieces()) {
+    const real::FlatState s = t.sample(piece.start_time);
+    if ((s.p_W - p_W).norm() < 1e-6) return s.v_W.norm();
+  }
+  return std::nan("");
+}
+
+/// [rad] Turns gentle enough that a refined flight keeps speed through them. Sharper corners in
+/// tight corridors need repair midpoints close to the node, and the curve slows there.
+constexpr double kGentleTurn = M_PI / 3;
+
+}  // namespace
+
+TEST_CASE("Global flights round a corner are refined, clear and join the flight continuously",
+          "[explorer][flight]") {
+  // An L of two 3.5 m wide, 14 m long arms: every way back to a frontier turns the corner.
+  const ToyWorld world{real::Aabb{Vec3(0, 0, 0), Vec3(14, 14, 3)}, {Box{Vec3(0, 3.5, 0), Vec3(10.5, 14, 3)}}};
+  const real::ExplorerOptions o = optionsFor(world.room);
+  real::Explorer explorer(o);
+  std::vector<std::string> log;
+  explorer.setLogCallback([&](const std::string& s) { log.push_back(s); });
+  ToyHost host{world, explorer};
+  int global_flights = 0, corner_flights = 0, refined_corner_flights = 0, interior_nodes = 0, fast_nodes = 0;
+  double worst_jump = 0.0, fastest = 0.0;
+  host.on_plan = [&](const PlanRecord& r) {
+    if (r.result.status != PlanStatus::NewTrajectory || r.result.mode != ExplorerMode::Global) return;
+    ++global_flights;
+    // (a) clear with the vehicle radius in the map it was planned on (occupied and unknown).
+    CHECK(blockedSamples(explorer.map(), r.trajectory, o.vehicle_radius) == 0);
+    // (b) continuous in p, v, a, j with what was flown (1e-6: rounding of the polynomials).
+    worst_jump = std::max(worst_jump, switchJump(r));
+    double fl = 0.0;
+    for (double s = r.t; s <= r.trajectory.endTime(); s += 0.01) {
+      fl = std::max(fl, r.trajectory.sample(s).v_W.norm());
+    }
+    fastest = std::max(fastest, fl);
+    if (turning(r.result.graph_path_W) > M_PI / 3) {
+      ++corner_flights;
+      // (c) no stop on the way: the vehicle passes the graph nodes where the path turns by less
+      // than kGentleTurn at more than 0.3 v_max (the stop-and-go stand-in stopped at each).
+      // The first node is left out: how fast it is passed depends on the state the flight
+      // starts from (it may have to reverse first).
+      const bool refined = explorer.diagnostics().last_reason.find("refined from the current state") !=
+                           std::string::npos;
+      if (refined) {
+        ++refined_corner_flights;
+        const std::vector<Vec3>& w = r.result.graph_path_W;
+        for (std::size_t i = 2; i + 1 < w.size(); ++i) {
+          const Vec3 in = (w[i] - w[i - 1]).normalized(), out = (w[i + 1] - w[i]).normalized();
+          if (std::acos(std::clamp(in.dot(out), -1.0, 1.0)) > kGentleTurn) continue;
+          const double v = speedAt(r.trajectory, w[i]);
+          CHECK(std::isfinite(v));
+          fast_nodes += v > 0.3 * o.v_max ? 1 : 0;
+          ++interior_nodes;
+        }
+      }
+    }
+  };
+  host.run(restAt(Vec3(7, 1.75, 1.5)), 500.0);
+  INFO("global flights " << global_flights << ", round the corner " << corner_flights);
+  REQUIRE(corner_flights >= 1);
+  CHECK(refined_corner_flights >= 1);
+  CHECK(interior_nodes >= 1);
+  // Not every one: a flight whose corners needed 5 rounds of repair midpoints slowed to
+  // 0.06 m/s at one gentle node in this run (known limitation, docs/architecture.md). The
+  // stop-and-go stand-in would pass none of them above 0.3 v_max.
+  INFO("gentle interior nodes " << interior_nodes << ", passed fast " << fast_nodes);
+  CHECK(fast_nodes >= 0.8 * interior_nodes);
+  CHECK(worst_jump < 1e-6);
+  // The bound planGraphFlight keeps (speed_factor 1.1 on its 32 samples per piece; 1 % more
+  // for these denser samples).
+  CHECK(fastest <= 1.01 * o.global.flight.speed_factor * o.v_max);
+  CHECK(host.min_clearance >= o.vehicle_radius - 1e-6);
+}
+
+TEST_CASE("Return home flies back to the start and ends there at rest", "[explorer][flight]") {
+  // The enclosed room of the Finished test in test_explorer.cpp.
+  const ToyWorld world{real::Aabb{Vec3(0, 0, 0), Vec3(8, 6, 3)}, {}};
+  real::ExplorerOptions o = optionsFor(world.room);
+  o.return_home = true;
+  real::Explorer explorer(o);
+  ToyHost host{world, explorer};
+  int home_flights = 0;
+  host.on_plan = [&](const PlanRecord& r) {
+    if (r.result.status != PlanStatus::NewTrajectory || r.result.mode != ExplorerMode::ReturnHome) return;
+    ++home_flights;
+    CHECK(blockedSamples(explorer.map(), r.trajectory, o.vehicle_radius) == 0);
+    CHECK(switchJump(r) < 1e-6);
+  };
+  const Vec3 start(2, 2, 1.5);
+  const double start_yaw = 0.3;
+  host.run(restAt(start, start_yaw), 400.0);
+  REQUIRE(host.finished);
+  CHECK(home_flights >= 1);
+  CHECK(host.plans.back().result.trigger == Trigger::GoalReached);
+  // The host flies the trajectory exactly, so the end state is the trajectory's end: node 0,
+  // which the Explorer placed at the start. 1 cm covers the controller step of the toy host.
+  const real::FlatState end = host.flown.back();
+  CHECK((end.p_W - start).norm() < 0.01);
+  CHECK(end.v_W.norm() < 1e-3);
+  CHECK(std::abs(real::wrapAngle(end.yaw - start_yaw)) < 1e-3);
+  CHECK(host.min_clearance >= o.vehicle_radius - 1e-6);
+}
+
+// A loop around a block flown one way round: the vehicle starts facing +x without turning in
+// place, so the corridor behind it stays unknown and it comes back along it in the direction
+// it left, where eq. 7's yaw factor is ~1 > kappa.
+TEST_CASE("A loop flown the same way round triggers loop-closing, and never when disabled",
+          "[explorer][flight][loop]") {
+  const ToyWorld world{real::Aabb{Vec3(0, 0, 0), Vec3(14, 14, 3)}, {Box{Vec3(3.5, 3.5, 0), Vec3(10.5, 10.5, 3)}}};
+  for (const bool enabled : {true, false}) {
+    INFO("loop closing " << (enabled ? "on" : "off"));
+    real::ExplorerOptions o = optionsFor(world.room);
+    o.loop_closing = enabled;
+    o.startup.spin_angle = 0.0;
+    real::Explorer explorer(o);
+    ToyHost host{world, explorer};
+    std::vector<std::size_t> lc_starts;
+    host.on_plan = [&](const PlanRecord& r) {
+      if (r.result.trigger != Trigger::LoopCandidate) return;
+      CHECK(blockedSamples(explorer.map(), r.trajectory, o.vehicle_radius) == 0);
+      CHECK(switchJump(r) < 1e-6);
+      lc_starts.push_back(host.plans.size());  // index this record will get
+    };
+    host.run(restAt(Vec3(7, 1.75, 1.5)), 500.0);
+    CHECK(host.min_clearance >= o.vehicle_radius - 1e-6);
+    if (!enabled) {
+      CHECK_FALSE(host.sawMode(ExplorerMode::LoopClosing));
+      CHECK(explorer.diagnostics().loop_closures_started == 0);
+      continue;
+    }
+    REQUIRE(host.sawMode(ExplorerMode::LoopClosing));
+    REQUIRE(!lc_starts.empty());
+    const PlanRecord& lc = host.plans[lc_starts.front()];
+    REQUIRE(!lc.result.graph_path_W.empty());
+    const Vec3 target = lc.result.graph_path_W.back();
+    // The LC node n_LC*: the graph node at the end of the loop path, and its yaw psi (eq. 9).
+    std::size_t k = 0;
+    for (std::size_t i = 0; i < explorer.graph().size(); ++i) {
+      if ((explorer.graph().node(i).p_W - target).norm() < (explorer.graph().node(k).p_W - target).norm()) k = i;
+    }
+    REQUIRE((explorer.graph().node(k).p_W - target).norm() < 1e-9);
+    const double psi = explorer.graph().node(k).yaw;
+    // The handed-out loop flight ends at n_LC* with its yaw.
+    const real::FlatState end = lc.trajectory.sample(lc.trajectory.endTime());
+    CHECK((end.p_W - target).norm() < 1e-6);
+    CHECK(std::abs(real::wrapAngle(end.yaw - psi)) < 1e-6);
+    // And it was flown to the end: the first plan after it that is not a routine check is
+    // the arrival, at n_LC* with psi (the host flies exactly; 1e-3 covers rounding).
+    std::size_t arrival = lc_starts.front() + 1;
+    while (arrival < host.plans.size() && host.plans[arrival].result.trigger == Trigger::None) ++arrival;
+    REQUIRE(arrival < host.plans.size());
+    CHECK((host.plans[arrival].state.p_W - target).norm() < 1e-3);
+    CHECK(std::abs(real::wrapAngle(host.plans[arrival].state.yaw - psi)) < 1e-3);
+  }
+}

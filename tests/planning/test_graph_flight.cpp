@@ -1,0 +1,224 @@
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include <real/map/grid_map.hpp>
+#include <real/planning/global_planner.hpp>
+#include <real/planning/graph_flight.hpp>
+
+#include "fixtures.hpp"
+
+using real::GraphFlightStatus;
+using real::Occupancy;
+using real::Vec3;
+
+namespace {
+
+/// An L-shaped corridor, 2.4 m wide and high: leg A along x (y in [0.6, 3.0]), leg B along y
+/// (x in [8.4, 10.8]). Around it everything is Unknown, except the block inside the corner,
+/// which is `inner` (Occupied or Unknown: both must be avoided). Nodes every metre along the
+/// legs' centre lines, as an exploration would leave them; edges up to r_max = 6 m.
+struct LCorridor {
+  real::GridMap map{real::Aabb{Vec3(0, 0, 0), Vec3(12, 12, 3)}, 0.3};
+  real::PoseGraph graph;
+  /// `half_width` [m]: half the legs' width around their centre lines y = 1.8 and x = 9.6.
+  explicit LCorridor(Occupancy inner, double half_width = 1.2) {
+    const double w = half_width;
+    map.setBox(real::Aabb{Vec3(0.6, 1.8 - w, 0.3), Vec3(9.6 + w, 1.8 + w, 2.7)}, Occupancy::Free);
+    map.setBox(real::Aabb{Vec3(9.6 - w, 1.8 - w, 0.3), Vec3(9.6 + w, 10.8, 2.7)}, Occupancy::Free);
+    map.setBox(real::Aabb{Vec3(0.0, 1.9 + w, 0.0), Vec3(9.5 - w, 12, 3)}, inner);
+    for (int x = 1; x <= 9; ++x) graph.addNode(map, Vec3(x + 0.2, 1.8, 1.5), 0.0, x);
+    graph.addNode(map, Vec3(9.6, 1.8, 1.5), 0.0, 9.5);  // the corner
+    for (int y = 3; y <= 10; ++y) graph.addNode(map, Vec3(9.6, y, 1.5), M_PI / 2, 10 + y);
+  }
+};
+
+real::FlatState moving(const Vec3& p, const Vec3& v, const Vec3& a, const Vec3& j, double t) {
+  real::FlatState s;
+  s.p_W = p;
+  s.v_W = v;
+  s.a_W = a;
+  s.j_W = j;
+  s.yaw = std::atan2(v.y(), v.x());
+  s.time = t;
+  return s;
+}
+
+real::GraphFlightOptions flightOptions() {
+  real::GraphFlightOptions o;
+  o.vehicle_radius = 0.4;
+  o.refinement.v_max = 1.5;
+  return o;
+}
+
+// Every sample, 2 cm of arc apart, clear with the vehicle radius by brute force over the
+// grid. Between samples a point is within 1 cm of one, far below the 5 cm the planner adds.
+void requireDenseClear(const real::MapView& map, const real::Trajectory& t, double radius) {
+  const real::PathSamples samples = t.samplePoints(0.02);
+  REQUIRE(samples.max_gap <= 0.02 + 1e-9);
+  std::size_t blocked = 0;
+  for (const Vec3& p : samples.points_W) blocked += real_test::denseBallFree(map, p, radius) ? 0 : 1;
+  CHECK(blocked == 0);
+}
+
+// Continuity at the switch: the flight starts at the state it was given (1e-6: the polynomial
+// evaluation at t = 0 is exact up to rounding of the coefficients).
+void requireJoins(const real::Trajectory& t, const real::FlatState& s) {
+  const real::FlatState s0 = t.sample(s.time);
+  CHECK((s0.p_W - s.p_W).norm() < 1e-6);
+  CHECK((s0.v_W - s.v_W).norm() < 1e-6);
+  CHECK((s0.a_W - s.a_W).norm() < 1e-6);
+  CHECK((s0.j_W - s.j_W).norm() < 1e-6);
+}
+
+double maxSpeed(const real::Trajectory& t) {
+  double vmax = 0.0;
+  for (double s = t.startTime(); s <= t.endTime(); s += 0.005) vmax = std::max(vmax, t.sample(s).v_W.norm());
+  return vmax;
+}
+
+/// The time at which the trajectory passes p_W at a piece boundary (refined waypoints are
+/// piece boundaries); NaN when none is within 1e-6.
+double timeAt(const real::Trajectory& t, const Vec3& p_W) {
+  for (const real::TrajectoryPiece& piece : t.pieces()) {
+    if ((t.sample(piece.start_time).p_W - p_W).norm() < 1e-6) return piece.start_time;
+  }
+  return std::nan("");
+}
+
+}  // namespace
+
+TEST_CASE("A refined flight round a corner stays clear, joins the moving state and keeps speed",
+          "[planning][flight]") {
+  for (const Occupancy inner : {Occupancy::Occupied, Occupancy::Unknown}) {
+    INFO("inner block " << (inner == Occupancy::Occupied ? "occupied" : "unknown"));
+    LCorridor c(inner);
+    // Flying +x at 1.2 m/s, still accelerating and with some jerk: a local step's end state.
+    const real::FlatState s = moving(Vec3(2.7, 1.9, 1.5), Vec3(1.2, 0.05, 0), Vec3(0.3, -0.1, 0.05),
+                                     Vec3(-0.2, 0.1, 0), 10.0);
+    const std::size_t goal = c.graph.size() - 1;  // (9.6, 10, 1.5), up leg B
+    const real::GraphPath path = real::findPathFrom(c.graph, s.p_W, c.graph.connectPosition(c.map, s.p_W), goal);
+    REQUIRE(path.status == real::PathStatus::Found);
+    const real::GraphFlightOptions o = flightOptions();
+    const real::GraphFlight f = real::planGraphFlight(c.map, c.graph, s, path, M_PI, o);
+    REQUIRE(f.status == GraphFlightStatus::Refined);
+    const real::Trajectory& t = f.trajectory;
+
+    // (a) The corner is really turned: the flight ends up leg B, at rest, facing the target yaw.
+    const real::FlatState end = t.sample(t.endTime());
+    CHECK((end.p_W - c.graph.node(goal).p_W).norm() < 1e-6);
+    CHECK(end.v_W.norm() < 1e-6);
+    CHECK(std::abs(real::wrapAngle(end.yaw - M_PI)) < 1e-6);
+    requireDenseClear(c.map, t, o.vehicle_radius);
+
+    // (b) It joins the moving state continuously in p, v, a, j (and yaw, which follows v).
+    requireJoins(t, s);
+    CHECK(std::abs(real::wrapAngle(t.sample(s.time).yaw - s.yaw)) < 1e-6);
+
+    // (c) Speed: eq. 10 times every interior segment at l / v_max, and a minimum-snap curve
+    // through fixed points overshoots that mean between them; planGraphFlight stretches the
+    // timing until the peak is within speed_factor = 1.1 (sampled 32 times per piece, so the
+    // 5 ms samples here may see a little more: 1 % margin).
+    CHECK(maxSpeed(t) <= 1.01 * o.speed_factor * o.refinement.v_max);
+    // No stop at interior graph nodes: where the path turns by less than 100 degrees the
+    // vehicle passes at more than 0.3 v_max (stop-and-go would pass at 0).
+    int checked = 0;
+    for (std::size_t i = 1; i + 1 < path.waypoints_W.size(); ++i) {
+      const Vec3 in = (path.waypoints_W[i] - path.waypoints_W[i - 1]).normalized();
+      const Vec3 out = (path.waypoints_W[i + 1] - path.waypoints_W[i]).normalized();
+      if (std::acos(std::clamp(in.dot(out), -1.0, 1.0)) > 100.0 * M_PI / 180.0) continue;
+      const double ti = timeAt(t, path.waypoints_W[i]);
+      REQUIRE(std::isfinite(ti));
+      CHECK(t.sample(ti).v_W.norm() > 0.3 * o.refinement.v_max);
+      ++checked;
+    }
+    CHECK(checked >= 1);
+  }
+}
+
+TEST_CASE("A flight that cannot be refined from the moving state brakes, then refines from rest",
+          "[planning][flight]") {
+  LCorridor c(Occupancy::Occupied);
+  // Flying +y at v_max towards leg B's closed end (free up to y = 10.8); the goal is 5.3 m back
+  // down leg B. Without repair rounds (1.0 m from the end), a refinement from this state swings past the end before
+  // it turns back, while the brake (0.56 m) stops short of it and the straight way back from
+  // rest needs no repair.
+  const real::FlatState s = moving(Vec3(9.6, 9.3, 1.5), Vec3(0, 1.5, 0), Vec3::Zero(), Vec3::Zero(), 3.0);
+  std::size_t goal = 0;
+  for (std::size_t k = 0; k < c.graph.size(); ++k) {
+    if ((c.graph.node(k).p_W - Vec3(9.6, 4, 1.5)).norm() < 1e-9) goal = k;
+  }
+  REQUIRE((c.graph.node(goal).p_W - Vec3(9.6, 4, 1.5)).norm() < 1e-9);
+  const real::GraphPath path = real::findPathFrom(c.graph, s.p_W, c.graph.connectPosition(c.map, s.p_W), goal);
+  REQUIRE(path.status == real::PathStatus::Found);
+  real::GraphFlightOptions o = flightOptions();
+  o.refinement.max_repair_iterations = 0;
+  const real::GraphFlight f = real::planGraphFlight(c.map, c.graph, s, path, 0.0, o);
+  INFO(real::describe(f));
+  REQUIRE(f.first_attempt != real::RefinementStatus::Ok);
+  REQUIRE(f.status == GraphFlightStatus::BrakedThenRefined);
+  requireJoins(f.trajectory, s);
+  requireDenseClear(c.map, f.trajectory, o.vehicle_radius);
+  const real::FlatState end = f.trajectory.sample(f.trajectory.endTime());
+  CHECK((end.p_W - c.graph.node(goal).p_W).norm() < 1e-6);
+  CHECK(end.v_W.norm() < 1e-6);
+  CHECK(std::abs(real::wrapAngle(end.yaw)) < 1e-6);
+}
+
+TEST_CASE("Without any clear refinement the flight falls back to stop-and-go along the edges",
+          "[planning][flight]") {
+  // Legs 1.2 m wide: the vehicle's 0.45 m ball fits on the centre lines with 0.15 m to spare,
+  // so any cut of the corner hits the inner block.
+  LCorridor c(Occupancy::Occupied, 0.6);
+  const real::FlatState s = moving(Vec3(5.2, 1.8, 1.5), Vec3(1.0, 0, 0), Vec3::Zero(), Vec3::Zero(), 0.0);
+  const std::size_t goal = c.graph.size() - 1;
+  const real::GraphPath path = real::findPathFrom(c.graph, s.p_W, c.graph.connectPosition(c.map, s.p_W), goal);
+  REQUIRE(path.status == real::PathStatus::Found);
+  real::GraphFlightOptions o = flightOptions();
+  // Without repair rounds the single solve cuts the inner corner, from any state.
+  o.refinement.max_repair_iterations = 0;
+  const real::GraphFlight f = real::planGraphFlight(c.map, c.graph, s, path, 0.0, o);
+  INFO(real::describe(f));
+  REQUIRE(f.status == GraphFlightStatus::StopAndGo);
+  requireJoins(f.trajectory, s);
+  requireDenseClear(c.map, f.trajectory, o.vehicle_radius);
+  // Stop-and-go keeps v_max exactly (rest-to-rest pieces peak at v_max) and stops at corners.
+  CHECK(maxSpeed(f.trajectory) <= o.refinement.v_max * (1 + 1e-9));
+  CHECK((f.trajectory.sample(f.trajectory.endTime()).p_W - c.graph.node(goal).p_W).norm() < 1e-6);
+}
+
+TEST_CASE("The global plan carries the refined flight that faces the chosen cluster", "[planning][flight]") {
+  LCorridor c(Occupancy::Occupied);
+  const real::FlatState s = moving(Vec3(2.7, 1.9, 1.5), Vec3(1.0, 0, 0), Vec3::Zero(), Vec3::Zero(), 1.0);
+  // One cluster up leg B beyond the last node.
+  const std::vector<real::FrontierTarget> clusters = {{7, Vec3(9.6, 11.0, 1.5), 50.0}};
+  real::GlobalPlannerOptions o;
+  o.flight = flightOptions();
+  const real::GlobalPlan plan = real::planGlobal(c.map, c.graph, s, clusters, o);
+  REQUIRE(plan.status == real::GlobalPlanStatus::Ok);
+  REQUIRE(plan.flight.status == GraphFlightStatus::Refined);
+  requireJoins(plan.flight.trajectory, s);
+  const real::FlatState end = plan.flight.trajectory.sample(plan.flight.trajectory.endTime());
+  CHECK((end.p_W - plan.path.waypoints_W.back()).norm() < 1e-6);
+  // The cluster is straight up +y from the last node.
+  CHECK(std::abs(real::wrapAngle(end.yaw - M_PI / 2)) < 1e-6);
+}
+
+TEST_CASE("Graph flight rejects bad input by name", "[planning][flight]") {
+  LCorridor c(Occupancy::Occupied);
+  const real::FlatState s = moving(Vec3(2.7, 1.9, 1.5), Vec3(1.0, 0, 0), Vec3::Zero(), Vec3::Zero(), 1.0);
+  const real::GraphPath path = real::findPathFrom(c.graph, s.p_W, c.graph.connectPosition(c.map, s.p_W), 3);
+  real::GraphFlightOptions bad = flightOptions();
+  bad.vehicle_radius = 0.0;
+  REQUIRE_THROWS_WITH(real::planGraphFlight(c.map, c.graph, s, path, 0.0, bad),
+                      Catch::Contains("GraphFlightOptions.vehicle_radius"));
+  bad = flightOptions();
+  bad.refinement.v_max = -1.0;
+  REQUIRE_THROWS_WITH(real::planGraphFlight(c.map, c.graph, s, path, 0.0, bad), Catch::Contains("v_max"));
+  REQUIRE_THROWS_WITH(real::planGraphFlight(c.map, c.graph, s, path, std::nan(""), flightOptions()),
+                      Catch::Contains("final_yaw"));
+  REQUIRE_THROWS_WITH(real::planGraphFlight(c.map, c.graph, s, real::GraphPath{}, 0.0, flightOptions()),
+                      Catch::Contains("must be Found"));
+}
