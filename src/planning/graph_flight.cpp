@@ -23,15 +23,16 @@ bool exactlyAtRest(const FlatState& s) {
 /// minimum-snap settle from the exact end state to rest where it is makes the end exact; it
 /// moves by far less than the 1 mm margin of clearanceRadius, so it stays inside the balls
 /// already checked there.
-void settle(Trajectory& t) {
+bool settle(Trajectory& t) {
   const FlatState end = t.sample(t.endTime());
-  if (exactlyAtRest(end)) return;
-  detail::require(std::max({end.v_W.norm(), end.a_W.norm(), end.j_W.norm()}) < 1e-3,
-                  "planGraphFlight: a stop that does not end at rest");
+  if (exactlyAtRest(end)) return true;
+  // Anything more than rounding is not a stop: the caller treats the candidate as failed.
+  if (std::max({end.v_W.norm(), end.a_W.norm(), end.j_W.norm()}) >= 1e-4) return false;
   BoundaryState<3> from, to = BoundaryState<3>::Zero();
   from << end.p_W.transpose(), end.v_W.transpose(), end.a_W.transpose(), end.j_W.transpose();
   to.row(0) = end.p_W.transpose();
   t.append(minSnapSegment<3>(from, to, kSettleDuration), YawPlan::followVelocity(end.yaw));
+  return true;
 }
 
 /// [m/s] Peak speed of a trajectory, from 32 samples per piece (a degree-7 piece's speed has
@@ -78,7 +79,11 @@ RefinementResult refineFrom(const MapView& map, const FlatState& start, const st
     turned.concatenate(t);
     t = std::move(turned);
   }
-  settle(t);
+  if (!settle(t)) {
+    r.status = RefinementStatus::RepairFailed;
+    r.trajectory = Trajectory(start.time);
+    return r;
+  }
   t.appendYawTurn(final_yaw, o.yaw_rate_max);
   r.trajectory = std::move(t);
   return r;
@@ -202,7 +207,7 @@ GraphFlight planGraphFlight(const MapView& map, const PoseGraph& graph, const Fl
       return flight;
     }
     prefix = b.trajectory;
-    settle(prefix);
+    if (!settle(prefix)) return flight;
     rest = prefix.sample(prefix.endTime());
     rest.v_W.setZero();
     rest.a_W.setZero();

@@ -70,9 +70,12 @@ constexpr double kGentleTurn = M_PI / 3;
 
 TEST_CASE("Global flights round a corner are refined, clear and join the flight continuously",
           "[explorer][flight]") {
-  // An L of two 3.5 m wide, 14 m long arms: every way back to a frontier turns the corner.
+  // An L of two 3.5 m wide, 14 m long arms. The vehicle starts in arm B facing the corner and
+  // does not turn in place, so arm B behind it stays unknown: it explores round the corner to
+  // the end of arm A, and the way back to the frontier behind its start turns the corner.
   const ToyWorld world{real::Aabb{Vec3(0, 0, 0), Vec3(14, 14, 3)}, {Box{Vec3(0, 3.5, 0), Vec3(10.5, 14, 3)}}};
-  const real::ExplorerOptions o = optionsFor(world.room);
+  real::ExplorerOptions o = optionsFor(world.room);
+  o.startup.spin_angle = 0.0;
   real::Explorer explorer(o);
   std::vector<std::string> log;
   explorer.setLogCallback([&](const std::string& s) { log.push_back(s); });
@@ -97,15 +100,19 @@ TEST_CASE("Global flights round a corner are refined, clear and join the flight 
       // than kGentleTurn at more than 0.3 v_max (the stop-and-go stand-in stopped at each).
       // The first node is left out: how fast it is passed depends on the state the flight
       // starts from (it may have to reverse first).
-      const bool refined = explorer.diagnostics().last_reason.find("refined from the current state") !=
-                           std::string::npos;
-      if (refined) {
+      // Refined from the moving state, or (after a brake) from rest on a path re-planned from
+      // the rest point: its nodes are those of graph_path_W that the trajectory passes.
+      const std::string& why = explorer.diagnostics().last_reason;
+      const bool moving = why.find("refined from the current state") != std::string::npos;
+      const bool braked = why.find("refined from rest") != std::string::npos;
+      if (moving || braked) {
         ++refined_corner_flights;
         const std::vector<Vec3>& w = r.result.graph_path_W;
         for (std::size_t i = 2; i + 1 < w.size(); ++i) {
           const Vec3 in = (w[i] - w[i - 1]).normalized(), out = (w[i + 1] - w[i]).normalized();
           if (std::acos(std::clamp(in.dot(out), -1.0, 1.0)) > kGentleTurn) continue;
           const double v = speedAt(r.trajectory, w[i]);
+          if (braked && !std::isfinite(v)) continue;  // not on the re-planned path
           CHECK(std::isfinite(v));
           fast_nodes += v > 0.3 * o.v_max ? 1 : 0;
           ++interior_nodes;
@@ -113,7 +120,7 @@ TEST_CASE("Global flights round a corner are refined, clear and join the flight 
       }
     }
   };
-  host.run(restAt(Vec3(7, 1.75, 1.5)), 500.0);
+  host.run(restAt(Vec3(12.25, 5.5, 1.5), -M_PI / 2), 500.0);
   INFO("global flights " << global_flights << ", round the corner " << corner_flights);
   REQUIRE(corner_flights >= 1);
   CHECK(refined_corner_flights >= 1);
