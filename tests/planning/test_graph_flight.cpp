@@ -193,7 +193,11 @@ TEST_CASE("The global plan carries the refined flight that faces the chosen clus
   LCorridor c(Occupancy::Occupied);
   const real::FlatState s = moving(Vec3(2.7, 1.9, 1.5), Vec3(1.0, 0, 0), Vec3::Zero(), Vec3::Zero(), 1.0);
   // One cluster up leg B beyond the last node.
-  const std::vector<real::FrontierTarget> clusters = {{7, Vec3(9.6, 11.0, 1.5), 50.0}};
+  real::FrontierTarget cluster;
+  cluster.id = 7;
+  cluster.centre_W = Vec3(9.6, 11.0, 1.5);
+  cluster.size = 50.0;
+  const std::vector<real::FrontierTarget> clusters = {cluster};
   real::GlobalPlannerOptions o;
   o.flight = flightOptions();
   const real::GlobalPlan plan = real::planGlobal(c.map, c.graph, s, clusters, o);
