@@ -23,7 +23,13 @@ using real::test::ToyWorld;
 
 namespace {
 
-real::ExplorerOptions optionsFor(const real::Aabb& bounds) { return real::test::toyOptions(bounds); }
+// Pinned to the Exact insertion these scenarios were built on (as test_explorer.cpp's v_max
+// test is): the scenario, not the map mode, is what these tests are about.
+real::ExplorerOptions optionsFor(const real::Aabb& bounds) {
+  real::ExplorerOptions o = real::test::toyOptions(bounds);
+  o.map.insertion = real::InsertionMode::Exact;
+  return o;
+}
 using real::test::restAt;
 
 /// Number of samples (2 cm of arc apart) whose ball of `radius` touches a voxel of the
