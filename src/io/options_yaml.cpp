@@ -50,6 +50,7 @@ void visitFields(ExplorerOptions& o, CameraFields& cam, F&& f) {
   f("startup.spin_angle", o.startup.spin_angle);
   f("startup.free_radius", o.startup.free_radius);
   f("map.clear_no_return", o.map.clear_no_return);
+  f("map.insertion", o.map.insertion);
   f("map.prob_hit", o.map.prob_hit);
   f("map.prob_miss", o.map.prob_miss);
   f("map.clamp_min", o.map.clamp_min);
@@ -69,6 +70,12 @@ void visitFields(ExplorerOptions& o, CameraFields& cam, F&& f) {
   f("global.zeta", o.global.zeta);
   f("global.sight_radius", o.global.sight_radius);
   f("global.sight_stop_distance", o.global.sight_stop_distance);
+  f("global.sight_point_nodes", o.global.sight_point_nodes);
+  // The graph flights (global, loop-closing, home) share global.flight; one dot per key.
+  f("flight.speed_factor", o.global.flight.speed_factor);
+  f("flight.max_time_stretches", o.global.flight.max_time_stretches);
+  f("flight.sample_spacing", o.global.flight.refinement.sample_spacing);
+  f("flight.max_repair_iterations", o.global.flight.refinement.max_repair_iterations);
   f("loop.tau_slope", o.loop.tau_slope);
   f("loop.tau_offset", o.loop.tau_offset);
   f("loop.kappa_slope", o.loop.kappa_slope);
@@ -111,6 +118,12 @@ struct Reader {
   static void read(const YAML::Node& n, std::optional<double>& v, const std::string&) {
     if (n.IsNull()) v.reset(); else v = n.as<double>();
   }
+  static void read(const YAML::Node& n, InsertionMode& v, const std::string& key) {
+    const std::string name = n.as<std::string>();
+    if (name == "downsampled") v = InsertionMode::Downsampled;
+    else if (name == "exact") v = InsertionMode::Exact;
+    else throw Error(where(key) + " must be 'downsampled' or 'exact', got '" + name + "'");
+  }
   static void read(const YAML::Node& n, Vec3& v, const std::string& key) {
     detail::require(n.IsSequence() && n.size() == 3, where(key) + " must be a list of 3 numbers");
     for (int i = 0; i < 3; ++i) v(i) = n[i].as<double>();
@@ -127,6 +140,8 @@ struct Writer {
       v = YAML::Node(YAML::NodeType::Sequence);
       v.SetStyle(YAML::EmitterStyle::Flow);
       for (int i = 0; i < 3; ++i) v.push_back(value(i));
+    } else if constexpr (std::is_same_v<T, InsertionMode>) {
+      v = YAML::Node(std::string(value == InsertionMode::Exact ? "exact" : "downsampled"));
     } else if constexpr (std::is_same_v<T, std::optional<double>>) {
       v = value ? YAML::Node(*value) : YAML::Node(YAML::NodeType::Null);
     } else {

@@ -21,6 +21,10 @@ TEST_CASE("Options survive a YAML round trip field by field", "[io]") {
   o.global.zeta = 0.25;
   o.loop.kappa_slope = 0.3;
   o.peacock.yaw_samples = 9;
+  o.map.insertion = real::InsertionMode::Exact;
+  o.global.sight_point_nodes = 4;
+  o.global.flight.speed_factor = 1.25;
+  o.global.flight.refinement.max_repair_iterations = 3;
   o.camera = real::PinholeCamera::fromFov(1.2, 0.9, 200, 150, 6.0);
   const std::string text = real::dumpExplorerOptions(o);
   const real::ExplorerOptions back = real::parseExplorerOptions(text);
@@ -33,6 +37,10 @@ TEST_CASE("Options survive a YAML round trip field by field", "[io]") {
   CHECK(back.global.zeta == 0.25);
   CHECK(back.loop.kappa_slope == 0.3);
   CHECK(back.peacock.yaw_samples == 9);
+  CHECK(back.map.insertion == real::InsertionMode::Exact);
+  CHECK(back.global.sight_point_nodes == 4);
+  CHECK(back.global.flight.speed_factor == 1.25);
+  CHECK(back.global.flight.refinement.max_repair_iterations == 3);
   CHECK(back.camera.width == 200);
   CHECK(back.camera.horizontalFov() == Approx(1.2));
   // Dumping again gives the same document: nothing is lost or added on the way.
@@ -54,6 +62,8 @@ TEST_CASE("Bad option documents give errors naming the key", "[io]") {
   REQUIRE_THROWS_WITH(real::parseExplorerOptions("bounds:\n  min: [0, 0]\n", base()),
                       Catch::Contains("'bounds.min' must be a list of 3 numbers"));
   REQUIRE_THROWS_WITH(real::parseExplorerOptions("v_max: -1\n", base()), Catch::Contains("v_max"));
+  REQUIRE_THROWS_WITH(real::parseExplorerOptions("map:\n  insertion: fast\n", base()),
+                      Catch::Contains("'map.insertion' must be 'downsampled' or 'exact', got 'fast'"));
   REQUIRE_THROWS_WITH(real::parseExplorerOptions("v_max: [1\n", base()), Catch::Contains("malformed"));
   REQUIRE_THROWS_WITH(real::loadExplorerOptions("/nonexistent/options.yaml", base()),
                       Catch::Contains("cannot read options file '/nonexistent/options.yaml'"));
