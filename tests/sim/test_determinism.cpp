@@ -3,6 +3,8 @@
 #include <cstdint>
 #include <cstring>
 
+#include "bits.hpp"
+
 #include "real/map/grid_map.hpp"
 #include "real/sim/collision.hpp"
 #include "real/sim/ground_truth.hpp"
@@ -15,14 +17,9 @@ using real::Aabb;
 using real::FlatState;
 using real::Vec3;
 using namespace real::sim;
+using real::test::bits;
 
 namespace {
-
-std::uint64_t bits(double x) {
-  std::uint64_t b;
-  std::memcpy(&b, &x, sizeof b);
-  return b;
-}
 
 struct RunOutput {
   Metrics metrics;

@@ -7,6 +7,8 @@
 #include <cstdint>
 #include <cstring>
 
+#include "bits.hpp"
+
 #include "real/explorer.hpp"
 #include "real/sim/agent.hpp"
 #include "real/sim/builtin_worlds.hpp"
@@ -14,14 +16,9 @@
 
 using real::Vec3;
 using namespace real::sim;
+using real::test::bits;
 
 namespace {
-
-std::uint64_t bits(double x) {
-  std::uint64_t b;
-  std::memcpy(&b, &x, sizeof b);
-  return b;
-}
 
 /// A 2 x 2-cell maze (8 x 8 x 3 m): big enough for a few corridors and a turn, small enough
 /// that 40 simulated seconds take a few seconds of CPU.
