@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "real/explorer/explorer_options.hpp"
 #include "real/map/depth_image.hpp"
 #include "real/sim/ground_truth.hpp"
 #include "real/sim/metrics.hpp"
@@ -34,6 +35,25 @@ void SimulationOptions::validate() const {
   detail::requirePositive(clearance, "SimulationOptions.clearance");
   camera.validate();
   estimator.validate();
+}
+
+SimulationTask scenarioTask(const Scenario& scenario, const World& world, double v_max) {
+  SimulationTask task;
+  task.world_name = scenario.name;
+  task.world = &world;
+  task.bounds = scenario.bounds;
+  task.start_W = scenario.start_p_W;
+  task.start_yaw = scenario.start_yaw;
+  task.resolution = scenario.resolution;
+  task.v_max = v_max;
+  return task;
+}
+
+SimulationOptions plannerSimulationOptions(const ExplorerOptions& planner) {
+  SimulationOptions options;
+  options.camera.camera = planner.camera;
+  options.clearance = planner.vehicle_radius;
+  return options;
 }
 
 RunRecord simulate(const SimulationTask& task, Agent& agent, const SimulationOptions& options,

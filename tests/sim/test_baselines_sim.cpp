@@ -5,6 +5,7 @@
 
 #include "real/explorer/explorer_options.hpp"
 #include "real/planning/trajectory_check.hpp"
+#include "real/sim/agent.hpp"
 #include "real/sim/baseline_agents.hpp"
 #include "real/sim/builtin_worlds.hpp"
 #include "real/sim/simulation.hpp"
@@ -54,34 +55,24 @@ struct SmallRun {
   int unsafe = 0;
 };
 
-/// A 3 x 3-cell maze (12 x 12 x 3 m), the paper's sensor, 1.5 m/s, perfect odometry (a drift
-/// collision would be the estimator's doing, not the planner's).
+/// A 3 x 3-cell maze (12 x 12 x 3 m), the scenario's options as the tool sets them
+/// (scenarioExplorerOptions), 1.5 m/s, perfect odometry (a drift collision would be the
+/// estimator's doing, not the planner's).
 SmallRun runSmallMaze(const std::string& planner, std::uint64_t seed, double max_time) {
   MazeOptions mo;
   mo.cells_x = 3;
   mo.cells_y = 3;
   const BuiltinWorld maze = builtinMaze(5, mo);
-  real::ExplorerOptions o;
-  o.bounds = maze.scenario.bounds;
-  o.camera = maze.scenario.camera();
-  o.map.clear_no_return = true;  // the simulated camera has no return only when nothing is in range
+  real::ExplorerOptions o = scenarioExplorerOptions(maze.scenario);
   o.v_max = 1.5;
   CheckedAgent agent(makeAgent(planner, o, seed), o.vehicle_radius);
 
-  SimulationOptions so;
+  SimulationOptions so = plannerSimulationOptions(o);
   so.max_time = max_time;
   so.stuck_time = 60.0;
   so.seed = seed;
-  so.camera.camera = o.camera;
-  so.clearance = o.vehicle_radius;
   so.estimator.perfect_odometry = true;
-  SimulationTask task;
-  task.world_name = "small3x3";
-  task.world = &maze.world;
-  task.bounds = maze.scenario.bounds;
-  task.start_W = maze.scenario.start_p_W;
-  task.start_yaw = maze.scenario.start_yaw;
-  task.v_max = o.v_max;
+  const SimulationTask task = scenarioTask(maze.scenario, maze.world, o.v_max);
   SmallRun run;
   run.record = simulate(task, agent, so);
   run.plans = agent.plans;

@@ -38,27 +38,15 @@ real::ExplorerOptions explorerOptions(const Scenario& scenario) {
   return o;
 }
 
-SimulationTask taskFor(const BuiltinWorld& w) {
-  SimulationTask task;
-  task.world_name = w.scenario.name;
-  task.world = &w.world;
-  task.bounds = w.scenario.bounds;
-  task.start_W = w.scenario.start_p_W;
-  task.start_yaw = w.scenario.start_yaw;
-  task.resolution = w.scenario.resolution;
-  task.v_max = 1.5;
-  return task;
-}
+SimulationTask taskFor(const BuiltinWorld& w) { return scenarioTask(w.scenario, w.world, 1.5); }
 
 RunRecord run(std::uint64_t seed, double max_time = 40.0) {
   const BuiltinWorld& maze = smallMaze();
   const real::ExplorerOptions options = explorerOptions(maze.scenario);
   const auto agent = makeExplorerAgent(options);
-  SimulationOptions sim;
+  SimulationOptions sim = plannerSimulationOptions(options);
   sim.max_time = max_time;
   sim.seed = seed;
-  sim.camera.camera = options.camera;
-  sim.clearance = options.vehicle_radius;
   return simulate(taskFor(maze), *agent, sim);
 }
 
@@ -153,8 +141,7 @@ TEST_CASE("A bad task is refused with a message naming it", "[sim][simulation]")
   const BuiltinWorld& maze = smallMaze();
   const real::ExplorerOptions options = explorerOptions(maze.scenario);
   const auto agent = makeExplorerAgent(options);
-  SimulationOptions sim;
-  sim.camera.camera = options.camera;
+  const SimulationOptions sim = plannerSimulationOptions(options);
 
   SimulationTask outside = taskFor(maze);
   outside.start_W = Vec3(-5.0, 1.0, 1.0);

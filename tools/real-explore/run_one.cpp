@@ -13,7 +13,6 @@
 
 namespace real::tool {
 
-
 sim::RunRecord runOne(const RunRequest& request, const ProgressCallback& progress) {
   const sim::Scenario scenario = resolveScenario(request);
   const sim::World world = sim::loadScenarioWorld(scenario);
@@ -27,21 +26,11 @@ sim::RunRecord runOne(const RunRequest& request, const ProgressCallback& progres
   // REAL, REAL without loop-closing, or a baseline on the same vehicle (docs/baselines.md).
   std::shared_ptr<sim::Agent> agent = sim::makeAgent(request.planner, options, request.seed);
 
-  sim::SimulationOptions sim_options;
+  sim::SimulationOptions sim_options = sim::plannerSimulationOptions(options);
   sim_options.max_time = request.max_time_s;
   sim_options.seed = request.seed;
-  sim_options.camera.camera = options.camera;
-  sim_options.clearance = options.vehicle_radius;
   sim_options.estimator.perfect_odometry = request.perfect_odometry;
-
-  sim::SimulationTask task;
-  task.world_name = scenario.name;
-  task.world = &world;
-  task.bounds = scenario.bounds;
-  task.start_W = scenario.start_p_W;
-  task.start_yaw = scenario.start_yaw;
-  task.resolution = scenario.resolution;
-  task.v_max = options.v_max;
+  const sim::SimulationTask task = sim::scenarioTask(scenario, world, options.v_max);
 
   const sim::ProgressCallback forward = [&progress](const sim::Progress& p) {
     if (progress) progress(Progress{p.t, p.coverage, p.mode, p.speed});

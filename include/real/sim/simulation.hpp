@@ -9,7 +9,12 @@
 #include "real/sim/depth_camera.hpp"
 #include "real/sim/pose_estimator.hpp"
 #include "real/sim/run_record.hpp"
+#include "real/sim/scenario.hpp"
 #include "real/sim/world.hpp"
+
+namespace real {
+struct ExplorerOptions;
+}
 
 namespace real::sim {
 
@@ -51,6 +56,16 @@ struct SimulationTask {
   double resolution = 0.3;       ///< [m] map resolution (ground truth uses the same)
   double v_max = 1.5;            ///< [m/s] recorded in the run
 };
+
+/// The task of exploring `scenario` in `world` (its geometry, loadScenarioWorld) at `v_max`:
+/// the scenario's name, bounds V, start pose and map resolution. The task points at `world`,
+/// which must outlive it.
+SimulationTask scenarioTask(const Scenario& scenario, const World& world, double v_max);
+
+/// Simulation options that match the planner `planner` drives with: the simulated camera is
+/// its camera and the clearance that defines the explorable volume is its vehicle radius.
+/// Everything else keeps SimulationOptions' defaults.
+SimulationOptions plannerSimulationOptions(const ExplorerOptions& planner);
 
 /// Progress of a running simulation, for a live display.
 struct Progress {
