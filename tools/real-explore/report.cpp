@@ -91,39 +91,24 @@ std::optional<double> percentile(std::vector<double> values, double p) {
 }
 
 const std::vector<std::string>& metricsKeys() {
-  static const std::vector<std::string> keys{
-      "status", "planner", "world", "seed", "v_max", "exploration_time_s", "t90_s", "t95_s",
-      "t99_s", "coverage", "explorable_volume_m3", "explored_volume_m3", "path_length_m",
-      "mean_speed_mps", "collisions", "pose_rmse_m", "loop_closures", "planning_ms",
-      "sim_time_s", "wall_time_s"};
+  // toJson() is the one place that lists the keys and their order.
+  static const std::vector<std::string> keys = [] {
+    const nlohmann::ordered_json example = toJson(RunMetrics{});
+    std::vector<std::string> k;
+    for (const auto& item : example.items()) k.push_back(item.key());
+    return k;
+  }();
   return keys;
 }
 
 RunMetrics metricsOf(const sim::RunRecord& r) {
   RunMetrics m;
+  static_cast<sim::RunSummary&>(m) = r;
   m.status = sim::toString(r.outcome);
-  m.planner = r.planner;
-  m.world = r.world;
-  m.seed = r.seed;
-  m.v_max = r.v_max;
-  m.exploration_time_s = r.exploration_time_s;
-  m.t90_s = r.t90_s;
-  m.t95_s = r.t95_s;
-  m.t99_s = r.t99_s;
-  m.coverage = r.coverage;
-  m.explorable_volume_m3 = r.explorable_volume_m3;
-  m.explored_volume_m3 = r.explored_volume_m3;
-  m.path_length_m = r.path_length_m;
-  m.mean_speed_mps = r.mean_speed_mps;
-  m.collisions = r.collisions;
-  m.pose_rmse_m = r.pose_rmse_m;
-  m.loop_closures = r.loop_closures;
   m.planning_ms.local_p50 = percentile(r.local_planning_ms, 50.0);
   m.planning_ms.local_p99 = percentile(r.local_planning_ms, 99.0);
   m.planning_ms.global_p50 = percentile(r.global_planning_ms, 50.0);
   m.planning_ms.global_p99 = percentile(r.global_planning_ms, 99.0);
-  m.sim_time_s = r.sim_time_s;
-  m.wall_time_s = r.wall_time_s;
   return m;
 }
 

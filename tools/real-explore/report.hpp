@@ -36,26 +36,11 @@ struct PlanningPercentiles {
   std::optional<double> local_p50, local_p99, global_p50, global_p99;
 };
 
-/// Exactly the contents of metrics.json (issue 9); nullopt is written as null.
-struct RunMetrics {
-  std::string status;  ///< "complete", "stuck", "collision", "timeout"
-  std::string planner;
-  std::string world;
-  std::uint64_t seed = 0;
-  double v_max = 0.0;  ///< [m/s]
-  std::optional<double> exploration_time_s;
-  std::optional<double> t90_s, t95_s, t99_s;
-  double coverage = 0.0;
-  double explorable_volume_m3 = 0.0;
-  double explored_volume_m3 = 0.0;
-  double path_length_m = 0.0;
-  double mean_speed_mps = 0.0;
-  int collisions = 0;
-  std::optional<double> pose_rmse_m;
-  int loop_closures = 0;
+/// Exactly the contents of metrics.json (issue 9); nullopt is written as null: the run's
+/// summary, its status and the planning-time percentiles.
+struct RunMetrics : sim::RunSummary {
+  std::string status;  ///< "complete", "stuck", "collision", "timeout" (bench: "error", no run)
   PlanningPercentiles planning_ms;
-  double sim_time_s = 0.0;
-  double wall_time_s = 0.0;
 };
 
 /// The keys of metrics.json in the order they are written.

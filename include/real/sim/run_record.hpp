@@ -34,20 +34,16 @@ struct TimelineSample {
   double ape_m = 0.0;     ///< [m] |p_est - p_true|
 };
 
-/// Everything one exploration run produces: filled by the simulation loop, written out by
-/// real-explore (metrics.json, TUM trajectories, events.csv, pictures).
-struct RunRecord {
-  enum class Outcome { Complete, Stuck, Collision, Timeout };
-
+/// The scalar results of one run: what metrics.json reports, less the outcome and the
+/// planning-time percentiles (real-explore's RunMetrics adds those two).
+struct RunSummary {
   // What was run.
   std::string planner;
   std::string world;
   std::uint64_t seed = 0;
   double v_max = 0.0;  ///< [m/s]
-  Aabb bounds;         ///< exploration volume V
 
-  // How it ended.
-  Outcome outcome = Outcome::Timeout;
+  // How it went.
   std::optional<double> exploration_time_s;  ///< set when the planner reported finished
   std::optional<double> t90_s, t95_s, t99_s;  ///< first time coverage reached 90/95/99 %
   double coverage = 0.0;
@@ -58,10 +54,19 @@ struct RunRecord {
   int collisions = 0;
   std::optional<double> pose_rmse_m;
   int loop_closures = 0;
-  std::vector<double> local_planning_ms;   ///< every local planning call's compute time
-  std::vector<double> global_planning_ms;  ///< every global / loop-closing planning call
   double sim_time_s = 0.0;
   double wall_time_s = 0.0;
+};
+
+/// Everything one exploration run produces: filled by the simulation loop, written out by
+/// real-explore (metrics.json, TUM trajectories, events.csv, pictures).
+struct RunRecord : RunSummary {
+  enum class Outcome { Complete, Stuck, Collision, Timeout };
+
+  Aabb bounds;  ///< exploration volume V
+  Outcome outcome = Outcome::Timeout;
+  std::vector<double> local_planning_ms;   ///< every local planning call's compute time
+  std::vector<double> global_planning_ms;  ///< every global / loop-closing planning call
 
   // Traces for files and pictures.
   std::vector<TimedPose> trajectory_gt;
