@@ -4,10 +4,16 @@
 // The map here is an analytic corridor world whose clearance query is a few box tests, so the
 // numbers are the planners' own cost; a production map backend adds its query time per
 // clearance query (reported as counters).
+//
+// Results are kept alive through a const reference (std::as_const): passing DoNotOptimize a
+// non-const double, as BM_GlobalPlan did with plan.path.length, makes it an in-out asm operand,
+// and with GCC -O3 the value read back afterwards was garbage (path_m = 1.3e-321 or 0 while the
+// planner's path was 10.7 m; google/benchmark issue 903 describes GCC mishandling such operands).
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
 #include <random>
+#include <utility>
 #include <vector>
 
 #include <real/planning/astar.hpp>
@@ -99,7 +105,7 @@ void BM_AStar(benchmark::State& state) {
   real::GraphPath path;
   for (auto _ : state) {
     path = real::findPath(scene.graph, start, goal);
-    benchmark::DoNotOptimize(path.length);
+    benchmark::DoNotOptimize(std::as_const(path));
   }
   state.counters["nodes"] = static_cast<double>(scene.graph.size());
   state.counters["edges"] = static_cast<double>(scene.graph.edgeCount());
@@ -131,7 +137,7 @@ void globalPlan(benchmark::State& state, real::GlobalSearch search) {
   real::GlobalPlan plan;
   for (auto _ : state) {
     plan = real::planGlobal(scene.map, scene.graph, current, clusters, options);
-    benchmark::DoNotOptimize(plan.path.length);
+    benchmark::DoNotOptimize(std::as_const(plan));
   }
   if (plan.status != real::GlobalPlanStatus::Ok) state.SkipWithError("no plan");
   if (plan.flight.status != real::GraphFlightStatus::Refined) state.SkipWithError("path not refined");
