@@ -598,6 +598,9 @@ struct Explorer::Impl {
       if (mode == ExplorerMode::Finished) {
         r = result(PlanStatus::Finished, Trigger::None);
       } else if (!on_track) {
+        // The old trajectory is no longer where the vehicle is (or in the frame it was planned
+        // in): drop it, so that no fallback below keeps flying it.
+        trajectory = Trajectory(s.time);
         mode = ExplorerMode::Local;
         r = planLocal(s, Trigger::Discontinuity);
       } else if (mode == ExplorerMode::Startup) {

@@ -18,6 +18,9 @@ class BaselineAgent : public Agent {
     onInsert(map_.insertDepthImage(image, vehicle_.camera, T_WC));
   }
   const Trajectory& trajectory() const override { return trajectory_; }
+  /// The baselines keep no past poses: the next plan() starts over from the corrected state
+  /// (takeCorrection()).
+  void correctPoses(const PoseUpdate& /*update*/) override { corrected_ = true; }
   const MapView& map() const override { return map_; }
   void saveMap(const std::string& path) const override { map_.save(path); }
 
@@ -56,10 +59,19 @@ class BaselineAgent : public Agent {
     return isTrajectoryClear(map_, trajectory_.from(time), vehicle_.vehicle_radius, vehicle_.sample_spacing);
   }
 
+  /// True once after correctPoses(): the trajectory is in the old frame and must be replaced
+  /// by one from the state plan() is given.
+  bool takeCorrection() {
+    const bool c = corrected_;
+    corrected_ = false;
+    return c;
+  }
+
   BaselineVehicle vehicle_;
   OccupancyMap map_;
   Trajectory trajectory_;
   bool started_ = false;
+  bool corrected_ = false;
 };
 
 }  // namespace real::sim::detail

@@ -42,6 +42,19 @@ class ExplorerAgent final : public Agent {
   }
 
   const Trajectory& trajectory() const override { return explorer_.trajectory(); }
+
+  /// Moves every graph node with the keyframe it was made after (nodes carry the sim time
+  /// they were made at), through the Explorer's pose-correction hook, as a host would.
+  void correctPoses(const PoseUpdate& update) override {
+    const PoseGraph& g = explorer_.graph();
+    std::vector<NodePoseCorrection> corrections;
+    for (std::size_t k = 0; k < g.size(); ++k) {
+      const PoseNode& n = g.node(k);
+      const Pose4 after = correctPastPose(update, n.time, Pose4{n.p_W, n.yaw});
+      corrections.push_back(NodePoseCorrection{k, after.p_W, after.yaw});
+    }
+    explorer_.correctPoses(corrections);
+  }
   const MapView& map() const override { return explorer_.map(); }
   void saveMap(const std::string& path) const override { explorer_.map().save(path); }
 

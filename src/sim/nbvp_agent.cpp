@@ -24,13 +24,17 @@ class NbvpAgent final : public detail::BaselineAgent {
       st.finished = true;
       return st;
     }
-    if (!trajectory_.empty() && s.time < trajectory_.endTime() - 1e-9) {
-      if (restClear(s.time)) return step(mode_, std::min(trajectory_.endTime(), s.time + vehicle_.check_period));
-      // The edge is no longer clear (the map changed): stop, then grow a new tree from rest.
+    const bool corrected = takeCorrection();
+    if (corrected || (!trajectory_.empty() && s.time < trajectory_.endTime() - 1e-9)) {
+      if (!corrected && restClear(s.time)) {
+        return step(mode_, std::min(trajectory_.endTime(), s.time + vehicle_.check_period));
+      }
+      // The edge is no longer clear (the map changed) or in the old frame (a pose correction):
+      // stop, then grow a new tree from rest.
       remaining_.clear();
       const std::optional<Trajectory> b = clearBrake(map_, s, vehicle_);
       trajectory_ = b ? *b : hoverAt(s.p_W, s.yaw, s.time);
-      return step(mode_, trajectory_.endTime(), "path-blocked");
+      return step(mode_, trajectory_.endTime(), corrected ? "pose-correction" : "path-blocked");
     }
     return grow(s);
   }

@@ -35,6 +35,11 @@ class NearestFrontierAgent final : public detail::BaselineAgent {
       }
       return planFrom(s, "");
     }
+    if (takeCorrection() && phase_ != Phase::Finished) {
+      trajectory_ = Trajectory(s.time);  // the old plan is in the old frame: never fly it again
+      phase_ = Phase::Flying;
+      return planFrom(s, "pose-correction");
+    }
     const bool at_end = s.time >= trajectory_.endTime() - 1e-9;
     switch (phase_) {
       case Phase::Finished: {

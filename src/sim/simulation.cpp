@@ -17,6 +17,18 @@ Pose4 inverse(const Pose4& a) { return relativePose(a, Pose4{}); }
 
 Pose4 poseOf(const FlatState& s) { return Pose4{s.p_W, s.yaw}; }
 
+/// A flat state moved rigidly by the world-frame correction c (rotation c.yaw about z, then
+/// translation c.p_W): position, its derivatives and the heading.
+FlatState corrected(const Pose4& c, FlatState s) {
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(c.yaw, Vec3::UnitZ()).toRotationMatrix();
+  s.p_W = R * s.p_W + c.p_W;
+  s.v_W = R * s.v_W;
+  s.a_W = R * s.a_W;
+  s.j_W = R * s.j_W;
+  s.yaw = wrapAngle(s.yaw + c.yaw);
+  return s;
+}
+
 double seconds(std::chrono::steady_clock::time_point a, std::chrono::steady_clock::time_point b) {
   return std::chrono::duration<double>(b - a).count();
 }
@@ -101,14 +113,17 @@ RunRecord simulate(const SimulationTask& task, Agent& agent, const SimulationOpt
   PoseEstimator estimator(Pose4{task.start_W, task.start_yaw}, 0.0, options.seed, options.estimator,
                           [&caster](const Vec3& a, const Vec3& b) { return caster.lineOfSight(a, b); });
 
-  // Frames: the planner flies setpoints in its frame P (the estimator's odometry frame);
-  // odom = D o truth. The reported estimate is est = C o odom, C the loop corrections so far.
+  // Frames: the planner flies setpoints in its frame P, planner = E o truth. The reported
+  // estimate is est = C o odom (C: the loop corrections so far); P is est or odom
+  // (options.planner_frame).
+  const bool estimate_frame = options.planner_frame == PlannerFrame::Estimate;
   Pose4 C{};  // accumulated loop corrections: est = C o odom
   FlatState setpoint;
   setpoint.p_W = task.start_W;
   setpoint.yaw = task.start_yaw;
   Pose4 true_pose{task.start_W, task.start_yaw};
-  Pose4 D{};  // odom = D o truth
+  Pose4 E{};  // planner = E o truth
+  bool replan_after_correction = false;
 
   const double frame_period = 1.0 / options.sensor_rate;
   double t = 0.0, next_frame = 0.0, next_plan = 0.0, next_sample = 0.0;
@@ -127,9 +142,8 @@ RunRecord simulate(const SimulationTask& task, Agent& agent, const SimulationOpt
   while (true) {
     if (t >= next_frame - 1e-9) {
       const Eigen::Isometry3d T_WC_true = cameraPoseFromBody(true_pose.p_W, true_pose.yaw);
-      const Pose4 odom = composePose(D, true_pose);
-      const Eigen::Isometry3d T_WC_odom = cameraPoseFromBody(odom.p_W, odom.yaw);
-      agent.integrate(camera.render(T_WC_true), T_WC_odom, t);
+      const Pose4 seen = composePose(E, true_pose);
+      agent.integrate(camera.render(T_WC_true), cameraPoseFromBody(seen.p_W, seen.yaw), t);
       next_frame += frame_period;
       const Pose4 est = estimator.estimate();
       rec.trajectory_gt.push_back(TimedPose{t, true_pose.p_W, true_pose.yaw});
@@ -146,6 +160,19 @@ RunRecord simulate(const SimulationTask& task, Agent& agent, const SimulationOpt
       const auto c0 = std::chrono::steady_clock::now();
       const AgentStep step = agent.plan(state);
       const double compute_s = seconds(c0, std::chrono::steady_clock::now());
+      if (replan_after_correction) {
+        // The vehicle must fly on from where it is, not jump back to the uncorrected plan.
+        replan_after_correction = false;
+        const Trajectory& next = agent.trajectory();
+        const bool joins = !next.empty() && t >= next.startTime() - 1e-9 &&
+                           (next.sample(t).p_W - setpoint.p_W).norm() <= 1e-3;
+        detail::require(step.finished || joins,
+                        "agent " + agent.name() + " did not replan from the corrected state " +
+                            detail::toString(setpoint.p_W) + " after a loop closure at t = " + detail::toString(t) +
+                            " s (its trajectory is at " +
+                            (next.empty() ? std::string("nothing") : detail::toString(next.sample(t).p_W)) +
+                            ", mode " + step.mode + ")");
+      }
       metrics.recordPlanning(step.global_call ? step.mode : std::string("local"), compute_s * 1e3);
       if (step.mode != mode) {
         rec.events.push_back(RunEvent{t, "mode", step.mode, true_pose.p_W});
@@ -173,7 +200,7 @@ RunRecord simulate(const SimulationTask& task, Agent& agent, const SimulationOpt
     // Advance: the vehicle tracks the setpoint in the planner frame exactly.
     const double t_next = t + options.step;
     setpoint = agent.trajectory().sample(t_next);
-    const Pose4 next_true = composePose(inverse(D), poseOf(setpoint));
+    const Pose4 next_true = composePose(inverse(E), poseOf(setpoint));
     const double swept = (next_true.p_W - true_pose.p_W).norm();
     if (collision.capsuleCollides(true_pose.p_W, next_true.p_W, options.body_radius)) {
       metrics.recordCollision(t_next);
@@ -187,9 +214,16 @@ RunRecord simulate(const SimulationTask& task, Agent& agent, const SimulationOpt
     t = t_next;
     metrics.recordPathLength(t, path_length);
     const PoseUpdate update = estimator.update(t, true_pose);
-    // The odometry (planner) frame does not jump at loop closures; the reported estimate does.
     if (update.loop) {
       C = composePose(update.current_correction, C);
+      if (estimate_frame) {
+        // The planner frame jumps with the estimate: so do the setpoint and the agent's past
+        // poses, and the agent replans from there before the vehicle moves on.
+        setpoint = corrected(update.current_correction, setpoint);
+        agent.correctPoses(update);
+        next_plan = t;
+        replan_after_correction = true;
+      }
       metrics.recordLoopClosure(t);
       rec.loop_closure_points.push_back(update.loop->p_true_W);
       rec.events.push_back(RunEvent{t, "loop_closure",
@@ -197,7 +231,8 @@ RunRecord simulate(const SimulationTask& task, Agent& agent, const SimulationOpt
                                         std::to_string(update.loop->earlier),
                                     true_pose.p_W});
     }
-    D = composePose(composePose(inverse(C), update.estimate), inverse(true_pose));
+    const Pose4 planner_pose = estimate_frame ? update.estimate : composePose(inverse(C), update.estimate);
+    E = composePose(planner_pose, inverse(true_pose));
   }
   sampleTimeline();
 

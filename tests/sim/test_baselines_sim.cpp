@@ -38,6 +38,7 @@ class CheckedAgent final : public Agent {
     return step;
   }
   const real::Trajectory& trajectory() const override { return agent_->trajectory(); }
+  void correctPoses(const real::sim::PoseUpdate& update) override { agent_->correctPoses(update); }
   const real::MapView& map() const override { return agent_->map(); }
   void saveMap(const std::string& path) const override { agent_->saveMap(path); }
 

@@ -10,6 +10,7 @@
 #include "real/core/types.hpp"
 #include "real/map/depth_image.hpp"
 #include "real/map/map_view.hpp"
+#include "real/sim/pose_estimator.hpp"
 #include "real/trajectory/trajectory.hpp"
 
 namespace real {
@@ -40,6 +41,10 @@ class Agent {
   virtual void integrate(const DepthImage& image, const Eigen::Isometry3d& T_WC, double time) = 0;
   virtual AgentStep plan(const FlatState& state) = 0;
   virtual const Trajectory& trajectory() const = 0;
+  /// The estimator closed a loop and the planner frame moved (PlannerFrame::Estimate): past
+  /// poses move as correctPastPose(update, ...) says. The next plan() is called at once with
+  /// the corrected setpoint, which no longer lies on trajectory(); the agent must replan from it.
+  virtual void correctPoses(const PoseUpdate& update) = 0;
   virtual const MapView& map() const = 0;
   virtual void saveMap(const std::string& path) const = 0;
   /// The planner's graph for drawing (nodes in the planner frame, edges as index pairs).

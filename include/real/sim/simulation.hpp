@@ -28,6 +28,18 @@ enum class TimeMode {
   ChargeCompute,
 };
 
+/// Which frame the planner's world frame is (docs/simulation.md, "Planner frame").
+enum class PlannerFrame {
+  /// The estimator's reported pose, loop closures included, as a host feeds a planner the
+  /// loop-fused output of VINS-Fusion (the paper's setup). At a loop closure the frame jumps:
+  /// the setpoint is moved with it and Agent::correctPoses() is called, and the agent replans
+  /// from the corrected state before the vehicle flies on.
+  Estimate,
+  /// The estimator's odometry (no loop closures): the frame never jumps, and the map drifts
+  /// with the whole flight.
+  Odometry,
+};
+
 /// Options of one simulated exploration.
 struct SimulationOptions {
   double max_time = 1200.0;       ///< [s] simulated; the run ends as "timeout" after it
@@ -37,6 +49,7 @@ struct SimulationOptions {
   double stuck_time = 300.0;      ///< [s] no coverage progress for this long = stuck (paper IV.B)
   double stuck_progress = 0.002;  ///< [-] coverage gain that counts as progress
   TimeMode time_mode = TimeMode::Deterministic;
+  PlannerFrame planner_frame = PlannerFrame::Estimate;
   double body_radius = 0.3;       ///< [m] physical body sphere for ground-truth collision
   double clearance = 0.4;         ///< [m] planner clearance: defines the explorable volume
   std::uint64_t seed = 1;         ///< seeds the estimator drift and the depth noise
@@ -78,13 +91,13 @@ using ProgressCallback = std::function<void(const Progress&)>;
 
 /// Runs one exploration of `task` by `agent` and records everything real-explore writes.
 ///
-/// The planner's world frame is the odometry frame of the simulated estimator: frames are
+/// The planner's world frame P is the estimator's (options.planner_frame): frames are
 /// integrated at the estimated camera pose, the setpoints the agent hands out are tracked
-/// exactly *in that frame*, and the true vehicle is where the drift puts it. Loop closures
-/// correct the reported estimate (trajectory_est, pose RMSE) as VINS-Fusion's loop-fused
-/// output does, while the planner keeps the locally consistent odometry frame its map was
-/// built in (docs/simulation.md says why). Ground-truth collision of the true vehicle ends
-/// the run as "collision".
+/// exactly *in P*, and the true vehicle is where the drift puts it. With
+/// PlannerFrame::Estimate a loop closure moves P (and the current setpoint) by the
+/// estimator's correction and hands the correction to Agent::correctPoses(); the agent must
+/// then replan from the corrected setpoint (real::Error otherwise). Ground-truth collision of
+/// the true vehicle ends the run as "collision".
 RunRecord simulate(const SimulationTask& task, Agent& agent, const SimulationOptions& options,
                    const ProgressCallback& progress = {});
 
