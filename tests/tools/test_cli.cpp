@@ -40,7 +40,7 @@ TEST_CASE("Every run flag lands in RunRequest", "[tool][cli]") {
       parse({"run", "--scenario", (dir / "small_maze" / "scenario.yaml").string(), "--model-path",
              (dir / "small_maze" / "models").string(), "--model-path", (dir / "more_models").string(), "--bounds",
              "0,0,0,24,28,3", "--start", "2,2,1,0.5", "--vmax", "0.75", "--planner", "nbvp", "--seed", "7",
-             "--max-time", "300", "--config", (dir / "planner.yaml").string(), "--perfect-odometry", "--quiet"});
+             "--max-time", "300", "--config", (dir / "planner.yaml").string(), "--perfect-odometry", "--odometry-frame", "--quiet"});
   REQUIRE(cl.kind == CommandLine::Kind::Run);
   const RunRequest& r = cl.run;
   CHECK(r.scenario_path == (dir / "small_maze" / "scenario.yaml").string());
@@ -58,6 +58,7 @@ TEST_CASE("Every run flag lands in RunRequest", "[tool][cli]") {
   CHECK(r.max_time_s == 300.0);
   CHECK(r.config_path == (dir / "planner.yaml").string());
   CHECK(r.perfect_odometry);
+  CHECK(r.odometry_frame);
   CHECK(r.quiet);
   // The world is named after the scenario's folder.
   CHECK(r.out_dir == "real-explore-small_maze-nbvp-v0.75-s7");
@@ -155,6 +156,7 @@ TEST_CASE("toRunArguments reproduces the request", "[tool][cli]") {
   r.seed = 12345678901ull;
   r.max_time_s = 99.5;
   r.perfect_odometry = true;
+  r.odometry_frame = true;
   r.out_dir = (dir / "out dir").string();
   r.quiet = true;
   std::vector<std::string> args = toRunArguments(r);
@@ -171,6 +173,7 @@ TEST_CASE("toRunArguments reproduces the request", "[tool][cli]") {
   CHECK(q.seed == r.seed);
   CHECK(q.max_time_s == r.max_time_s);
   CHECK(q.perfect_odometry);
+  CHECK(q.odometry_frame);
   CHECK(q.out_dir == r.out_dir);
   CHECK(q.quiet);
   CHECK_FALSE(q.scenario_path);

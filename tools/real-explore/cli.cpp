@@ -112,6 +112,7 @@ struct WorldFlags {
   std::string scenario, world, bounds, start, max_time, config;
   std::vector<std::string> model_paths;
   bool perfect_odometry = false;
+  bool odometry_frame = false;
   CLI::Option* scenario_opt = nullptr;
   CLI::Option* world_opt = nullptr;
   CLI::Option* bounds_opt = nullptr;
@@ -129,6 +130,8 @@ struct WorldFlags {
     max_time_opt = app.add_option("--max-time", max_time, "simulated seconds before timeout (default 1200)");
     config_opt = app.add_option("--config", config, "planner options YAML");
     app.add_flag("--perfect-odometry", perfect_odometry, "estimated pose = true pose (no drift)");
+    app.add_flag("--odometry-frame", odometry_frame,
+                 "plan in the odometry frame, which loop closures never move (default: the corrected estimate)");
   }
 
   void apply(RunRequest& r) const {
@@ -162,6 +165,7 @@ struct WorldFlags {
     if (max_time_opt->count()) r.max_time_s = parsePositive("--max-time", max_time);
     if (config_opt->count()) r.config_path = requireFile("--config", config);
     r.perfect_odometry = perfect_odometry;
+    r.odometry_frame = odometry_frame;
   }
 };
 
@@ -327,6 +331,7 @@ std::vector<std::string> toRunArguments(const RunRequest& r) {
   add("--max-time", exact(r.max_time_s));
   if (r.config_path) add("--config", *r.config_path);
   if (r.perfect_odometry) a.push_back("--perfect-odometry");
+  if (r.odometry_frame) a.push_back("--odometry-frame");
   add("--out", r.out_dir);
   if (r.quiet) a.push_back("--quiet");
   return a;

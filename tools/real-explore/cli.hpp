@@ -32,6 +32,9 @@ struct RunRequest {
   double max_time_s = 1200.0;                ///< [s] --max-time, simulated seconds
   std::optional<std::string> config_path;    ///< --config: planner options YAML
   bool perfect_odometry = false;             ///< --perfect-odometry: no drift
+  /// --odometry-frame: the planner flies in the estimator's odometry frame, which loop
+  /// closures never move (sim::PlannerFrame::Odometry); default: the loop-corrected estimate.
+  bool odometry_frame = false;
   std::string out_dir;                       ///< --out, or defaultRunDir() when absent
   bool quiet = false;                        ///< --quiet: nothing but errors
 

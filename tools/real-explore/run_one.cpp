@@ -30,6 +30,7 @@ sim::RunRecord runOne(const RunRequest& request, const ProgressCallback& progres
   sim_options.max_time = request.max_time_s;
   sim_options.seed = request.seed;
   sim_options.estimator.perfect_odometry = request.perfect_odometry;
+  if (request.odometry_frame) sim_options.planner_frame = sim::PlannerFrame::Odometry;
   const sim::SimulationTask task = sim::scenarioTask(scenario, world, options.v_max);
 
   const sim::ProgressCallback forward = [&progress](const sim::Progress& p) {
