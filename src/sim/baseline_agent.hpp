@@ -67,6 +67,28 @@ class BaselineAgent : public Agent {
     return c;
   }
 
+  /// After a pose correction: when the rest of the trajectory is a turn in place (the startup
+  /// spin, an arrival sweep, a look-around), turns the angle it had left from the corrected
+  /// pose s (the vehicle did not move, only its coordinates did), so the agent's phase stays
+  /// true, and returns true. Abandoning the turn instead made the nearest-frontier baseline
+  /// re-sweep the same spot after every closure its sweeps caused. False for any other
+  /// trajectory: that one must be replanned.
+  bool continueTurnAfterCorrection(const FlatState& s) {
+    if (trajectory_.empty() || s.time >= trajectory_.endTime() - 1e-9) return false;
+    const Vec3 p0 = trajectory_.sample(s.time).p_W;
+    const double dt = 0.01;  // [s] yaw-rate integration step (the turn is smooth, a few seconds long)
+    double left = 0.0;
+    for (double t = s.time; t < trajectory_.endTime(); t += dt) {
+      const FlatState a = trajectory_.sample(t);
+      if ((a.p_W - p0).norm() > 1e-6) return false;
+      left += a.yaw_rate * std::min(dt, trajectory_.endTime() - t);
+    }
+    trajectory_ = std::abs(left) > 1e-3 ? spinInPlace(s.p_W, s.yaw, left, vehicle_.yaw_rate_max, s.time)
+                                        : hoverAt(s.p_W, s.yaw, s.time);
+    if (trajectory_.empty()) trajectory_ = hoverAt(s.p_W, s.yaw, s.time);
+    return true;
+  }
+
   BaselineVehicle vehicle_;
   OccupancyMap map_;
   Trajectory trajectory_;

@@ -25,6 +25,7 @@ class NbvpAgent final : public detail::BaselineAgent {
       return st;
     }
     const bool corrected = takeCorrection();
+    if (corrected && continueTurnAfterCorrection(s)) return step(mode_, trajectory_.endTime(), "pose-correction");
     if (corrected || (!trajectory_.empty() && s.time < trajectory_.endTime() - 1e-9)) {
       if (!corrected && restClear(s.time)) {
         return step(mode_, std::min(trajectory_.endTime(), s.time + vehicle_.check_period));

@@ -36,6 +36,9 @@ class NearestFrontierAgent final : public detail::BaselineAgent {
       return planFrom(s, "");
     }
     if (takeCorrection() && phase_ != Phase::Finished) {
+      if ((phase_ == Phase::Turning || phase_ == Phase::Sweeping) && continueTurnAfterCorrection(s)) {
+        return step(mode(), trajectory_.endTime(), "pose-correction");
+      }
       trajectory_ = Trajectory(s.time);  // the old plan is in the old frame: never fly it again
       phase_ = Phase::Flying;
       return planFrom(s, "pose-correction");
