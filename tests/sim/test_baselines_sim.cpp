@@ -59,7 +59,7 @@ struct SmallRun {
 /// A 3 x 3-cell maze (12 x 12 x 3 m), the scenario's options as the tool sets them
 /// (scenarioExplorerOptions), 1.5 m/s, perfect odometry (a drift collision would be the
 /// estimator's doing, not the planner's).
-SmallRun runSmallMaze(const std::string& planner, std::uint64_t seed, double max_time) {
+SmallRun runSmallMaze(const std::string& planner, std::uint64_t seed, double max_time, bool drift = false) {
   MazeOptions mo;
   mo.cells_x = 3;
   mo.cells_y = 3;
@@ -72,7 +72,7 @@ SmallRun runSmallMaze(const std::string& planner, std::uint64_t seed, double max
   so.max_time = max_time;
   so.stuck_time = 60.0;
   so.seed = seed;
-  so.estimator.perfect_odometry = true;
+  so.estimator.perfect_odometry = !drift;
   const SimulationTask task = scenarioTask(maze.scenario, maze.world, o.v_max);
   SmallRun run;
   run.record = simulate(task, agent, so);
@@ -95,6 +95,42 @@ TEST_CASE("Each baseline explores a small maze to 90 percent without collision",
     CHECK(run.plans > 10);
     CHECK(run.record.coverage >= 0.9);
   }
+}
+
+TEST_CASE("A loop correction during the nearest-frontier sweep lets the sweep finish", "[sim][baselines]") {
+  // With drift the sweeps on arrival close loops (they turn at places passed before), and the
+  // planner frame moves under the turning vehicle. The sweep must go on: the first decision
+  // after such a correction is the sweep's own end, not a new flight.
+  const SmallRun run = runSmallMaze("nearest-frontier", 1, 300.0, true);
+  const std::vector<RunEvent>& ev = run.record.events;
+  // The mode the vehicle was in when a correction came: the last mode event before it (the
+  // plan that answers the correction logs its own mode change at the same time, first).
+  const auto modeBefore = [&ev](std::size_t i) {
+    std::string mode;
+    for (std::size_t j = 0; j < i; ++j) {
+      if (ev[j].kind == "mode" && ev[j].t < ev[i].t) mode = ev[j].detail;
+    }
+    return mode;
+  };
+  int in_sweep = 0;
+  for (std::size_t i = 0; i < ev.size(); ++i) {
+    if (!(ev[i].kind == "trigger" && ev[i].detail == "pose-correction" && modeBefore(i) == "sweep")) continue;
+    ++in_sweep;
+    std::string next = "(run ended)";
+    for (std::size_t j = i + 1; j < ev.size(); ++j) {
+      if (ev[j].kind == "trigger" && ev[j].detail != "pose-correction") {
+        next = ev[j].detail;
+        break;
+      }
+    }
+    INFO("correction at t = " << ev[i].t << " s during a sweep");
+    CHECK((next == "sweep-done" || next == "(run ended)"));
+  }
+  INFO("loop closures " << run.record.loop_closures);
+  REQUIRE(in_sweep > 0);  // the case this test is about happened
+  // (No safety count here: with drift a corrected position can lie where the map, built in
+  // the old frame, holds occupied or unknown voxels, and a turn in place there fails the
+  // clearance rule without moving the vehicle. The perfect-odometry test above counts it.)
 }
 
 TEST_CASE("A baseline run is the same for the same seed", "[sim][baselines]") {
