@@ -32,6 +32,21 @@ void BM_PeacockBankPlace(benchmark::State& state) {
 }
 BENCHMARK(BM_PeacockBankPlace);
 
+// The bank re-solved from a moving start (what the Explorer does every local plan): v_max
+// pitched 0.3 rad up, the end of a climbing first step, where most entries bend enough to
+// need the speed-bound stretch (bisection per entry).
+void BM_PeacockBankPlaceFrom(benchmark::State& state) {
+  const real::PeacockBank bank;
+  real::FlatState start;
+  start.p_W = real::Vec3(3.0, -2.0, 1.5);
+  start.v_W = bank.options().v_max * real::PeacockBank::direction(0.3, 0.0);
+  for (auto _ : state) {
+    real::PlacedPeacockBank placed = bank.placeFrom(start);
+    benchmark::DoNotOptimize(placed.endPoint_W(2, 3));
+  }
+}
+BENCHMARK(BM_PeacockBankPlaceFrom);
+
 }  // namespace
 
 namespace {

@@ -156,7 +156,8 @@ struct Explorer::Impl {
   // ---- building blocks ----------------------------------------------------------------
 
   /// The Peacock first step (i, j) placed at `s`, followed by a brake to rest along its end
-  /// direction, when the whole of it is clear.
+  /// direction, when the whole of it is clear (a step marked above the bank's speed bound is
+  /// flown too: it is the slowest the bank found, see PeacockOptions).
   std::optional<Trajectory> localTrajectory(const FlatState& s, const PlacedPeacockBank& placed,
                                             const EntryIndex& e) const {
     Trajectory t = placed.firstStepTrajectory(e.pitch, e.yaw, s.time);
@@ -266,7 +267,7 @@ struct Explorer::Impl {
           global_pending.reset();
           trajectory = *t;
           mode = ExplorerMode::Local;
-          next_plan_time = s.time + options.replan_fraction * placed.firstStepDuration();
+          next_plan_time = s.time + options.replan_fraction * placed.firstStepDuration(e.pitch, e.yaw);
           f_new_since_plan.clear();
           return result(PlanStatus::NewTrajectory, why);
         }

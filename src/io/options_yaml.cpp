@@ -64,6 +64,8 @@ void visitFields(ExplorerOptions& o, CameraFields& cam, F&& f) {
   f("peacock.second_yaw_samples", o.peacock.second_yaw_samples);
   f("peacock.second_yaw_spread", o.peacock.second_yaw_spread);
   f("peacock.sample_spacing", o.peacock.sample_spacing);
+  f("peacock.max_speed_ratio", o.peacock.max_speed_ratio);
+  f("peacock.max_duration_stretch", o.peacock.max_duration_stretch);
   f("local.gamma", o.local.gamma);
   f("local.lambda", o.local.lambda);
   f("graph.node_spacing", o.graph.node_spacing);

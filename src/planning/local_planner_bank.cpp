@@ -5,39 +5,12 @@
 #include <cmath>
 
 #include "real/planning/local_planner.hpp"
+#include "real/trajectory/detail/derivative_bound.hpp"
 #include "score_matrix.hpp"
 
 namespace real {
 
 namespace {
-
-/// Upper bound on |x''(t)| over [0, T]. x'' is a polynomial of degree 5; written in the
-/// Bernstein basis of [0, T] it is a convex combination of its 6 control vectors at every t, so
-/// its norm never exceeds the largest control vector's (much tighter than summing |c_k| T^k,
-/// whose terms cancel in a re-solved step). Control vectors from the monomial coefficients
-/// beta_m of x''(T u): b_i = sum_{m <= i} C(i, m) / C(5, m) beta_m.
-double accelerationBound(const PolynomialSegment<3>& segment) {
-  constexpr int kDegree = PolynomialSegment<3>::kOrder - 2;
-  const auto& c = segment.coefficients();
-  const double T = segment.duration();
-  Vec3 beta[kDegree + 1];
-  double power = 1.0;  // T^m
-  for (int m = 0; m <= kDegree; ++m, power *= T) {
-    beta[m] = (m + 2) * (m + 1) * power * c.row(m + 2).transpose();
-  }
-  const auto binomial = [](int n, int k) {
-    double r = 1.0;
-    for (int q = 1; q <= k; ++q) r = r * (n - k + q) / q;
-    return r;
-  };
-  double bound = 0.0;
-  for (int i = 0; i <= kDegree; ++i) {
-    Vec3 b = Vec3::Zero();
-    for (int m = 0; m <= i; ++m) b += binomial(i, m) / binomial(kDegree, m) * beta[m];
-    bound = std::max(bound, b.norm());
-  }
-  return bound;
-}
 
 /// [m] How far a point of a segment sampled at n uniform intervals can be from its nearest
 /// sample. Between instants t_m and t_m+1 = t_m + dt, the curve x(t) stays within
@@ -56,17 +29,18 @@ class BankSource {
   explicit BankSource(const PlacedPeacockBank& placed) : placed_(placed) {
     const PeacockBank& bank = placed.bank();
     const int rows = rows_(), cols = cols_();
-    double a_first = 0.0, a_second = 0.0;
+    double a_first = 0.0, a_second = 0.0, T_first = 0.0;
     for (int i = 0; i < rows; ++i) {
       for (int j = 0; j < cols; ++j) {
-        a_first = std::max(a_first, accelerationBound(placed.firstStep_W(i, j)));
+        a_first = std::max(a_first, detail::derivativeBound(placed.firstStep_W(i, j), 2));
+        T_first = std::max(T_first, placed.firstStepDuration(i, j));  // steps differ (speed bound)
         // Rigid placement keeps |x''|, so the body-frame second steps give the same bound.
         for (int b = 0; b < seconds(); ++b) {
-          a_second = std::max(a_second, accelerationBound(bank.secondStep_B(i, j, b)));
+          a_second = std::max(a_second, detail::derivativeBound(bank.secondStep_B(i, j, b), 2));
         }
       }
     }
-    const double dt_first = placed.firstStepDuration() / (placed.firstSampleCount() - 1);
+    const double dt_first = T_first / (placed.firstSampleCount() - 1);
     const double dt_second =
         bank.secondStep_B(0, 0, 0).duration() / (placed.secondSampleCount() - 1);
     reach_ = std::max(polynomialReach(placed.maxGap(), a_first, dt_first),
@@ -115,9 +89,9 @@ class BankSource {
   /// smooth yaw profile of placeFrom when the start does not follow its velocity.
   void computeYaw() {
     const int n = 2 * (placed_.firstSampleCount() - 1);
-    const double T = placed_.firstStepDuration();
     for (int i = 0; i < rows_(); ++i) {
       for (int j = 0; j < cols_(); ++j) {
+        const double T = placed_.firstStepDuration(i, j);
         yaw_change_.push_back(wrapAngle(placed_.endHeading(i, j) - placed_.heading()));
         double peak = 0.0;
         if (placed_.firstStepYawMode() == YawMode::FollowVelocity) {

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <string>
 
+#include "real/trajectory/detail/derivative_bound.hpp"
 #include "real/trajectory/detail/uniform_sampling.hpp"
 #include "real/trajectory/min_snap_segment.hpp"
 
@@ -47,6 +48,83 @@ double peakHeadingRate(const PolynomialSegment<3>& seg) {
   return peak;
 }
 
+/// Uniform intervals of detail::speedBound. Its slack J dt^2 / 8 (J the Bernstein jerk bound)
+/// is part of the bound, so a coarse grid can only stretch a step a little more than needed:
+/// at 64 intervals the bound exceeds a 4001-instant dense maximum by at most 7.2e-3 m/s
+/// (0.5 % of the default v_max) over the start states of tests/trajectory/test_peacock_speed.cpp,
+/// the most at re-solves from mid-step, whose jerk is largest.
+constexpr int kSpeedIntervals = 64;
+/// Root finding on the stretch stops once the bracket is this narrow [fraction of T0] or the
+/// step found is within kSpeedTolerance [fraction of v_max] of the bound: a near-shortest
+/// duration (0.1 % of T0 is a millimetre-per-second of mean speed at the defaults).
+constexpr double kStretchTolerance = 1e-3;
+constexpr double kSpeedTolerance = 2e-3;
+constexpr int kMaxStretchRounds = 16;
+
+struct BoundedStep {
+  PolynomialSegment<3> segment;
+  double peak_speed = 0.0;  ///< [m/s] detail::speedBound of segment
+};
+
+/// The minimum-snap step from `start` to `end` over a near-shortest duration in
+/// [T0, max_duration_stretch T0] whose speed bound is <= `limit` [m/s]; when no tried duration
+/// does, the slowest tried (never faster than over T0). Regula falsi with the Illinois modification on
+/// peak(T) - limit (smooth where the mid-step peak decides, flat at v_max beyond: the halving
+/// keeps it converging there). A returned step always satisfies its bound when any bracket
+/// end does, whether or not the peak falls monotonically with the duration.
+BoundedStep speedBoundedStep(const BoundaryState<3>& start, const BoundaryState<3>& end, double T0,
+                             double limit, const PeacockOptions& o) {
+  const auto solve = [&](double T) {
+    const PolynomialSegment<3> seg = MinSnapBoundaryInverse(T).solve<3>(start, end);
+    return BoundedStep{seg, detail::speedBound(seg, kSpeedIntervals)};
+  };
+  BoundedStep low = solve(T0);
+  if (low.peak_speed <= limit || o.max_duration_stretch <= 1.0) return low;
+  // First guess: stretch by 3/4 of the relative overshoot, just above what every measured
+  // step needed (the default corners need 1/2 of it, the sharpest re-solved ones 0.72).
+  double a = T0, fa = low.peak_speed - limit;
+  double b = std::min(1.0 + 0.75 * (low.peak_speed / limit - 1.0), o.max_duration_stretch) * T0;
+  BoundedStep fits = solve(b);
+  double fb = fits.peak_speed - limit;
+  if (fb > 0.0 && b < o.max_duration_stretch * T0) {  // not enough: bracket up to the longest
+    BoundedStep longest = solve(o.max_duration_stretch * T0);
+    if (longest.peak_speed - limit > 0.0) {
+      // Unbounded (a start accelerating hard: a longer step may even be faster): the slowest
+      // of the three tried, never faster than the unstretched step.
+      for (BoundedStep* c : {&fits, &longest}) {
+        if (c->peak_speed < low.peak_speed) low = std::move(*c);
+      }
+      return low;
+    }
+    a = b;
+    fa = fb;
+    b = o.max_duration_stretch * T0;
+    fits = std::move(longest);
+    fb = fits.peak_speed - limit;
+  }
+  if (fb > 0.0) return fits.peak_speed < low.peak_speed ? fits : low;
+  int kept = 0;  // which end stayed last round: +1 a, -1 b
+  for (int round = 0; round < kMaxStretchRounds; ++round) {
+    if (b - a <= kStretchTolerance * T0 || fits.peak_speed >= limit - kSpeedTolerance * o.v_max) break;
+    const double c = std::clamp((a * fb - b * fa) / (fb - fa), a + 0.01 * (b - a), b - 0.01 * (b - a));
+    BoundedStep trial = solve(c);
+    const double fc = trial.peak_speed - limit;
+    if (fc <= 0.0) {
+      b = c;
+      fb = fc;
+      fits = std::move(trial);
+      if (kept == +1) fa *= 0.5;
+      kept = +1;
+    } else {
+      a = c;
+      fa = fc;
+      if (kept == -1) fb *= 0.5;
+      kept = -1;
+    }
+  }
+  return fits;
+}
+
 void requireCount(int value, const char* field) {
   if (value < 1) {
     throw Error(std::string("PeacockOptions.") + field + " must be >= 1, got " + std::to_string(value));
@@ -81,6 +159,14 @@ void PeacockOptions::validate() const {
   detail::requirePositive(sample_spacing, "PeacockOptions.sample_spacing");
   requireAtMost(sample_spacing, 0.3, "sample_spacing", "the 0.3 m voxel edge of Table I");
   detail::requirePositive(yaw_rate_max, "PeacockOptions.yaw_rate_max");
+  if (!(max_speed_ratio > 1.0) || !std::isfinite(max_speed_ratio)) {
+    throw Error("PeacockOptions.max_speed_ratio must be > 1 and finite (the ends fly at v_max), got " +
+                detail::toString(max_speed_ratio));
+  }
+  if (!(max_duration_stretch >= 1.0) || !std::isfinite(max_duration_stretch)) {
+    throw Error("PeacockOptions.max_duration_stretch must be >= 1 and finite, got " +
+                detail::toString(max_duration_stretch));
+  }
   detail::requireNonNegative(follow_heading_min_speed, "PeacockOptions.follow_heading_min_speed");
   detail::requireNonNegative(follow_heading_tolerance, "PeacockOptions.follow_heading_tolerance");
   // The outermost first step turns its velocity heading fastest (rate grows with |psi| and |theta|).
@@ -112,12 +198,15 @@ PeacockBank::PeacockBank(const PeacockOptions& options) : options_(options) {
   const double l = o.trajectory_length;
   const BoundaryState<3> start = movingBoundary(Vec3::Zero(), o.v_max * Vec3::UnitX());
   first_B_.reserve(pitches_.size() * yaws_.size());
+  first_peak_speed_.reserve(first_B_.capacity());
   second_B_.reserve(first_B_.capacity() * second_yaws_.size());
   for (double theta : pitches_) {
     for (double psi : yaws_) {
       const Vec3 d = direction(theta, psi);
       const BoundaryState<3> end = movingBoundary(l * d, o.v_max * d);
-      first_B_.push_back(inverse.solve<3>(start, end));
+      BoundedStep step = speedBoundedStep(start, end, o.stepDuration(), o.max_speed_ratio * o.v_max, o);
+      first_B_.push_back(std::move(step.segment));
+      first_peak_speed_.push_back(step.peak_speed);
       for (double psi_bar : second_yaws_) {  // eq. 4, second line: turned by psi_bar about z
         const Vec3 d2 = direction(theta, psi + psi_bar);
         second_B_.push_back(inverse.solve<3>(end, movingBoundary(l * d + l * d2, o.v_max * d2)));
@@ -143,6 +232,8 @@ PlacedPeacockBank PeacockBank::place(const Vec3& p_W, double yaw) const {
   placed.yaw_mode_ = YawMode::FollowVelocity;
   placed.first_W_.reserve(first_B_.size());
   for (const auto& seg : first_B_) placed.first_W_.push_back(seg.transformed(placed.R_WB_, p_W));
+  placed.first_peak_speed_ = first_peak_speed_;  // speeds do not change under a rigid motion
+  placed.speed_limit_ = options_.max_speed_ratio * options_.v_max;
   placed.first_intervals_ = first_intervals_;
   placed.first_samples_W_ = (placed.R_WB_ * first_samples_B_).colwise() + p_W;
   placed.max_gap_ = max_gap_;
@@ -158,15 +249,20 @@ PlacedPeacockBank PeacockBank::placeFrom(const FlatState& start) const {
   placed.start_yaw_rate_ = start.yaw_rate;
   placed.R_WB_ = yawRotation(start.yaw);
   const double speed = std::min(start.v_W.norm(), o.v_max);
-  const MinSnapBoundaryInverse inverse(2.0 * o.trajectory_length / (speed + o.v_max));
+  const double T0 = 2.0 * o.trajectory_length / (speed + o.v_max);
+  placed.speed_limit_ = o.speedLimitFrom(start.v_W.norm());
   BoundaryState<3> b0;
   b0 << start.p_W.transpose(), start.v_W.transpose(), start.a_W.transpose(), start.j_W.transpose();
   placed.first_W_.reserve(first_B_.size());
+  placed.first_peak_speed_.reserve(first_B_.size());
   for (double theta : pitches_) {
     for (double psi : yaws_) {
       const Vec3 d_W = placed.R_WB_ * direction(theta, psi);
-      placed.first_W_.push_back(inverse.solve<3>(
-          b0, movingBoundary(start.p_W + o.trajectory_length * d_W, o.v_max * d_W)));
+      BoundedStep step =
+          speedBoundedStep(b0, movingBoundary(start.p_W + o.trajectory_length * d_W, o.v_max * d_W), T0,
+                           placed.speed_limit_, o);
+      placed.first_W_.push_back(std::move(step.segment));
+      placed.first_peak_speed_.push_back(step.peak_speed);
     }
   }
   const double gap = detail::sampleUniform(placed.first_W_, o.sample_spacing,

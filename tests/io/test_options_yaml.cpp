@@ -21,6 +21,7 @@ TEST_CASE("Options survive a YAML round trip field by field", "[io]") {
   o.global.zeta = 0.25;
   o.loop.kappa_slope = 0.3;
   o.peacock.yaw_samples = 9;
+  o.peacock.max_speed_ratio = 1.05;
   o.map.insertion = real::InsertionMode::Exact;
   o.global.sight_point_nodes = 4;
   o.global.flight.speed_factor = 1.25;
@@ -37,6 +38,7 @@ TEST_CASE("Options survive a YAML round trip field by field", "[io]") {
   CHECK(back.global.zeta == 0.25);
   CHECK(back.loop.kappa_slope == 0.3);
   CHECK(back.peacock.yaw_samples == 9);
+  CHECK(back.peacock.max_speed_ratio == 1.05);
   CHECK(back.map.insertion == real::InsertionMode::Exact);
   CHECK(back.global.sight_point_nodes == 4);
   CHECK(back.global.flight.speed_factor == 1.25);

@@ -92,12 +92,14 @@ TEST_CASE("Bank adapter: sample reach covers the curve and yaw rates match the t
         }
         // Yaw: the dense reference from the trajectory the Explorer will fly. Sampling at
         // 2n + 1 instants can only underestimate the peak; by < 1 % for this smooth profile.
+        // The reference's own 1001 instants can miss the peak too, by ~|d3 yaw / dt3| (dt / 2)^2 / 2
+        // (2.8e-6 rad/s seen on the speed-stretched steps): 1e-5 allowed above it.
         const real::Trajectory traj = placed.firstStepTrajectory(i, j, 0.0);
         double peak = 0.0;
         for (int m = 0; m <= 1000; ++m) {
           peak = std::max(peak, std::abs(traj.sample(traj.duration() * m / 1000.0).yaw_rate));
         }
-        CHECK(s.first[e].peak_yaw_rate <= peak + 1e-9);
+        CHECK(s.first[e].peak_yaw_rate <= peak + 1e-5);
         CHECK(s.first[e].peak_yaw_rate >= 0.99 * peak - 1e-9);
         CHECK(s.first[e].yaw_change ==
               Approx(real::wrapAngle(placed.endHeading(i, j) - placed.heading())).margin(1e-12));

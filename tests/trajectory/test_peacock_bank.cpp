@@ -40,11 +40,14 @@ TEST_CASE("Peacock bank geometry: ends at l_traj along the grid directions, mirr
   const real::PeacockBank bank(o);
   REQUIRE(bank.pitchCount() == o.pitch_samples);
   REQUIRE(bank.yawCount() == o.yaw_samples);
-  const double l = o.trajectory_length, T = l / o.v_max;
+  const double l = o.trajectory_length;
   for (int i = 0; i < bank.pitchCount(); ++i) {
     for (int j = 0; j < bank.yawCount(); ++j) {
       const Vec3 d = dir(gridAngle(i, o.pitch_samples, o.pitch_spread), gridAngle(j, o.yaw_samples, o.yaw_spread));
       const auto& seg = bank.firstStep_B(i, j);
+      // Its own duration: T, or longer for the speed bound (never shorter).
+      const double T = seg.duration();
+      CHECK(T >= o.stepDuration());
       // 1e-9 m: closed-form solve and evaluation at t = T, errors ~1e-14 observed.
       CHECK((seg.evaluate(T) - l * d).norm() < 1e-9);
       CHECK((bank.firstSamples_B(i, j).rightCols<1>() - l * d).norm() < 1e-9);
@@ -77,6 +80,7 @@ TEST_CASE("Peacock bank geometry: ends at l_traj along the grid directions, mirr
     for (int j = 0; j < bank.yawCount(); ++j) {
       const auto pts = bank.firstSamples_B(i, j);
       const int n = bank.firstSampleCount() - 1;
+      const double T = bank.firstStep_B(i, j).duration();
       for (int k = 0; k < n; ++k) {
         CHECK((pts.col(k + 1) - pts.col(k)).norm() <= bank.maxGap());
         for (int f = 1; f < 20; ++f) {
@@ -111,7 +115,11 @@ TEST_CASE("Peacock bank placed at a pose equals a re-solve there, and respects t
     for (int i = 0; i < bank.pitchCount(); ++i) {
       for (int j = 0; j < bank.yawCount(); ++j) {
         const Vec3 d_W = R * dir(bank.pitch(i), bank.yaw(j));
-        const auto direct = real::minSnapSegment<3>(state(p, o.v_max * R.col(0)), state(p + l * d_W, o.v_max * d_W), T);
+        // The entry's own (speed-bounded) duration; the re-solve finds the same one (1e-12
+        // relative: the root finding sees the same peaks up to rounding).
+        const double Ti = placed.firstStepDuration(i, j);
+        CHECK(resolved.firstStepDuration(i, j) == Approx(Ti).epsilon(1e-12));
+        const auto direct = real::minSnapSegment<3>(state(p, o.v_max * R.col(0)), state(p + l * d_W, o.v_max * d_W), Ti);
         // 1e-9 relative: the rotated coefficients and the direct solve agree to rounding.
         CHECK((placed.firstStep_W(i, j).coefficients() - direct.coefficients()).norm() < 1e-9 * (1 + p.norm()));
         CHECK((resolved.firstStep_W(i, j).coefficients() - direct.coefficients()).norm() < 1e-9 * (1 + p.norm()));
@@ -119,7 +127,7 @@ TEST_CASE("Peacock bank placed at a pose equals a re-solve there, and respects t
         CHECK(placed.endHeading(i, j) == Approx(real::wrapAngle(yaw + bank.yaw(j))).margin(1e-9));
         const auto pts = placed.firstSamples_W(i, j);
         const int n = placed.firstSampleCount() - 1;
-        for (int k = 0; k <= n; k += 7) CHECK((pts.col(k) - direct.evaluate(T * k / n)).norm() < 1e-9);
+        for (int k = 0; k <= n; k += 7) CHECK((pts.col(k) - direct.evaluate(Ti * k / n)).norm() < 1e-9);
         // Second steps: placed samples equal the world re-solve from the first step's end.
         for (int b = 0; b < bank.secondYawCount(); b += 2) {
           const Vec3 d2_W = R * dir(bank.pitch(i), bank.yaw(j) + bank.secondYaw(b));
@@ -132,7 +140,7 @@ TEST_CASE("Peacock bank placed at a pose equals a re-solve there, and respects t
         // Flown first steps: yaw follows the velocity and |yaw rate| <= yaw_rate_max.
         const real::Trajectory traj = placed.firstStepTrajectory(i, j, 50.0);
         for (int k = 0; k <= 500; ++k) {
-          const real::FlatState s = traj.sample(50.0 + T * k / 500);
+          const real::FlatState s = traj.sample(50.0 + Ti * k / 500);
           CHECK(std::abs(s.yaw_rate) <= o.yaw_rate_max);
           CHECK(s.yaw == Approx(std::atan2(s.v_W.y(), s.v_W.x())).margin(1e-12));
         }
@@ -151,18 +159,20 @@ TEST_CASE("Peacock bank from hover re-solves to the same ends with a smooth yaw"
   const real::PlacedPeacockBank from = bank.placeFrom(hover);
   const real::PlacedPeacockBank nominal = bank.place(hover.p_W, hover.yaw);
   REQUIRE(from.firstStepYawMode() == real::YawMode::Profile);
-  // From rest the duration doubles: T' = 2 l / (0 + v_max).
-  CHECK(from.firstStepDuration() == Approx(2 * o.trajectory_length / o.v_max));
   CHECK(from.maxGap() <= o.sample_spacing);
   for (int i = 0; i < bank.pitchCount(); ++i) {
     for (int j = 0; j < bank.yawCount(); ++j) {
+      // From rest the duration doubles, T' = 2 l / (0 + v_max), and the speed rising from 0 to
+      // v_max over twice the time never needs a stretch for the bound.
+      CHECK(from.firstStepDuration(i, j) == Approx(2 * o.trajectory_length / o.v_max));
+      CHECK(from.firstStepWithinSpeedBound(i, j));
       const real::Trajectory traj = from.firstStepTrajectory(i, j, hover.time);
       const real::FlatState s0 = traj.sample(hover.time), s1 = traj.sample(traj.endTime());
       CHECK((s0.p_W - hover.p_W).norm() < 1e-12);
       CHECK(s0.v_W.norm() < 1e-12);
       CHECK(s0.yaw == Approx(hover.yaw));
       CHECK((s1.p_W - nominal.endPoint_W(i, j)).norm() < 1e-9);
-      CHECK((s1.v_W - nominal.firstStep_W(i, j).evaluate(nominal.firstStepDuration(), 1)).norm() < 1e-9);
+      CHECK((s1.v_W - nominal.firstStep_W(i, j).evaluate(nominal.firstStepDuration(i, j), 1)).norm() < 1e-9);
       CHECK(s1.yaw == Approx(nominal.endHeading(i, j)).margin(1e-9));
       for (int k = 0; k <= 200; ++k) {
         CHECK(std::abs(traj.sample(hover.time + traj.duration() * k / 200).yaw_rate) <= o.yaw_rate_max);
@@ -229,6 +239,12 @@ TEST_CASE("Peacock and braking options and inputs are rejected by name", "[traj]
   REQUIRE_THROWS_WITH(o.validate(), Catch::Contains("above yaw_rate_max 1 rad/s"));
   o.yaw_rate_max = 2.5;
   CHECK_NOTHROW(o.validate());
+  o = {};
+  o.max_speed_ratio = 1.0;
+  REQUIRE_THROWS_WITH(real::PeacockBank(o), "PeacockOptions.max_speed_ratio must be > 1 and finite (the ends fly at v_max), got 1");
+  o = {};
+  o.max_duration_stretch = 0.9;
+  REQUIRE_THROWS_WITH(o.validate(), "PeacockOptions.max_duration_stretch must be >= 1 and finite, got 0.9");
   o = {};
   o.sample_spacing = 0.5;
   REQUIRE_THROWS_WITH(o.validate(), Catch::Contains("PeacockOptions.sample_spacing must be <= 0.3"));

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -23,6 +24,23 @@ namespace real {
 /// horizontally, 0.37 m vertically at l_traj = 2.5 m) and 5 second-step yaws over +-0.30 rad,
 /// the turn the next first step can make: 35 first and 175 second steps.
 ///
+/// Speed bound (issue 7). A first step that bends covers more than its chord l_traj in
+/// T = l_traj / v_max with v_max at both ends, so its minimum-snap speed must peak above v_max
+/// mid-step: 1.09 v_max at the default corner entries, 1.21 from the end of a pitched step and
+/// 1.30 from mid-step (placeFrom). With max_duration_stretch > 1 (opt-in, default 1: see that
+/// field) each first step therefore gets its own duration: the
+/// shortest (to 0.1 % of T0, regula falsi) in [T0, max_duration_stretch T0] whose speed
+/// bound is <= max_speed_ratio v_max, T0 being T (place) or T' (placeFrom). The end states
+/// are unchanged, so every step still starts and ends at the paper's maximum speed; only its
+/// middle slows down (to 0.95 v_max at the default corners). A step still too fast at the
+/// longest stretch (e.g. a start still accelerating hard) is marked, firstStepWithinSpeedBound()
+/// false, and is the slowest of the durations tried (never faster than the unstretched step). The Explorer still flies a marked
+/// step when it is the best clear entry: refusing them livelocked the global-flight abort of
+/// tests/explorer/test_explorer_abort.cpp (every entry marked, back to global, abort again). From a start already about as fast as the bound (a
+/// graph flight keeps up to speed_factor v_max) the bound is |v_start| + 0.01 m/s
+/// (speedLimitFrom): a step may not speed up. Second steps keep T: they are only
+/// collision-checked, never flown.
+///
 /// Sample spacing. Segments are sampled uniformly in time with at most `sample_spacing` of arc
 /// length between consecutive samples (a rigorous bound, detail/uniform_sampling.hpp). A planner checking balls of radius r + gap / 2 at the samples covers the whole tube
 /// of radius r, so no voxel between samples is missed; the default 0.1 m is a third of the
@@ -37,6 +55,12 @@ struct PeacockOptions {
   int second_yaw_samples = 5;      ///< number of second-step yaws psi_bar_b
   double second_yaw_spread = 0.30; ///< [rad] psi_bar_b spans [-spread, +spread] about the end heading
   double sample_spacing = 0.1;     ///< [m] largest arc length between consecutive collision samples
+  /// [-] every first step keeps |v| <= max_speed_ratio v_max (a rigorous bound, see above); > 1
+  double max_speed_ratio = 1.02;
+  /// [-] longest stretch of a first step's duration for the speed bound; >= 1. Default 1 (off):
+  /// 1.5 bounds every measured start, but in the Explorer it made the corridor run of
+  /// tests/explorer/test_explorer.cpp peak at 1.58 v_max (cause not found yet, issue 7).
+  double max_duration_stretch = 1.0;
   double yaw_rate_max = 1.0;       ///< [rad/s] psi_dot_max (Table I)
   double fov_horizontal = 1.5707963267948966;  ///< [rad] camera FoV, 90 deg (Table I)
   double fov_vertical = 1.1780972450961724;    ///< [rad] camera FoV, 67.5 deg (Table I)
@@ -46,11 +70,20 @@ struct PeacockOptions {
   double follow_heading_tolerance = 0.05;
 
   /// Throws real::Error naming the field and value: counts >= 1, lengths and speeds > 0,
-  /// spreads >= 0 and inside half the FoV, sample_spacing <= 0.3 m (Table I voxel), and the
-  /// outermost first step's velocity-heading yaw rate <= yaw_rate_max.
+  /// spreads >= 0 and inside half the FoV, sample_spacing <= 0.3 m (Table I voxel),
+  /// max_speed_ratio > 1, max_duration_stretch >= 1, and the outermost first step's
+  /// velocity-heading yaw rate at T <= yaw_rate_max.
   void validate() const;
 
-  /// [s] T = l_traj / v_max.
+  /// [m/s] The first steps' speed bound from a start at `start_speed`:
+  /// max(max_speed_ratio v_max, start_speed + 0.01 m/s). The 0.01 m/s absorbs the rigorous
+  /// bound's slack at t = 0 (<= 7.2e-3 m/s measured, peacock_bank.cpp), so a start faster than
+  /// the bound can still be flown, just not sped up.
+  double speedLimitFrom(double start_speed) const {
+    return std::max(max_speed_ratio * v_max, start_speed + 0.01);
+  }
+
+  /// [s] T = l_traj / v_max: the second steps' duration and the first steps' before stretching.
   double stepDuration() const { return trajectory_length / v_max; }
 };
 
@@ -63,6 +96,7 @@ class PlacedPeacockBank;
 /// where d(theta, psi) = (cos theta cos psi, cos theta sin psi, sin theta). Second step
 /// (i, j, b): from that end state to l_traj further along d(theta_i, psi_j + psi_bar_b) (same
 /// pitch, yaw turned by psi_bar_b about z), again at v_max; used for checks only, never flown.
+/// First step (i, j) lasts T or longer (PeacockOptions, speed bound); second steps last T.
 class PeacockBank {
  public:
   /// Builds the bank; throws real::Error from options.validate().
@@ -75,12 +109,14 @@ class PeacockBank {
   double pitch(int i) const { return pitches_.at(i); }           ///< [rad] theta_i
   double yaw(int j) const { return yaws_.at(j); }                ///< [rad] psi_j
   double secondYaw(int b) const { return second_yaws_.at(b); }   ///< [rad] psi_bar_b
-  double stepDuration() const { return options_.stepDuration(); }  ///< [s] T
+  double stepDuration() const { return options_.stepDuration(); }  ///< [s] T (before stretching)
 
   const PolynomialSegment<3>& firstStep_B(int i, int j) const { return first_B_.at(firstIndex(i, j)); }
   const PolynomialSegment<3>& secondStep_B(int i, int j, int b) const {
     return second_B_.at(secondIndex(i, j, b));
   }
+  /// [m/s] bound on the speed of first step (i, j) over its whole duration (detail::speedBound).
+  double firstStepPeakSpeed(int i, int j) const { return first_peak_speed_.at(firstIndex(i, j)); }
   /// Unit direction d(theta_i, psi_j) of first step (i, j) in B.
   Vec3 direction_B(int i, int j) const { return direction(pitch(i), yaw(j)); }
 
@@ -105,9 +141,10 @@ class PeacockBank {
 
   /// The bank for an arbitrary start state (hover, after braking, after a global path): the
   /// fan is centred on start.yaw and each first step is re-solved in closed form from start's
-  /// p, v, a, j to the same end states as place(start.p_W, start.yaw). The duration becomes
+  /// p, v, a, j to the same end states as place(start.p_W, start.yaw). The duration starts at
   /// T' = 2 l_traj / (min(|v|, v_max) + v_max), so the mean speed runs from the start speed to
-  /// v_max instead of overshooting (T' = T at v_max, 2T from hover). The second steps start at
+  /// v_max instead of overshooting (T' = T at v_max, 2T from hover), and is then stretched per
+  /// step for the speed bound (PeacockOptions.max_speed_ratio). The second steps start at
   /// the unchanged end states, so they are the rigidly placed ones. Yaw follows the velocity
   /// when the start already does (see PeacockOptions.follow_heading_*); otherwise it is the
   /// smooth profile from (start.yaw, start.yaw_rate) to the end heading (smoothYaw), whose peak
@@ -125,6 +162,7 @@ class PeacockBank {
   PeacockOptions options_;
   std::vector<double> pitches_, yaws_, second_yaws_;
   std::vector<PolynomialSegment<3>> first_B_, second_B_;
+  std::vector<double> first_peak_speed_;  // [m/s] speed bound per first step
   int first_intervals_ = 0, second_intervals_ = 0;
   Eigen::Matrix3Xd first_samples_B_;
   Eigen::Matrix<double, 8, Eigen::Dynamic> second_basis_;  // powers of the second-step sample instants
@@ -143,14 +181,24 @@ class PlacedPeacockBank {
   const Vec3& origin_W() const { return p_W_; }
   double heading() const { return yaw_; }  ///< [rad] yaw of B in W
   const Eigen::Matrix3d& R_WB() const { return R_WB_; }
-  double firstStepDuration() const { return first_W_.front().duration(); }  ///< [s] T or T'
+  /// [s] duration of first step (i, j): T or T', stretched for the speed bound.
+  double firstStepDuration(int i, int j) const { return firstStep_W(i, j).duration(); }
   YawMode firstStepYawMode() const { return yaw_mode_; }
+  /// [m/s] bound on the speed of first step (i, j) over its duration (detail::speedBound).
+  double firstStepPeakSpeed(int i, int j) const { return first_peak_speed_.at(bank_->firstIndex(i, j)); }
+  /// [m/s] the first steps' speed bound: PeacockOptions::speedLimitFrom(|v_start|), or
+  /// max_speed_ratio v_max for place().
+  double speedLimit() const { return speed_limit_; }
+  /// Whether first step (i, j) keeps |v| <= speedLimit() (true for every entry from rest, at
+  /// cruise, or from the end or middle of any bank step: tests/trajectory/test_peacock_speed.cpp).
+  bool firstStepWithinSpeedBound(int i, int j) const { return firstStepPeakSpeed(i, j) <= speed_limit_; }
 
   /// World-frame segment of first step (i, j), local time from 0.
   const PolynomialSegment<3>& firstStep_W(int i, int j) const { return first_W_.at(bank_->firstIndex(i, j)); }
   /// First step (i, j) as a Trajectory starting at `start_time` [s], with its yaw plan.
   Trajectory firstStepTrajectory(int i, int j, double start_time) const;
-  /// Its sample points in W (firstSampleCount() columns, both ends included).
+  /// Its sample points in W (firstSampleCount() columns, both ends included, uniform in its
+  /// own duration).
   int firstSampleCount() const { return first_intervals_ + 1; }
   Eigen::Matrix3Xd::ConstColsBlockXpr firstSamples_W(int i, int j) const {
     return first_samples_W_.middleCols(bank_->firstIndex(i, j) * firstSampleCount(), firstSampleCount());
@@ -181,6 +229,8 @@ class PlacedPeacockBank {
   Eigen::Matrix3d R_WB_ = Eigen::Matrix3d::Identity();
   YawMode yaw_mode_ = YawMode::FollowVelocity;
   std::vector<PolynomialSegment<3>> first_W_;
+  std::vector<double> first_peak_speed_;  // [m/s] speed bound per first step
+  double speed_limit_ = 0.0;              // [m/s] speedLimit()
   int first_intervals_ = 0;
   Eigen::Matrix3Xd first_samples_W_;
   double max_gap_ = 0.0;

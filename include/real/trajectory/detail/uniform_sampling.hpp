@@ -40,18 +40,24 @@ inline double accelerationBound(const PolynomialSegment<3>& segment) {
   return bound;
 }
 
-/// Chooses a common number n of uniform time intervals for segments that share one duration
+/// Chooses a common number n of uniform time intervals (each segment over its own duration)
 /// so that the ARC LENGTH between consecutive points (n + 1 per segment, both ends included) is
 /// <= `spacing`; returns the largest such bound. On an interval of length dt the speed obeys
 /// |v| <= |v_k| + A tau and |v| <= |v_k+1| + A (dt - tau) (A bounds |a|), so the arc is at most
 /// dt (|v_k| + |v_k+1|) / 2 + A dt^2 / 2: a rigorous bound, never below the chord. A coarse pass at 16 intervals predicts n from its
 /// largest chord (chords shrink like 1/n); n then grows until the bound holds. When `out` is
-/// given, the points go there in consecutive column blocks, one per segment.
+/// given, the points go there in consecutive column blocks, one per segment. `basis_out`
+/// (the instants' powers) requires every segment to share one duration.
 inline double sampleUniform(const std::vector<PolynomialSegment<3>>& segments, double spacing,
                             Eigen::Matrix3Xd* out, int& n, SampleBasis* basis_out = nullptr) {
   n = 16;
   bool coarse = true;
-  const double T = segments.empty() ? 1.0 : segments.front().duration();
+  if (basis_out) {
+    for (const auto& segment : segments) {
+      require(segment.duration() == segments.front().duration(),
+              "sampleUniform basis_out needs segments of one duration");
+    }
+  }
   Eigen::Matrix3Xd scratch, velocity;
   std::vector<Eigen::Matrix<double, 8, 3>> velocity_coefficients(segments.size());
   std::vector<double> accel_bound(segments.size());
@@ -62,14 +68,19 @@ inline double sampleUniform(const std::vector<PolynomialSegment<3>>& segments, d
     accel_bound[s] = accelerationBound(segments[s]);
   }
   for (int attempt = 0;; ++attempt) {
-    const SampleBasis basis = sampleBasis(T, n);
-    const double dt = T / n;
+    SampleBasis basis;
+    double basis_duration = -1.0;  // the duration `basis` was built for
     const Eigen::Index cols = n + 1;
     const bool store = out != nullptr && !coarse;
     if (store) out->resize(3, static_cast<Eigen::Index>(segments.size()) * cols);
     scratch.resize(3, cols);
     double gap = 0.0, linear = 0.0, quadratic = 0.0;
     for (std::size_t s = 0; s < segments.size(); ++s) {
+      const double T = segments[s].duration(), dt = T / n;
+      if (T != basis_duration) {
+        basis = sampleBasis(T, n);
+        basis_duration = T;
+      }
       auto block = store ? out->middleCols(static_cast<Eigen::Index>(s) * cols, cols)
                          : scratch.middleCols(0, cols);
       block.noalias() = segments[s].coefficients().transpose().lazyProduct(basis);

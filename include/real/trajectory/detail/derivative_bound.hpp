@@ -1,0 +1,66 @@
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+
+#include <Eigen/Core>
+
+#include "real/trajectory/polynomial.hpp"
+
+namespace real::detail {
+
+/// Upper bound on |x^(d)(t)| over [0, T] for derivative order d in [1, 7]. x^(d) is a
+/// polynomial of degree n = 7 - d; written in the Bernstein basis of [0, T] it is a convex
+/// combination of its n + 1 control vectors at every t, so its norm never exceeds the largest
+/// control vector's (much tighter than summing |c_k| T^k, whose terms cancel in a re-solved
+/// step). Control vectors from the monomial coefficients beta_m of x^(d)(T u):
+/// b_i = sum_{m <= i} C(i, m) / C(n, m) beta_m.
+template <int Dim>
+double derivativeBound(const PolynomialSegment<Dim>& segment, int order) {
+  constexpr int kOrder = PolynomialSegment<Dim>::kOrder;
+  using Point = typename PolynomialSegment<Dim>::Point;
+  const int degree = kOrder - order;
+  const auto& c = segment.coefficients();
+  const double T = segment.duration();
+  Point beta[kOrder + 1];
+  double power = 1.0;  // T^m
+  for (int m = 0; m <= degree; ++m, power *= T) {
+    beta[m] = PolynomialSegment<Dim>::fallingFactorial(m + order, order) * power * c.row(m + order).transpose();
+  }
+  const auto binomial = [](int n, int k) {
+    double r = 1.0;
+    for (int q = 1; q <= k; ++q) r = r * (n - k + q) / q;
+    return r;
+  };
+  double bound = 0.0;
+  for (int i = 0; i <= degree; ++i) {
+    Point b = Point::Zero();
+    for (int m = 0; m <= i; ++m) b += binomial(i, m) / binomial(degree, m) * beta[m];
+    bound = std::max(bound, b.norm());
+  }
+  return bound;
+}
+
+/// [m/s] Upper bound on the speed |x'(t)| over [0, T] from n + 1 uniform instants t_k = k dt,
+/// dt = T / n: max_k |x'(t_k)| + J dt^2 / 8, J = derivativeBound(segment, 3). Between two
+/// instants x' stays within (t - t_k)(t_k+1 - t) / 2 J <= J dt^2 / 8 of its chord (the
+/// linear-interpolation error bound, valid for vector functions), and the chord's norm is at
+/// most the larger end's (the norm is convex). Rigorous for any n >= 1; a larger n only makes
+/// it tighter (the slack falls like 1 / n^2).
+template <int Dim>
+double speedBound(const PolynomialSegment<Dim>& segment, int n) {
+  constexpr int kOrder = PolynomialSegment<Dim>::kOrder;
+  using Point = typename PolynomialSegment<Dim>::Point;
+  const auto& c = segment.coefficients();
+  const double dt = segment.duration() / n;
+  double peak = 0.0;
+  for (int k = 0; k <= n; ++k) {
+    const double t = dt * k;
+    Point v = Point::Zero();  // Horner on x' (evaluate() builds an error message per call)
+    for (int m = kOrder; m >= 1; --m) v = v * t + m * c.row(m).transpose();
+    peak = std::max(peak, v.norm());
+  }
+  return peak + derivativeBound(segment, 3) * dt * dt / 8.0;
+}
+
+}  // namespace real::detail
