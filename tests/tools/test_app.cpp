@@ -26,11 +26,15 @@ Result app(std::vector<std::string> args, const RunOneFn& run_one, bool terminal
 
 }  // namespace
 
-TEST_CASE("The placeholder loop reports itself with exit status 2", "[tool][app]") {
-  const auto dir = test::freshDir("app_placeholder");
-  const Result r = app({"run", "--out", (dir / "x").string()}, &runOnePlaceholder);
+TEST_CASE("A loop that refuses its input is reported with exit status 2 and its message", "[tool][app]") {
+  // What the simulation loop does with a malformed world file or a start inside a wall.
+  const auto dir = test::freshDir("app_bad_input");
+  const RunOneFn refuses = [](const RunRequest&, const ProgressCallback&) -> sim::RunRecord {
+    throw real::Error("world file 'maze.world' is malformed: no <world> element");
+  };
+  const Result r = app({"run", "--out", (dir / "x").string()}, refuses);
   CHECK(r.status == kExitBadInput);
-  CHECK(r.err.find("simulation loop not built yet") != std::string::npos);
+  CHECK(r.err.find("world file 'maze.world' is malformed: no <world> element") != std::string::npos);
 }
 
 TEST_CASE("run exit statuses follow the outcome", "[tool][app]") {

@@ -9,10 +9,6 @@
 
 namespace real::tool {
 
-sim::RunRecord runOnePlaceholder(const RunRequest&, const ProgressCallback&) {
-  throw Error("simulation loop not built yet (tools/real-explore/run_one.cpp still calls runOnePlaceholder)");
-}
-
 int runCommand(const RunRequest& request, const RunOneFn& run_one, std::ostream& out, std::ostream& err,
                bool out_is_terminal) {
   std::error_code ec;

@@ -17,8 +17,4 @@ using RunOneFn = std::function<sim::RunRecord(const RunRequest& request, const P
 /// The loop the real-explore executable calls (defined in tools/real-explore/run_one.cpp).
 sim::RunRecord runOne(const RunRequest& request, const ProgressCallback& progress);
 
-/// Placeholder until the simulation loop exists: always throws
-/// real::Error("simulation loop not built yet ..."), which the tool reports with exit status 2.
-sim::RunRecord runOnePlaceholder(const RunRequest& request, const ProgressCallback& progress);
-
 }  // namespace real::tool
