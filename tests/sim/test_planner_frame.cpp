@@ -7,6 +7,8 @@
 #include <memory>
 #include <vector>
 
+#include "small_maze.hpp"
+
 #include "real/explorer.hpp"
 #include "real/sim/agent.hpp"
 #include "real/sim/builtin_worlds.hpp"
@@ -14,6 +16,7 @@
 
 using real::Vec3;
 using namespace real::sim;
+using real::test::smallMaze;
 
 namespace {
 
@@ -44,24 +47,13 @@ class RecordingAgent final : public Agent {
   bool forward_;
 };
 
-/// A 2 x 2-cell maze (8 x 8 x 3 m): 120 simulated seconds fly loops round its walls, and
-/// the estimator closes some of them.
-const BuiltinWorld& smallMaze() {
-  static const BuiltinWorld maze = [] {
-    MazeOptions o;
-    o.cells_x = 2;
-    o.cells_y = 2;
-    return builtinMaze(3, o);
-  }();
-  return maze;
-}
-
 struct FrameRun {
   RunRecord record;
   std::vector<Vec3> camera_W;
   int corrections = 0;
 };
 
+/// 120 simulated seconds in the 2 x 2 maze: loops round its walls, some closed by the estimator.
 FrameRun run(PlannerFrame frame, bool forward = true) {
   const BuiltinWorld& maze = smallMaze();
   real::ExplorerOptions options = scenarioExplorerOptions(maze.scenario);

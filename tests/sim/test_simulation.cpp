@@ -8,6 +8,7 @@
 #include <cstring>
 
 #include "bits.hpp"
+#include "small_maze.hpp"
 
 #include "real/explorer.hpp"
 #include "real/sim/agent.hpp"
@@ -17,20 +18,9 @@
 using real::Vec3;
 using namespace real::sim;
 using real::test::bits;
+using real::test::smallMaze;
 
 namespace {
-
-/// A 2 x 2-cell maze (8 x 8 x 3 m): big enough for a few corridors and a turn, small enough
-/// that 40 simulated seconds take a few seconds of CPU.
-const BuiltinWorld& smallMaze() {
-  static const BuiltinWorld maze = [] {
-    MazeOptions o;
-    o.cells_x = 2;
-    o.cells_y = 2;
-    return builtinMaze(3, o);
-  }();
-  return maze;
-}
 
 real::ExplorerOptions explorerOptions(const Scenario& scenario) {
   real::ExplorerOptions o = scenarioExplorerOptions(scenario);
