@@ -1,10 +1,12 @@
 #pragma once
 // What both baseline agents share: REAL's map, sensor, start-up rule and safety rule.
 
+#include <optional>
 #include <string>
 
 #include "real/baselines/baseline_vehicle.hpp"
 #include "real/map/occupancy_map.hpp"
+#include "real/planning/escape.hpp"
 #include "real/planning/trajectory_check.hpp"
 #include "real/sim/agent.hpp"
 
@@ -87,6 +89,20 @@ class BaselineAgent : public Agent {
                                         : hoverAt(s.p_W, s.yaw, s.time);
     if (trajectory_.empty()) trajectory_ = hoverAt(s.p_W, s.yaw, s.time);
     return true;
+  }
+
+  /// REAL's escape move (planEscape; a recovery the Explorer shares, in neither baseline's
+  /// paper) from a rest state whose vehicle ball is not free in the map. A loop correction can
+  /// put the position where the map, built in the old frame, holds occupied or unknown voxels
+  /// (or next to V's faces); no edge or path can start there, and turning in place for good
+  /// was all the baselines did (nearest-frontier sat 763 s of a 1200 s small_maze run so, and
+  /// each turn's closures moved it further up). The move keeps the clearance it starts with and
+  /// ends where the full radius is free. nullopt when the ball is free or no such move exists.
+  std::optional<Trajectory> escape(const FlatState& s) const {
+    if (!isAtRest(s) || map_.isSphereFree(s.p_W, vehicle_.vehicle_radius)) return std::nullopt;
+    const EscapeResult e = planEscape(map_, s, vehicle_.vehicle_radius);
+    if (e.status != EscapeStatus::Found) return std::nullopt;
+    return e.trajectory;
   }
 
   BaselineVehicle vehicle_;

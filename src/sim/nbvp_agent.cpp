@@ -1,5 +1,6 @@
 // The receding-horizon next-best-view baseline (Bircher et al. 2016) as a simulator agent: grow
 // an RRT in known free space, fly the first edge of the branch of most gain, repeat.
+#include <algorithm>
 #include <vector>
 
 #include "baseline_agent.hpp"
@@ -35,7 +36,7 @@ class NbvpAgent final : public detail::BaselineAgent {
       remaining_.clear();
       const std::optional<Trajectory> b = clearBrake(map_, s, vehicle_);
       trajectory_ = b ? *b : hoverAt(s.p_W, s.yaw, s.time);
-      return step(mode_, trajectory_.endTime(), corrected ? "pose-correction" : "path-blocked");
+      return step(mode_, recheckTime(s.time), corrected ? "pose-correction" : "path-blocked");
     }
     return grow(s);
   }
@@ -61,6 +62,10 @@ class NbvpAgent final : public detail::BaselineAgent {
       // No clear edge from here and no gain in view: look around (the published planner would
       // sample on; the simulator's stuck rule ends a run that makes no progress).
       remaining_.clear();
+      if (const std::optional<Trajectory> e = escape(s)) {
+        trajectory_ = *e;  // not clear at the full radius by construction: flown to its end
+        return step(mode_, trajectory_.endTime(), "escape");
+      }
       trajectory_ = Trajectory::hoverTurn(s.p_W, s.yaw, wrapAngle(s.yaw + 1.0), vehicle_.yaw_rate_max, s.time);
       if (trajectory_.empty()) trajectory_ = hoverAt(s.p_W, s.yaw, s.time);
       return step(mode_, trajectory_.endTime(), "tree-stuck");
@@ -76,8 +81,13 @@ class NbvpAgent final : public detail::BaselineAgent {
     }
     trajectory_ = t;
     flown_.push_back(s.p_W);
-    return step(mode_, trajectory_.endTime());
+    return step(mode_, recheckTime(s.time));
   }
+
+  /// The next plan of a flight or a brake: its rest is re-checked against the growing map every
+  /// check_period (docs/baselines.md). Waiting for the end of the edge instead flew edges of
+  /// several seconds blind to the walls seen on the way.
+  double recheckTime(double now) const { return std::min(trajectory_.endTime(), now + vehicle_.check_period); }
 
   NbvpOptions options_;
   NbvSampler sampler_;

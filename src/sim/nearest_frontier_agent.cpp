@@ -198,6 +198,11 @@ class NearestFrontierAgent final : public detail::BaselineAgent {
     if (found.status != FrontierSearchStatus::Found) {
       if (!rest) return brake(s, trigger);
       if (found.status == FrontierSearchStatus::StartBlocked) {
+        if (const std::optional<Trajectory> e = escape(s)) {
+          trajectory_ = *e;  // flown to its end (Turning: not re-checked at the full radius)
+          phase_ = Phase::Turning;
+          return step(mode(), trajectory_.endTime(), "escape");
+        }
         // Boxed in by what it has just seen: look around; the simulator's stuck rule ends a
         // run that stays so (the planner does not claim to be finished).
         trajectory_ = Trajectory::hoverTurn(s.p_W, s.yaw, wrapAngle(s.yaw + 1.0), vehicle_.yaw_rate_max, s.time);

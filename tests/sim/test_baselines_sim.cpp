@@ -1,5 +1,6 @@
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cstring>
 #include <memory>
 
@@ -26,8 +27,15 @@ class CheckedAgent final : public Agent {
     agent_->integrate(image, T_WC, time);
   }
   AgentStep plan(const real::FlatState& state) override {
+    // How long the trajectory handed out at the last plan was flown, moving, before this plan:
+    // the part flown between two plans is never checked against the frames seen meanwhile.
+    if (plans > 0 && movesBetween(last_, last_time_, state.time)) {
+      max_unchecked_flight = std::max(max_unchecked_flight, state.time - last_time_);
+    }
     AgentStep step = agent_->plan(state);
     ++plans;
+    last_ = agent_->trajectory();
+    last_time_ = state.time;
     const real::Trajectory& t = agent_->trajectory();
     if (state.time < t.endTime() - 1e-9) {
       // 2 cm samples: the baselines' spacing (any spacing gives a rigorous check).
@@ -44,16 +52,32 @@ class CheckedAgent final : public Agent {
 
   int plans = 0;
   int unsafe = 0;
+  double max_unchecked_flight = 0.0;  ///< [s] longest time between plans while moving
 
  private:
+  /// Does `t` leave its position at `from` by more than 1 mm before `to` (sampled every 20 ms,
+  /// the simulator's step)?
+  static bool movesBetween(const real::Trajectory& t, double from, double to) {
+    if (t.empty()) return false;
+    const Vec3 p0 = t.sample(from).p_W;
+    for (double u = from; u <= to; u += 0.02) {
+      if ((t.sample(u).p_W - p0).norm() > 1e-3) return true;
+    }
+    return false;
+  }
+
   std::unique_ptr<Agent> agent_;
   double radius_;
+  real::Trajectory last_;
+  double last_time_ = 0.0;
 };
 
 struct SmallRun {
   RunRecord record;
   int plans = 0;
   int unsafe = 0;
+  double max_unchecked_flight = 0.0;  ///< [s]
+  double check_period = 0.0;          ///< [s] the re-check period the baselines promise
 };
 
 /// A 3 x 3-cell maze (12 x 12 x 3 m), the scenario's options as the tool sets them
@@ -78,6 +102,8 @@ SmallRun runSmallMaze(const std::string& planner, std::uint64_t seed, double max
   run.record = simulate(task, agent, so);
   run.plans = agent.plans;
   run.unsafe = agent.unsafe;
+  run.max_unchecked_flight = agent.max_unchecked_flight;
+  run.check_period = o.global_check_period;
   return run;
 }
 
@@ -92,6 +118,10 @@ TEST_CASE("Each baseline explores a small maze to 90 percent without collision",
     CHECK(run.record.collisions == 0);
     CHECK(run.record.outcome != RunRecord::Outcome::Collision);
     CHECK(run.unsafe == 0);
+    // A flight is re-checked at least every check_period (docs/baselines.md, safety rule): the
+    // plan calls fall on the simulator's 20 ms steps, hence the one step of slack. (NBVP used
+    // to fly each whole edge, 3-7 s, without looking at the frames seen on the way.)
+    CHECK(run.max_unchecked_flight <= run.check_period + 0.02 + 1e-9);
     CHECK(run.plans > 10);
     CHECK(run.record.coverage >= 0.9);
   }
@@ -173,4 +203,39 @@ TEST_CASE("makeAgent names every planner and rejects others", "[sim][baselines]"
   nf.vehicle = v;
   nf.vehicle.vehicle_radius = 0.0;
   REQUIRE_THROWS_WITH(makeNearestFrontierAgent(nf), "NearestFrontierOptions.vehicle.vehicle_radius must be > 0, got 0");
+}
+
+TEST_CASE("A baseline put next to a wall by a loop correction escapes instead of turning there", "[sim][baselines]") {
+  // The agent sees a wall 1.1 m ahead (beyond the take-off ball of 0.8 m, which is declared
+  // free), then a correction moves its position 0.75 m towards it: the wall's voxels (x in
+  // [6.0, 6.3)) are within the vehicle radius (0.4 m) of x = 5.75, so no tree edge or frontier
+  // path can start there. The only way on is the escape move.
+  for (const std::string planner : {"nbvp", "nearest-frontier"}) {
+    real::ExplorerOptions o;
+    o.bounds = real::Aabb{Vec3(0, 0, 0), Vec3(10, 10, 3)};
+    const std::unique_ptr<Agent> agent = makeAgent(planner, o, 1);
+    real::FlatState s0;
+    s0.p_W = Vec3(5.0, 5.0, 1.5);
+    agent->plan(s0);  // the start-up turn
+    real::DepthImage wall(o.camera.width, o.camera.height);
+    for (float& d : wall.depth) d = 1.1f;  // a plane 1.1 m ahead along the optical axis
+    agent->integrate(wall, real::cameraPoseFromBody(s0.p_W, s0.yaw), 0.0);
+
+    real::FlatState s1 = agent->trajectory().sample(1.0);  // mid-turn, at rest
+    s1.p_W.x() += 0.75;
+    REQUIRE_FALSE(agent->map().isSphereFree(s1.p_W, o.vehicle_radius));
+    agent->correctPoses(PoseUpdate{});
+    agent->plan(s1);  // the turn goes on from the corrected pose
+    const double t_end = agent->trajectory().endTime();
+    real::FlatState s2 = agent->trajectory().sample(t_end);
+    s2.time = t_end;
+    const AgentStep step = agent->plan(s2);
+    const real::Trajectory& t = agent->trajectory();
+    const Vec3 end = t.sample(t.endTime()).p_W;
+    INFO(planner << ": trigger " << step.trigger << ", end " << end.transpose());
+    CHECK(step.trigger == "escape");
+    CHECK((end - s2.p_W).norm() > 0.1);                           // it moves (a turn would not)
+    CHECK(agent->map().isSphereFree(end, o.vehicle_radius));      // to where the radius is free
+    CHECK(end.x() < s2.p_W.x());                                   // away from the wall
+  }
 }
