@@ -45,7 +45,7 @@ real_set_warnings(real)
 
 # real::yaml — ExplorerOptions from and to YAML, kept apart so embedding the core needs no YAML.
 find_package(yaml-cpp REQUIRED)
-add_library(real_yaml src/io/options_yaml.cpp)
+add_library(real_yaml src/io/options_yaml.cpp src/io/baseline_options_yaml.cpp)
 add_library(real::yaml ALIAS real_yaml)
 set_target_properties(real_yaml PROPERTIES CXX_EXTENSIONS OFF POSITION_INDEPENDENT_CODE ON EXPORT_NAME yaml)
 target_link_libraries(real_yaml PUBLIC real PRIVATE yaml-cpp)

@@ -30,23 +30,30 @@ const std::vector<std::string>& agentNames() {
   return names;
 }
 
-std::unique_ptr<Agent> makeAgent(const std::string& name, const ExplorerOptions& options, std::uint64_t seed) {
+NbvpOptions nbvpOptionsFrom(const ExplorerOptions& options, std::uint64_t seed) {
+  NbvpOptions o;
+  o.vehicle = baselineVehicleFrom(options);
+  o.seed = seed;
+  return o;
+}
+
+NearestFrontierOptions nearestFrontierOptionsFrom(const ExplorerOptions& options) {
+  NearestFrontierOptions o;
+  o.vehicle = baselineVehicleFrom(options);
+  return o;
+}
+
+std::unique_ptr<Agent> makeAgent(const std::string& name, const ExplorerOptions& options, std::uint64_t seed,
+                                 const BaselineOptions& baselines) {
   if (name == "real" || name == "real-nolc") {
     ExplorerOptions o = options;
     if (name == "real-nolc") o.loop_closing = false;
     return makeExplorerAgent(o);
   }
   if (name == "nearest-frontier") {
-    NearestFrontierOptions o;
-    o.vehicle = baselineVehicleFrom(options);
-    return makeNearestFrontierAgent(o);
+    return makeNearestFrontierAgent(baselines.nearest_frontier.value_or(nearestFrontierOptionsFrom(options)));
   }
-  if (name == "nbvp") {
-    NbvpOptions o;
-    o.vehicle = baselineVehicleFrom(options);
-    o.seed = seed;
-    return makeNbvpAgent(o);
-  }
+  if (name == "nbvp") return makeNbvpAgent(baselines.nbvp.value_or(nbvpOptionsFrom(options, seed)));
   std::string list;
   for (const std::string& n : agentNames()) list += (list.empty() ? "" : ", ") + n;
   throw Error("planner '" + name + "' is unknown; the planners are " + list);

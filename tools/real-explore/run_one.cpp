@@ -2,10 +2,11 @@
 #include "real-explore/run_one.hpp"
 
 #include <memory>
+#include <optional>
 
 #include "real-explore/scenario_request.hpp"
 #include "real/explorer.hpp"
-#include "real/io/options_yaml.hpp"
+#include "real/io/baseline_options_yaml.hpp"
 #include "real/sim/agent.hpp"
 #include "real/sim/baseline_agents.hpp"
 #include "real/sim/scenario.hpp"
@@ -13,18 +14,55 @@
 
 namespace real::tool {
 
+namespace {
+
+/// The file's `nbvp:` and `nearest_frontier:` sections on top of the vehicle the Explorer's
+/// options give (both parsed whatever the planner, so a typo never waits for another run);
+/// --vmax and --seed keep the last word.
+sim::BaselineOptions baselineOptions(const PlannerOptionsFile& file, const std::string& path,
+                                     const ExplorerOptions& options, std::uint64_t seed) {
+  const auto section = [&path](const std::string& name, auto&& parse) {
+    try {
+      return parse();
+    } catch (const Error& e) {
+      throw Error("options file '" + path + "', section '" + name + "': " + e.what());
+    }
+  };
+  sim::BaselineOptions b;
+  NbvpOptions nbvp = sim::nbvpOptionsFrom(options, seed);
+  if (!file.nbvp.empty()) nbvp = section("nbvp", [&] { return parseNbvpOptions(file.nbvp, nbvp); });
+  nbvp.vehicle.v_max = options.v_max;
+  nbvp.seed = seed;
+  b.nbvp = nbvp;
+  NearestFrontierOptions nf = sim::nearestFrontierOptionsFrom(options);
+  if (!file.nearest_frontier.empty()) {
+    nf = section("nearest_frontier", [&] { return parseNearestFrontierOptions(file.nearest_frontier, nf); });
+  }
+  nf.vehicle.v_max = options.v_max;
+  b.nearest_frontier = nf;
+  return b;
+}
+
+}  // namespace
+
 sim::RunRecord runOne(const RunRequest& request, const ProgressCallback& progress) {
   const sim::Scenario scenario = resolveScenario(request);
   const sim::World world = sim::loadScenarioWorld(scenario);
 
   // Planner options: the scenario's Table I values, then the --config file, then --vmax.
   ExplorerOptions options = sim::scenarioExplorerOptions(scenario);
-  if (request.config_path) options = loadExplorerOptions(*request.config_path, options);
+  std::optional<PlannerOptionsFile> file;
+  if (request.config_path) {
+    file = loadPlannerOptionsFile(*request.config_path, options);
+    options = file->explorer;
+  }
   options.v_max = request.v_max;
   options.validate();
 
   // REAL, REAL without loop-closing, or a baseline on the same vehicle (docs/baselines.md).
-  std::shared_ptr<sim::Agent> agent = sim::makeAgent(request.planner, options, request.seed);
+  const sim::BaselineOptions baselines = file ? baselineOptions(*file, *request.config_path, options, request.seed)
+                                              : sim::BaselineOptions{};
+  std::shared_ptr<sim::Agent> agent = sim::makeAgent(request.planner, options, request.seed, baselines);
 
   sim::SimulationOptions sim_options = sim::plannerSimulationOptions(options);
   sim_options.max_time = request.max_time_s;

@@ -1,0 +1,206 @@
+#pragma once
+// What the options documents share (private to real::yaml): one table of fields per struct,
+// walked by a Reader (YAML -> struct) and a Writer (struct -> YAML), so the two never disagree.
+
+#include <cstdint>
+#include <fstream>
+#include <map>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <type_traits>
+
+#include <yaml-cpp/yaml.h>
+
+#include "real/core/error.hpp"
+#include "real/core/types.hpp"
+#include "real/map/depth_image.hpp"
+#include "real/map/occupancy_map.hpp"
+
+namespace real::detail::yaml {
+
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+
+/// Camera fields as a user writes them; converted to and from PinholeCamera.
+struct CameraFields {
+  int width = 0, height = 0;
+  double h_fov_deg = 0, v_fov_deg = 0, max_range = 0;
+};
+
+inline CameraFields cameraFieldsOf(const PinholeCamera& c) {
+  return CameraFields{c.width, c.height, c.horizontalFov() / kDeg, c.verticalFov() / kDeg, c.max_range};
+}
+
+/// The camera rebuilt from `cam` when a field differs from `cam0` (what it was before reading).
+inline void applyCameraFields(const CameraFields& cam, const CameraFields& cam0, PinholeCamera& camera) {
+  if (cam.width != cam0.width || cam.height != cam0.height || cam.h_fov_deg != cam0.h_fov_deg ||
+      cam.v_fov_deg != cam0.v_fov_deg) {
+    camera = PinholeCamera::fromFov(cam.h_fov_deg * kDeg, cam.v_fov_deg * kDeg, cam.width, cam.height,
+                                    camera.max_range);
+  }
+}
+
+/// The camera keys (prefix "camera." or "vehicle.camera.").
+template <typename F>
+void visitCamera(const std::string& prefix, CameraFields& cam, F&& f) {
+  f(prefix + "width", cam.width);
+  f(prefix + "height", cam.height);
+  f(prefix + "h_fov_deg", cam.h_fov_deg);
+  f(prefix + "v_fov_deg", cam.v_fov_deg);
+}
+
+/// The map keys (prefix "map." or "vehicle.map."); bounds, resolution and range are the owner's.
+template <typename F>
+void visitMap(const std::string& prefix, OccupancyMapOptions& m, F&& f) {
+  f(prefix + "clear_no_return", m.clear_no_return);
+  f(prefix + "insertion", m.insertion);
+  f(prefix + "prob_hit", m.prob_hit);
+  f(prefix + "prob_miss", m.prob_miss);
+  f(prefix + "clamp_min", m.clamp_min);
+  f(prefix + "clamp_max", m.clamp_max);
+  f(prefix + "occupancy_threshold", m.occupancy_threshold);
+}
+
+inline std::string where(const std::string& key) { return "options key '" + key + "'"; }
+
+/// Every leaf of a mapping as "section.field" -> value.
+inline void flatten(const YAML::Node& node, const std::string& prefix, std::map<std::string, YAML::Node>& out) {
+  if (node.IsMap()) {
+    for (const auto& kv : node) {
+      const std::string key = kv.first.as<std::string>();
+      flatten(kv.second, prefix.empty() ? key : prefix + "." + key, out);
+    }
+  } else {
+    out[prefix] = node;
+  }
+}
+
+/// The flattened document of `yaml` (empty for an empty document). Throws real::Error when the
+/// text is malformed or not a mapping.
+inline std::map<std::string, YAML::Node> parseFlat(const std::string& yaml) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml);
+  } catch (const YAML::Exception& e) {
+    throw Error("options YAML is malformed: " + e.msg);
+  }
+  std::map<std::string, YAML::Node> flat;
+  if (root.IsNull()) return flat;
+  require(root.IsMap(), "options YAML must be a mapping of keys to values");
+  flatten(root, "", flat);
+  return flat;
+}
+
+/// Throws real::Error naming the first key no table took.
+inline void requireAllRead(const std::map<std::string, YAML::Node>& flat) {
+  if (!flat.empty()) throw Error("unknown " + where(flat.begin()->first));
+}
+
+/// Takes each visited key out of `flat` and stores its value.
+struct Reader {
+  std::map<std::string, YAML::Node>& flat;
+
+  template <typename T>
+  void operator()(const std::string& key, T& value) {
+    const auto it = flat.find(key);
+    if (it == flat.end()) return;
+    const YAML::Node node = it->second;
+    flat.erase(it);
+    try {
+      read(node, value, key);
+    } catch (const YAML::Exception& e) {
+      throw Error(where(key) + ": " + e.msg);
+    }
+  }
+
+  static void read(const YAML::Node& n, double& v, const std::string&) { v = n.as<double>(); }
+  static void read(const YAML::Node& n, int& v, const std::string&) { v = n.as<int>(); }
+  static void read(const YAML::Node& n, bool& v, const std::string&) { v = n.as<bool>(); }
+  template <typename U, std::enable_if_t<std::is_unsigned_v<U> && !std::is_same_v<U, bool>, int> = 0>
+  static void read(const YAML::Node& n, U& v, const std::string&) {
+    v = n.as<U>();  // yaml-cpp refuses a negative number for an unsigned type
+  }
+  static void read(const YAML::Node& n, std::optional<double>& v, const std::string&) {
+    if (n.IsNull()) v.reset(); else v = n.as<double>();
+  }
+  static void read(const YAML::Node& n, InsertionMode& v, const std::string& key) {
+    const std::string name = n.as<std::string>();
+    if (name == "downsampled") v = InsertionMode::Downsampled;
+    else if (name == "exact") v = InsertionMode::Exact;
+    else throw Error(where(key) + " must be 'downsampled' or 'exact', got '" + name + "'");
+  }
+  static void read(const YAML::Node& n, Vec3& v, const std::string& key) {
+    require(n.IsSequence() && n.size() == 3, where(key) + " must be a list of 3 numbers");
+    for (int i = 0; i < 3; ++i) v(i) = n[i].as<double>();
+  }
+};
+
+/// Builds the nested document from the visited keys ("a.b.c" -> a: {b: {c: value}}).
+struct Writer {
+  YAML::Node root = YAML::Node(YAML::NodeType::Map);
+
+  template <typename T>
+  void operator()(const std::string& key, const T& value) {
+    YAML::Node v;
+    if constexpr (std::is_same_v<T, Vec3>) {
+      v = YAML::Node(YAML::NodeType::Sequence);
+      v.SetStyle(YAML::EmitterStyle::Flow);
+      for (int i = 0; i < 3; ++i) v.push_back(value(i));
+    } else if constexpr (std::is_same_v<T, InsertionMode>) {
+      v = YAML::Node(std::string(value == InsertionMode::Exact ? "exact" : "downsampled"));
+    } else if constexpr (std::is_same_v<T, std::optional<double>>) {
+      v = value ? YAML::Node(*value) : YAML::Node(YAML::NodeType::Null);
+    } else {
+      v = YAML::Node(value);
+    }
+    insert(root, key, v);
+  }
+
+  std::string text() const {
+    YAML::Emitter out;
+    out << root;
+    return std::string(out.c_str()) + "\n";
+  }
+
+ private:
+  static void insert(YAML::Node node, const std::string& key, const YAML::Node& v) {
+    const std::size_t dot = key.find('.');
+    if (dot == std::string::npos) {
+      node[key] = v;
+      return;
+    }
+    const std::string head = key.substr(0, dot);
+    if (!node[head]) node[head] = YAML::Node(YAML::NodeType::Map);
+    insert(node[head], key.substr(dot + 1), v);
+  }
+};
+
+/// The text of an options file. Throws real::Error naming the file when it cannot be read.
+inline std::string readOptionsFile(const std::string& path) {
+  std::ifstream in(path);
+  require(static_cast<bool>(in), "cannot read options file '" + path + "'");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+/// Writes `text` to `path`. Throws real::Error naming the file on failure.
+inline void writeOptionsFile(const std::string& path, const std::string& text) {
+  std::ofstream out(path);
+  require(static_cast<bool>(out), "cannot write options file '" + path + "'");
+  out << text;
+  require(static_cast<bool>(out), "cannot write options file '" + path + "'");
+}
+
+/// parse(text) of the file at `path`; an error names the file.
+template <typename Parse>
+auto loadOptionsFile(const std::string& path, Parse&& parse) {
+  const std::string text = readOptionsFile(path);
+  try {
+    return parse(text);
+  } catch (const Error& e) {
+    throw Error("options file '" + path + "': " + e.what());
+  }
+}
+
+}  // namespace real::detail::yaml
