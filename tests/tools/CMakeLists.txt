@@ -57,6 +57,15 @@ foreach(exe IN LISTS REAL_TOOL_EXES)
   endforeach()
 endforeach()
 if(TARGET real-explore)
+  # The --config file's nbvp: section reaches the baseline's options, and is checked whatever
+  # the planner (here real), so a bad value fails before any run.
+  add_test(NAME tool.real-explore.config_nbvp_section
+    COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:real-explore>
+      "-DARGS=run|--planner|real|--max-time|1|--quiet|--out|config_nbvp|--config|${CMAKE_CURRENT_SOURCE_DIR}/bad_nbvp_section.yaml"
+      -DEXPECT_STATUS=2 "-DEXPECT_STDERR=section 'nbvp': NbvpOptions.lambda must be >= 0, got -1"
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/check_exit.cmake)
+endif()
+if(TARGET real-explore)
   # Until the lead replaces the placeholder loop, a run reports it and exits with status 2.
   add_test(NAME tool.real-explore.help
     COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:real-explore> "-DARGS=run|--help" -DEXPECT_STATUS=0
