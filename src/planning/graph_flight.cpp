@@ -14,6 +14,9 @@ constexpr double kHoldDuration = 0.5;    ///< [s] hover handed out when there is
 constexpr double kSettleDuration = 0.1;  ///< [s] see settle()
 
 /// At rest to the precision Trajectory::append demands, so a hover can follow or precede.
+/// [m] the shortest stop-and-go leg flown (the clearance margin of clearanceRadius).
+constexpr double kMinLeg = 1e-3;
+
 bool exactlyAtRest(const FlatState& s) {
   return s.v_W.norm() <= 1e-9 && s.a_W.norm() <= 1e-9 && s.j_W.norm() <= 1e-9;
 }
@@ -154,7 +157,9 @@ Trajectory stopAndGoTrajectory(const FlatState& rest, const std::vector<Vec3>& w
   for (const Vec3& b : waypoints_W) {
     const Vec3 d = b - a;
     const double length = d.norm();
-    if (length < 1e-6) continue;
+    // A leg within the 1 mm clearance margin is not flown: a rest-to-rest segment over it would
+    // last microseconds, and its end state would be rounding noise rather than rest.
+    if (length <= kMinLeg) continue;
     if (std::hypot(d.x(), d.y()) > 1e-6) {
       const double heading = std::atan2(d.y(), d.x());
       t.concatenate(Trajectory::hoverTurn(a, yaw, heading, yaw_rate_max, t.endTime()));

@@ -226,3 +226,31 @@ TEST_CASE("Graph flight rejects bad input by name", "[planning][flight]") {
   REQUIRE_THROWS_WITH(real::planGraphFlight(c.map, c.graph, s, real::GraphPath{}, 0.0, flightOptions()),
                       Catch::Contains("must be Found"));
 }
+
+TEST_CASE("Stop-and-go skips a leg shorter than a millimetre instead of a degenerate segment",
+          "[planning][flight]") {
+  // A graph path may start a few micrometres from the vehicle (a node it stands on, moved by a
+  // pose correction). A rest-to-rest segment over such a leg lasts microseconds; its
+  // coefficients scale with 1 / T^7 and its end state is rounding noise, which the next piece
+  // then refused as a jump in acceleration. Legs up to 1 mm long are now skipped; the flight
+  // still ends within 1 mm of the last waypoint (the clearance margin) and at rest.
+  real::FlatState rest;
+  rest.p_W = Vec3(1.0, 1.0, 1.0);
+  rest.yaw = 0.3;
+  rest.time = 5.0;
+  for (const double leg : {2e-6, 3e-5, 5e-4}) {
+    const std::vector<Vec3> waypoints{rest.p_W + Vec3(leg, 0.0, 0.0), Vec3(3.0, 1.0, 1.0), Vec3(3.0, 1.0 + leg, 1.0)};
+    real::Trajectory t;
+    REQUIRE_NOTHROW(t = real::stopAndGoTrajectory(rest, waypoints, 1.0, 1.5, 1.0));
+    const real::FlatState end = t.sample(t.endTime());
+    CHECK((end.p_W - waypoints.back()).norm() <= 1e-3);
+    CHECK(end.v_W.norm() < 1e-9);
+    CHECK(end.a_W.norm() < 1e-9);
+    CHECK(std::abs(real::wrapAngle(end.yaw - 1.0)) < 1e-9);
+    // The 2 m leg is flown, at no more than v_max.
+    double peak = 0.0;
+    for (double s = t.startTime(); s <= t.endTime(); s += 0.01) peak = std::max(peak, t.sample(s).v_W.norm());
+    CHECK(peak <= 1.5 * (1.0 + 1e-3));
+    CHECK(peak >= 1.0);
+  }
+}

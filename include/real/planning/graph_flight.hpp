@@ -88,7 +88,8 @@ GraphFlight planGraphFlight(const MapView& map, const PoseGraph& graph, const Fl
 /// The stop-and-go flight from `rest` (at rest) along straight edges rest.p_W -> waypoints_W[0]
 /// -> ... : turn in place to each edge's heading, a rest-to-rest minimum-snap segment along the
 /// edge (it stays on the edge, so it is exactly as clear as the edge) whose speed peaks at
-/// v_max, then the turn to final_yaw. Not checked against a map here.
+/// v_max, then the turn to final_yaw. Legs up to 1 mm long are skipped (the flight then ends up
+/// to 1 mm from the last waypoint). Not checked against a map here.
 Trajectory stopAndGoTrajectory(const FlatState& rest, const std::vector<Vec3>& waypoints_W,
                                double final_yaw, double v_max, double yaw_rate_max);
 
