@@ -153,7 +153,10 @@ RefinementResult refineTrajectory(const FlatState& start, const std::vector<Vec3
   RefinementResult result;
   std::vector<Vec3> points{start.p_W};
   for (const Vec3& w : waypoints_W) {
-    if ((w - points.back()).norm() > 1e-6) points.push_back(w);  // drop repeated points
+    // Drop repeated points, and any within 1 mm (the clearance margin of clearanceRadius) of
+    // the previous one: a segment over such a leg lasts microseconds, and its ill-conditioned
+    // coefficients made the uniform sampler take millions of samples.
+    if ((w - points.back()).norm() > 1e-3) points.push_back(w);
   }
   if (points.size() == 1) {
     result.status = RefinementStatus::AlreadyThere;

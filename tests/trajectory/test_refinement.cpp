@@ -176,3 +176,28 @@ TEST_CASE("Refinement options and non-finite inputs are rejected by name", "[tra
   REQUIRE_THROWS_WITH(real::solveMinimumSnap(b, {Vec3::Zero()}, b, {1.0}),
                       Catch::Contains("needs durations.size() + 1 = 2 points_W, got 1"));
 }
+
+TEST_CASE("A waypoint micrometres from a moving start is dropped, not refined into a degenerate segment",
+          "[traj][refine]") {
+  // After a pose correction a graph path can begin at a node a few micrometres from the vehicle.
+  // That leg used to become a segment of microseconds whose ill-conditioned coefficients made
+  // the uniform sampler run for minutes. Points within 1 mm of the previous one are dropped.
+  real::RefinementOptions o;
+  const auto clear = [](const Vec3&) { return true; };
+  real::FlatState start;
+  start.p_W = Vec3(1.0, 1.0, 1.0);
+  start.v_W = Vec3(1.2, 0.3, 0.0);
+  start.a_W = Vec3(0.2, -0.4, 0.1);
+  for (const double offset : {2e-6, 1e-5, 8e-4}) {
+    const std::vector<Vec3> path{start.p_W + Vec3(0.0, offset, 0.0), Vec3(4.0, 1.0, 1.0)};
+    const real::RefinementResult r = real::refineTrajectory(start, path, std::nullopt, clear, o);
+    REQUIRE(r.status == real::RefinementStatus::Ok);
+    CHECK(r.waypoints_W.size() == 2);  // the start and the far waypoint
+    // The samples are as many as the ~3 m path needs at sample_spacing (a generous factor 20
+    // for the curve's excess length and the sampler's doubling), not millions.
+    CHECK(r.samples.points_W.size() <= static_cast<std::size_t>(20 * 3.0 / o.sample_spacing) + 64);
+    CHECK((r.trajectory.sample(r.trajectory.endTime()).p_W - path.back()).norm() < 1e-9);
+  }
+  CHECK(real::refineTrajectory(start, {start.p_W + Vec3(5e-4, 0, 0)}, std::nullopt, clear, o).status ==
+        real::RefinementStatus::AlreadyThere);
+}

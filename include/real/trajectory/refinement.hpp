@@ -46,7 +46,7 @@ struct RefinementOptions {
 /// | Status        | meaning                                                          |
 /// |---------------|------------------------------------------------------------------|
 /// | Ok            | trajectory passes every waypoint and every sample is clear        |
-/// | AlreadyThere  | every waypoint coincides with the start: nothing to fly           |
+/// | AlreadyThere  | every waypoint is within 1 mm of the start: nothing to fly        |
 /// | PathBlocked   | the straight path itself is not clear (bad corridor): no repair   |
 /// | RepairFailed  | still leaves the corridor after max_repair_iterations             |
 enum class RefinementStatus { Ok, AlreadyThere, PathBlocked, RepairFailed };
