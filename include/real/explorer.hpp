@@ -71,6 +71,7 @@ struct ExplorerDiagnostics {
   double global_ms = 0.0;      ///< last global planning step (pairing, search, refinement)
   double loop_ms = 0.0;        ///< last loop-closing selection
   double plan_ms = 0.0;        ///< last plan() in total
+  double reanchor_ms = 0.0;    ///< last map re-anchoring (correctPoses, MapReanchorOptions)
   std::size_t frontier_cells = 0;
   std::size_t clusters = 0;
   std::size_t nodes = 0;
@@ -78,6 +79,7 @@ struct ExplorerDiagnostics {
   std::size_t frames = 0;
   int loop_closures_started = 0;
   int escapes = 0;              ///< escape moves made (planning/escape.hpp)
+  int reanchors = 0;            ///< pose corrections that rebuilt the map (MapReanchorOptions)
   Trigger last_trigger = Trigger::None;
   std::string last_reason;      ///< one sentence on the last mode change
 };
@@ -118,7 +120,10 @@ class Explorer {
   const Trajectory& trajectory() const;
 
   /// The host's estimator corrected past poses (e.g. its own loop closure): moves the graph's
-  /// nodes and re-checks their edges. The next plan() replans from the state it is given.
+  /// nodes and re-checks their edges, and (if options().reanchor.enabled) rebuilds the map with every
+  /// frame carried by the node it was filed under, so the map follows the correction. The next
+  /// plan() replans from the state it is given. Throws real::Error, nothing changed, on an
+  /// unknown node index or a non-finite pose.
   void correctPoses(const std::vector<NodePoseCorrection>& corrections);
 
   /// Optional log callback (the library never prints).

@@ -70,11 +70,16 @@ const char* toString(Trigger trigger) {
   return "unknown";
 }
 
+/// [-] a global flight is aborted for a local first step only if the step's speed bound stays
+/// within this many v_max (see planFlight).
+constexpr double kAbortSpeedRatio = 1.5;
+
 struct Explorer::Impl {
   explicit Impl(const ExplorerOptions& o)
       : options((o.validate(), o.resolved())),
         map(options.map),
         frontier(map),
+        submaps(map),
         clusters(frontier, options.clusters),
         bank(options.peacock),
         local(options.local),
@@ -86,6 +91,7 @@ struct Explorer::Impl {
   ExplorerOptions options;
   OccupancyMap map;
   Frontier frontier;
+  AnchoredSubmaps submaps;
   FrontierClusters clusters;
   PeacockBank bank;
   LocalPlanner local;
@@ -134,6 +140,7 @@ struct Explorer::Impl {
   }
 
   void afterInsert(const InsertResult& inserted, double time, std::chrono::steady_clock::time_point t0) {
+    recordForReanchoring(inserted);
     diag.integrate_ms = msSince(t0);
     const auto t1 = std::chrono::steady_clock::now();
     const FrontierUpdate update = frontier.update(inserted.changed);
@@ -145,6 +152,49 @@ struct Explorer::Impl {
     diag.clusters = clusters.clusters().size();
     ++diag.frames;
     last_integrate_time = time;
+  }
+
+  static Eigen::Isometry3d nodePose(const PoseNode& n) {
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = Eigen::AngleAxisd(n.yaw, Vec3::UnitZ()).toRotationMatrix();
+    T.translation() = n.p_W;
+    return T;
+  }
+
+  /// Files a frame's updates under the node the vehicle last passed (fixed in W before the
+  /// first node), so a later pose correction can carry them along (MapReanchorOptions).
+  void recordForReanchoring(const InsertResult& inserted) {
+    if (!options.reanchor.enabled) return;
+    if (graph.empty()) {
+      submaps.record(inserted, std::nullopt, Eigen::Isometry3d::Identity());
+    } else {
+      const std::size_t k = graph.size() - 1;
+      submaps.record(inserted, k, nodePose(graph.node(k)));
+    }
+  }
+
+  /// After the graph's nodes moved: rebuilds the map with every submap carried by its node,
+  /// when that moves some voxel by at least min_shift, and updates the frontier and clusters.
+  void reanchorMap() {
+    if (!options.reanchor.enabled) return;
+    submaps.close();
+    const auto anchor_pose = [this](std::size_t k) { return nodePose(graph.node(k)); };
+    const double shift = submaps.maxShift(anchor_pose);
+    if (shift < options.reanchor.min_shift) return;
+    const auto t0 = std::chrono::steady_clock::now();
+    const InsertResult replaced = map.replaceLogOdds(submaps.fuse(anchor_pose));
+    const FrontierUpdate update = frontier.update(replaced.changed);
+    clusters.update(update);
+    changed_since_plan.insert(changed_since_plan.end(), replaced.changed.begin(), replaced.changed.end());
+    diag.reanchor_ms = msSince(t0);
+    ++diag.reanchors;
+    diag.frontier_cells = frontier.size();
+    diag.clusters = clusters.clusters().size();
+    if (log) {
+      log("map re-anchored: voxels moved up to " + detail::toString(shift) + " m, " +
+          std::to_string(replaced.changed.size()) + " labels changed, " + std::to_string(submaps.submaps()) +
+          " submaps, " + detail::toString(diag.reanchor_ms) + " ms");
+    }
   }
 
   void requireTime(double time, double last, const char* what) const {
@@ -214,6 +264,7 @@ struct Explorer::Impl {
     const double r0 = options.startup.free_radius.value_or(2.0 * options.vehicle_radius);
     if (r0 > 0.0) {
       const InsertResult declared = map.setFreeSphere(s.p_W, r0);
+      recordForReanchoring(declared);
       const FrontierUpdate update = frontier.update(declared.changed);
       for (const VoxelIndex& v : update.F_new) f_new_since_plan.push_back(map.centerOf(v));
       clusters.update(update);
@@ -240,6 +291,40 @@ struct Explorer::Impl {
   }
 
   /// Local exploration (III.E). Falls through to global planning on a trigger.
+  /// Flies the chosen entry of `lp`, or the best other one whose brake tail is clear too,
+  /// skipping first steps whose speed bound exceeds `max_speed` [m/s] (`too_fast` counts them).
+  std::optional<PlanResult> flyBestEntry(const FlatState& s, const PlacedPeacockBank& placed,
+                                         const LocalPlanResult& lp, Trigger why, double max_speed,
+                                         int* too_fast = nullptr) {
+    if (lp.status != LocalPlanStatus::TrajectoryChosen || !lp.chosen) return std::nullopt;
+    std::vector<int> order(static_cast<std::size_t>(lp.G_L.size()));
+    std::iota(order.begin(), order.end(), 0);
+    const auto linear = [&](const EntryIndex& e) { return e.pitch * static_cast<int>(lp.G_L.cols()) + e.yaw; };
+    const int first = linear(*lp.chosen);
+    std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+      if (a == first || b == first) return a == first && b != first;
+      return lp.G_L(a / lp.G_L.cols(), a % lp.G_L.cols()) > lp.G_L(b / lp.G_L.cols(), b % lp.G_L.cols());
+    });
+    for (int k : order) {
+      const EntryIndex e{static_cast<int>(k / lp.G_L.cols()), static_cast<int>(k % lp.G_L.cols())};
+      if (!(lp.G_L(e.pitch, e.yaw) > 0.0)) break;
+      if (placed.firstStepPeakSpeed(e.pitch, e.yaw) > max_speed) {
+        if (too_fast) ++*too_fast;
+        continue;
+      }
+      if (auto t = localTrajectory(s, placed, e)) {
+        turns_in_place = 0;
+        global_pending.reset();
+        trajectory = *t;
+        mode = ExplorerMode::Local;
+        next_plan_time = s.time + options.replan_fraction * placed.firstStepDuration(e.pitch, e.yaw);
+        f_new_since_plan.clear();
+        return result(PlanStatus::NewTrajectory, why);
+      }
+    }
+    return std::nullopt;
+  }
+
   PlanResult planLocal(const FlatState& s, Trigger why) {
     const auto t0 = std::chrono::steady_clock::now();
     const PlacedPeacockBank placed = bank.placeFrom(s);
@@ -249,30 +334,7 @@ struct Explorer::Impl {
     };
     const LocalPlanResult lp = local.plan(map, placed, f_new_since_plan, in_view);
     diag.local_ms = msSince(t0);
-    if (lp.status == LocalPlanStatus::TrajectoryChosen && lp.chosen) {
-      // The chosen entry, or the best other one whose brake tail is clear too.
-      std::vector<int> order(static_cast<std::size_t>(lp.G_L.size()));
-      std::iota(order.begin(), order.end(), 0);
-      const auto linear = [&](const EntryIndex& e) { return e.pitch * static_cast<int>(lp.G_L.cols()) + e.yaw; };
-      const int first = linear(*lp.chosen);
-      std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
-        if (a == first || b == first) return a == first && b != first;
-        return lp.G_L(a / lp.G_L.cols(), a % lp.G_L.cols()) > lp.G_L(b / lp.G_L.cols(), b % lp.G_L.cols());
-      });
-      for (int k : order) {
-        const EntryIndex e{static_cast<int>(k / lp.G_L.cols()), static_cast<int>(k % lp.G_L.cols())};
-        if (!(lp.G_L(e.pitch, e.yaw) > 0.0)) break;
-        if (auto t = localTrajectory(s, placed, e)) {
-          turns_in_place = 0;
-          global_pending.reset();
-          trajectory = *t;
-          mode = ExplorerMode::Local;
-          next_plan_time = s.time + options.replan_fraction * placed.firstStepDuration(e.pitch, e.yaw);
-          f_new_since_plan.clear();
-          return result(PlanStatus::NewTrajectory, why);
-        }
-      }
-    }
+    if (auto r = flyBestEntry(s, placed, lp, why, std::numeric_limits<double>::infinity())) return *r;
     if (log) {
       int counts[4] = {0, 0, 0, 0};
       for (EntryState e : lp.states) ++counts[static_cast<int>(e)];
@@ -564,9 +626,24 @@ struct Explorer::Impl {
     // Abort test of III.F: new frontier in view (F_new comes from the camera, so it is in
     // the field of view by construction), or the rest of the path is no longer clear.
     if (mode == ExplorerMode::Global && static_cast<int>(f_new_since_plan.size()) >= options.abort_new_frontier) {
-      const PlanResult r = planLocal(s, Trigger::NewFrontier);
-      if (r.mode == ExplorerMode::Local) return r;
-      return r;
+      // From a state mid-manoeuvre (braking hard to reverse, say) a first step re-solved for it
+      // can peak at several times v_max (1.9 and 4.0 v_max measured on small_maze seed 2).
+      // Such a step is not flown: the global flight, checked and within speed_factor v_max,
+      // goes on, and the abort is tried again at the next check. The limit, kAbortSpeedRatio
+      // v_max, passes the up to 1.3 v_max of ordinary mid-step starts (peacock_bank.hpp).
+      // Without any clear entry the local planner's fallbacks run as before (escape, turn, new
+      // global plan).
+      const PlacedPeacockBank placed = bank.placeFrom(s);
+      const Eigen::Isometry3d T_WC = cameraPose(s);
+      const FrontierInViewQuery in_view = [&] {
+        return frontier.inFrustum(options.camera, T_WC, options.camera.max_range, false).any;
+      };
+      const LocalPlanResult lp = local.plan(map, placed, f_new_since_plan, in_view);
+      int too_fast = 0;
+      const double limit = kAbortSpeedRatio * options.v_max;
+      if (auto r = flyBestEntry(s, placed, lp, Trigger::NewFrontier, limit, &too_fast)) return *r;
+      if (too_fast == 0) return planLocal(s, Trigger::NewFrontier);
+      if (log) log("abort skipped: " + std::to_string(too_fast) + " clear first steps exceed " + detail::toString(limit) + " m/s from this state");
     }
     if (!isTrajectoryClear(map, trajectory.from(s.time), options.vehicle_radius)) {
       say("remaining path no longer clear");
@@ -657,6 +734,7 @@ const Trajectory& Explorer::trajectory() const { return impl_->trajectory; }
 
 void Explorer::correctPoses(const std::vector<NodePoseCorrection>& corrections) {
   impl_->graph.updateNodePoses(impl_->map, corrections);
+  impl_->reanchorMap();
   impl_->pending_discontinuity = true;
 }
 

@@ -69,6 +69,7 @@ void ExplorerOptions::validate() const {
   camera.validate();
   detail::require(T_BC.matrix().allFinite(), "ExplorerOptions.T_BC must be finite");
   startup.validate();
+  reanchor.validate();
   const ExplorerOptions r = resolved();
   r.map.validate();
   r.clusters.validate();

@@ -37,6 +37,8 @@ void visitFields(ExplorerOptions& o, CameraFields& cam, F&& f) {
   f("startup.spin_angle", o.startup.spin_angle);
   f("startup.free_radius", o.startup.free_radius);
   visitMap("map.", o.map, f);
+  f("reanchor.enabled", o.reanchor.enabled);
+  f("reanchor.min_shift", o.reanchor.min_shift);
   f("clusters.max_radius", o.clusters.max_radius);
   f("peacock.pitch_samples", o.peacock.pitch_samples);
   f("peacock.pitch_spread", o.peacock.pitch_spread);

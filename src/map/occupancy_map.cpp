@@ -211,6 +211,7 @@ InsertResult OccupancyMap::integrate(const std::vector<Vec3>& points, std::size_
   for (const Ray& ray : rays) traverse(origin, ray.end, mark_free);
   // Pass 3: one update per voxel.
   result.touched.reserve(frame_voxels_.size());
+  result.touched_hit.reserve(frame_voxels_.size());
   for (const std::uint32_t idx : frame_voxels_) applyUpdate(idx, mark_[idx] == mark_hit, result);
   return result;
 }
@@ -315,6 +316,7 @@ void OccupancyMap::applyUpdate(std::uint32_t idx, bool hit, InsertResult& result
   float value = log_odds_[idx];
   const std::uint8_t before = state_[idx];
   result.touched.push_back(grid_.voxel(idx));
+  result.touched_hit.push_back(hit ? 1 : 0);
   if (hit) ++result.occupied_updates; else ++result.free_updates;
   if (std::isnan(value)) {
     value = 0.0f;

@@ -173,6 +173,7 @@ InsertResult OccupancyMap::traceEndVoxels(const Vec3& o_W, InsertResult result) 
   }
   result.rays = table.size();
   result.touched.reserve(frame_voxels_.size());
+  result.touched_hit.reserve(frame_voxels_.size());
   for (const std::uint32_t idx : frame_voxels_) applyUpdate(idx, mark_[idx] == mark_hit, result);
   return result;
 }

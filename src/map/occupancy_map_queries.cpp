@@ -128,6 +128,7 @@ InsertResult OccupancyMap::setFreeSphere(const Vec3& c_W, double radius) {
         ++known_count_;
         markDirty(idx);
         result.touched.push_back(v);
+        result.touched_hit.push_back(0);
         result.changed.push_back(v);
         ++result.free_updates;
       }
@@ -199,29 +200,29 @@ void OccupancyMap::load(const std::string& path) {
   }
 
   std::vector<float> log_odds(grid_.size(), std::numeric_limits<float>::quiet_NaN());
-  std::vector<std::uint8_t> state(grid_.size(), static_cast<std::uint8_t>(Occupancy::Unknown));
-  std::vector<std::uint32_t> dirty;
-  std::size_t known = 0;
   for (auto it = file_tree.begin_leafs(), end = file_tree.end_leafs(); it != end; ++it) {
     const octomap::OcTreeKey k = it.getIndexKey();
     const int n = 1 << (file_tree.getTreeDepth() - it.getDepth());
     const VoxelIndex first(static_cast<int>(k[0]) - 32768, static_cast<int>(k[1]) - 32768,
                            static_cast<int>(k[2]) - 32768);
     const float value = it->getLogOdds();
-    const auto s = static_cast<std::uint8_t>(value >= occ_log_ ? Occupancy::Occupied : Occupancy::Free);
     const VoxelIndex a = first.cwiseMax(grid_.lowest());
     const VoxelIndex b = (first.array() + (n - 1)).matrix().cwiseMin(grid_.lowest() + grid_.dims() - VoxelIndex::Ones());
     for (int z = a.z(); z <= b.z(); ++z) {
       for (int y = a.y(); y <= b.y(); ++y) {
-        for (int x = a.x(); x <= b.x(); ++x) {
-          const std::uint32_t idx = static_cast<std::uint32_t>(grid_.linear(VoxelIndex(x, y, z)));
-          log_odds[idx] = value;
-          state[idx] = s;
-          dirty.push_back(idx);
-          ++known;
-        }
+        for (int x = a.x(); x <= b.x(); ++x) log_odds[grid_.linear(VoxelIndex(x, y, z))] = value;
       }
     }
+  }
+  replaceLogOdds(log_odds);
+}
+
+InsertResult OccupancyMap::replaceLogOdds(const std::vector<float>& log_odds) {
+  detail::require(log_odds.size() == grid_.size(),
+                  "OccupancyMap::replaceLogOdds needs " + std::to_string(grid_.size()) +
+                      " values (one per voxel of V), got " + std::to_string(log_odds.size()));
+  for (const float value : log_odds) {
+    detail::require(!std::isinf(value), "OccupancyMap::replaceLogOdds got an infinite log-odds");
   }
   auto tree = std::make_unique<octomap::OcTree>(options_.resolution);
   tree->setProbHit(options_.prob_hit);
@@ -230,14 +231,27 @@ void OccupancyMap::load(const std::string& path) {
   tree->setClampingThresMax(options_.clamp_max);
   tree->setOccupancyThres(options_.occupancy_threshold);
 
-  // Copy rather than move: Frontier keeps a pointer to the state bytes.
-  std::copy(log_odds.begin(), log_odds.end(), log_odds_.begin());
-  std::copy(state.begin(), state.end(), state_.begin());
+  // Written in place rather than moved: Frontier keeps a pointer to the state bytes. The new
+  // octree starts empty, so every known voxel is dirty.
+  InsertResult result;
+  std::size_t known = 0;
+  dirty_.clear();
+  for (std::uint32_t idx = 0; idx < log_odds.size(); ++idx) {
+    const float value = log_odds[idx];
+    const auto state = static_cast<std::uint8_t>(
+        std::isnan(value) ? Occupancy::Unknown : value >= occ_log_ ? Occupancy::Occupied : Occupancy::Free);
+    if (state != state_[idx]) result.changed.push_back(grid_.voxel(idx));
+    log_odds_[idx] = value;
+    state_[idx] = state;
+    dirty_flag_[idx] = std::isnan(value) ? 0 : 1;
+    if (!std::isnan(value)) {
+      dirty_.push_back(idx);
+      ++known;
+    }
+  }
   known_count_ = known;
   tree_ = std::move(tree);
-  std::fill(dirty_flag_.begin(), dirty_flag_.end(), 0);
-  for (const std::uint32_t idx : dirty) dirty_flag_[idx] = 1;
-  dirty_ = std::move(dirty);
+  return result;
 }
 
 }  // namespace real

@@ -1,5 +1,8 @@
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+#include <cmath>
+
 #include <real/explorer.hpp>
 
 #include "toy_host.hpp"
@@ -31,5 +34,39 @@ TEST_CASE("New frontier in view during a global flight aborts it back to local",
     }
   }
   CHECK(aborts >= 1);
+  CHECK(host.min_clearance >= explorer.options().vehicle_radius - 1e-6);
+}
+
+TEST_CASE("An abort from a hard-braking state never hands out a first step far above v_max", "[explorer]") {
+  // The host reports, during every global flight, the vehicle braking hard (3 m/s^2 against
+  // its heading, almost stopped) at the trajectory's position. A Peacock first step re-solved
+  // for such a state must undo that deceleration within one step and can peak at several times
+  // v_max; the abort must then keep the (checked) global flight instead of flying it.
+  const ToyWorld world{real::Aabb{Vec3(0, 0, 0), Vec3(34, 3, 3)}, {}};
+  real::Explorer explorer(real::test::toyOptions(world.room));
+  ToyHost host{world, explorer};
+  host.before_plan = [&](real::FlatState& s) {
+    if (explorer.mode() != ExplorerMode::Global) return;
+    const Vec3 heading(std::cos(s.yaw), std::sin(s.yaw), 0.0);
+    s.v_W = 0.05 * heading;
+    s.a_W = -3.0 * heading;
+    s.j_W.setZero();
+  };
+  host.run(real::test::restAt(Vec3(9, 1.5, 1.5)), 400.0);
+  const double v_max = explorer.options().v_max;
+  int abort_tests = 0;
+  double worst = 0.0;
+  for (std::size_t k = 1; k < host.plans.size(); ++k) {
+    const auto& p = host.plans[k];
+    if (host.plans[k - 1].result.mode != ExplorerMode::Global) continue;
+    ++abort_tests;
+    if (p.result.trigger != Trigger::NewFrontier || p.trajectory.empty()) continue;
+    for (double t = p.trajectory.startTime(); t <= p.trajectory.endTime(); t += 0.005) {
+      worst = std::max(worst, p.trajectory.sample(t).v_W.norm());
+    }
+  }
+  CHECK(abort_tests >= 1);  // global flights happened, with the hard-braking state
+  // 1.5 v_max is the Explorer's abort limit (kAbortSpeedRatio); 0.1 % for the 5 ms sampling.
+  CHECK(worst <= 1.5 * v_max * 1.001);
   CHECK(host.min_clearance >= explorer.options().vehicle_radius - 1e-6);
 }

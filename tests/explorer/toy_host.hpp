@@ -102,6 +102,9 @@ struct ToyHost {
   bool finished = false;
   /// Called right after each plan(), while the map is as the Explorer planned on it.
   std::function<void(const PlanRecord&)> on_plan;
+  /// Called on the state just before each plan() (e.g. to report a measured v, a that differ
+  /// from the trajectory's, as a host's estimator may).
+  std::function<void(FlatState&)> before_plan;
 
   void run(FlatState state, double max_time, double dt = 0.05) {
     double next_plan = state.time;
@@ -115,6 +118,7 @@ struct ToyHost {
       }
       if (t >= next_plan - 1e-9) {
         state.time = t;
+        if (before_plan) before_plan(state);
         const Trajectory previous = explorer.trajectory();
         const PlanResult r = explorer.plan(state);
         PlanRecord record;

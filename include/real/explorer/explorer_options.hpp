@@ -3,6 +3,7 @@
 #include <Eigen/Geometry>
 
 #include "real/core/types.hpp"
+#include "real/map/anchored_submaps.hpp"
 #include "real/map/depth_image.hpp"
 #include "real/map/frontier.hpp"
 #include "real/map/frontier_clusters.hpp"
@@ -77,6 +78,9 @@ struct ExplorerOptions {
 
   StartupOptions startup;
   OccupancyMapOptions map;            ///< bounds, resolution and max_range are overwritten
+  /// Whether the map follows correctPoses (opt-in, off by default; beyond the paper, see
+  /// docs/architecture.md "Map re-anchoring").
+  MapReanchorOptions reanchor;
   FrontierClusterOptions clusters;
   /// Peacock options; v_max, trajectory_length, yaw_rate_max and the FoV are overwritten.
   /// The second-step fan defaults to +-1.2 rad: second steps are only checked, never flown

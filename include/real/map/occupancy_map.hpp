@@ -80,6 +80,7 @@ struct InsertResult {
   std::size_t free_updates = 0;      ///< distinct voxels updated as miss
   std::size_t rays = 0;  ///< rays traced: every point in Exact mode, one per end voxel in Downsampled
   std::vector<VoxelIndex> touched;   ///< every voxel this frame updated (hit or miss)
+  std::vector<std::uint8_t> touched_hit;  ///< 1 where touched[i] was updated as hit, else 0
   std::vector<VoxelIndex> changed;   ///< the touched voxels whose Occupancy changed
 };
 
@@ -136,6 +137,12 @@ class OccupancyMap final : public MapView {
   /// left alone (an Occupied voxel stays Occupied). The voxels set are returned as `touched` and
   /// `changed` (feed them to Frontier::update) and counted in `free_updates`.
   InsertResult setFreeSphere(const Vec3& c_W, double radius);
+
+  /// Replaces every voxel's log-odds (indexed by grid(), NaN = Unknown), as
+  /// AnchoredSubmaps::fuse computes them after a pose correction. Returns the voxels whose
+  /// Occupancy changed as `changed` (feed them to Frontier::update). Throws real::Error, map
+  /// unchanged, when the size differs from grid().size() or a value is infinite.
+  InsertResult replaceLogOdds(const std::vector<float>& log_odds);
 
   /// Writes the map as an OctoMap binary .bt file (max-likelihood states, what octovis shows).
   /// Throws real::Error naming `path` when it cannot be written.

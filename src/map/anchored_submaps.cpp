@@ -1,0 +1,223 @@
+#include "real/map/anchored_submaps.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "real/core/error.hpp"
+
+namespace real {
+
+namespace {
+
+constexpr float kNone = std::numeric_limits<float>::quiet_NaN();
+
+// OctoMap's log-odds of a probability, in float as OcTree stores it.
+float logOdds(double p) { return static_cast<float>(std::log(p / (1.0 - p))); }
+
+bool isIdentity(const Eigen::Isometry3d& D) {
+  return D.translation().norm() < 1e-12 && (D.linear() - Eigen::Matrix3d::Identity()).norm() < 1e-12;
+}
+
+}  // namespace
+
+void MapReanchorOptions::validate() const {
+  detail::requireFinite(min_shift, "MapReanchorOptions.min_shift");
+  detail::requireNonNegative(min_shift, "MapReanchorOptions.min_shift");
+}
+
+AnchoredSubmaps::AnchoredSubmaps(const OccupancyMap& map) : map_(&map) {
+  const OccupancyMapOptions& o = map.options();
+  hit_log_ = logOdds(o.prob_hit);
+  miss_log_ = logOdds(o.prob_miss);
+  clamp_min_log_ = logOdds(o.clamp_min);
+  clamp_max_log_ = logOdds(o.clamp_max);
+  occ_log_ = logOdds(o.occupancy_threshold);
+}
+
+// OccupancyMap::applyUpdate's rule on a value that may be unset (NaN: starts at 0).
+float AnchoredSubmaps::add(float value, float update) const {
+  if (std::isnan(value)) value = 0.0f;
+  value += update;
+  return std::clamp(value, clamp_min_log_, clamp_max_log_);
+}
+
+void AnchoredSubmaps::record(const InsertResult& inserted, std::optional<std::size_t> anchor,
+                             const Eigen::Isometry3d& T_WA) {
+  detail::require(inserted.touched_hit.size() == inserted.touched.size(),
+                  "AnchoredSubmaps::record needs one hit flag per touched voxel, got " +
+                      std::to_string(inserted.touched_hit.size()) + " for " +
+                      std::to_string(inserted.touched.size()));
+  if (open_ && open_->anchor != anchor) close();
+  if (!open_) open_ = OpenSubmap{anchor, T_WA, {}};
+  const detail::VoxelGrid& grid = map_->grid();
+  for (std::size_t i = 0; i < inserted.touched.size(); ++i) {
+    const auto idx = static_cast<std::uint32_t>(grid.linear(inserted.touched[i]));
+    auto [it, fresh] = open_->log_odds.try_emplace(idx, kNone);
+    (void)fresh;
+    it->second = add(it->second, inserted.touched_hit[i] ? hit_log_ : miss_log_);
+  }
+}
+
+void AnchoredSubmaps::close() {
+  if (!open_) return;
+  if (open_->log_odds.empty()) {
+    open_.reset();
+    return;
+  }
+  const detail::VoxelGrid& grid = map_->grid();
+  VoxelIndex lo = VoxelIndex::Constant(std::numeric_limits<int>::max());
+  VoxelIndex hi = VoxelIndex::Constant(std::numeric_limits<int>::min());
+  for (const auto& [idx, value] : open_->log_odds) {
+    const VoxelIndex v = grid.voxel(idx);
+    lo = lo.cwiseMin(v);
+    hi = hi.cwiseMax(v);
+  }
+  Submap s;
+  s.anchor = open_->anchor;
+  s.T_WA_then = open_->T_WA_then;
+  s.T_WA_fused = open_->T_WA_then;
+  s.lo = lo;
+  s.dims = (hi - lo).array() + 1;
+  s.log_odds.assign(static_cast<std::size_t>(s.dims.prod()), kNone);
+  for (const auto& [idx, value] : open_->log_odds) {
+    const VoxelIndex l = grid.voxel(idx) - lo;
+    s.log_odds[(static_cast<std::size_t>(l.z()) * s.dims.y() + l.y()) * s.dims.x() + l.x()] = value;
+  }
+  closed_.push_back(std::move(s));
+  open_.reset();
+}
+
+Eigen::Isometry3d AnchoredSubmaps::motion(const Submap& s, const AnchorPose& anchor_pose) const {
+  if (!s.anchor) return Eigen::Isometry3d::Identity();
+  return anchor_pose(*s.anchor) * s.T_WA_then.inverse();
+}
+
+double AnchoredSubmaps::maxShift(const AnchorPose& anchor_pose) const {
+  double shift = 0.0;
+  const auto boxShift = [&](const Eigen::Isometry3d& D, const Vec3& lo_W, const Vec3& hi_W) {
+    // A rigid motion moves a box's points farthest at one of its corners.
+    for (int c = 0; c < 8; ++c) {
+      const Vec3 p((c & 1) ? hi_W.x() : lo_W.x(), (c & 2) ? hi_W.y() : lo_W.y(), (c & 4) ? hi_W.z() : lo_W.z());
+      shift = std::max(shift, (D * p - p).norm());
+    }
+  };
+  for (const Submap& s : closed_) {
+    const Vec3 lo_W = map_->centerOf(s.lo);
+    const Vec3 hi_W = map_->centerOf(s.lo + s.dims - VoxelIndex::Ones());
+    if (s.anchor) boxShift(anchor_pose(*s.anchor) * s.T_WA_fused.inverse(), lo_W, hi_W);
+  }
+  if (open_ && open_->anchor) {
+    const Eigen::Isometry3d D = anchor_pose(*open_->anchor) * open_->T_WA_then.inverse();
+    const detail::VoxelGrid& grid = map_->grid();
+    for (const auto& [idx, value] : open_->log_odds) {
+      const Vec3 p = map_->centerOf(grid.voxel(idx));
+      shift = std::max(shift, (D * p - p).norm());
+    }
+  }
+  return shift;
+}
+
+void AnchoredSubmaps::fuseInto(const Submap& s, const Eigen::Isometry3d& D, std::vector<float>& out,
+                               std::vector<float>& scratch) const {
+  const detail::VoxelGrid& grid = map_->grid();
+  const auto boxIndex = [&](const VoxelIndex& v) -> std::optional<std::size_t> {
+    const VoxelIndex l = v - s.lo;
+    if ((l.array() < 0).any() || (l.array() >= s.dims.array()).any()) return std::nullopt;
+    return (static_cast<std::size_t>(l.z()) * s.dims.y() + l.y()) * s.dims.x() + l.x();
+  };
+  const auto fuse = [&](std::size_t target, float value) {
+    float& o = out[target];
+    o = std::isnan(o) ? value : std::clamp(o + value, clamp_min_log_, clamp_max_log_);
+  };
+
+  if (isIdentity(D)) {
+    for (int z = 0; z < s.dims.z(); ++z) {
+      for (int y = 0; y < s.dims.y(); ++y) {
+        for (int x = 0; x < s.dims.x(); ++x) {
+          const float value = s.log_odds[(static_cast<std::size_t>(z) * s.dims.y() + y) * s.dims.x() + x];
+          if (std::isnan(value)) continue;
+          const VoxelIndex v = s.lo + VoxelIndex(x, y, z);
+          if (grid.contains(v)) fuse(grid.linear(v), value);
+        }
+      }
+    }
+    return;
+  }
+
+  // The moved box's bounding box in the target grid.
+  const double res = map_->resolution();
+  const Vec3 lo_W = s.lo.cast<double>() * res;
+  const Vec3 hi_W = (s.lo + s.dims).cast<double>() * res;
+  Vec3 tlo = Vec3::Constant(std::numeric_limits<double>::infinity());
+  Vec3 thi = -tlo;
+  for (int c = 0; c < 8; ++c) {
+    const Vec3 p((c & 1) ? hi_W.x() : lo_W.x(), (c & 2) ? hi_W.y() : lo_W.y(), (c & 4) ? hi_W.z() : lo_W.z());
+    const Vec3 q = D * p;
+    tlo = tlo.cwiseMin(q);
+    thi = thi.cwiseMax(q);
+  }
+  const VoxelIndex a = map_->voxelOf(tlo).cwiseMax(grid.lowest());
+  const VoxelIndex b = map_->voxelOf(thi).cwiseMin(grid.lowest() + grid.dims() - VoxelIndex::Ones());
+  if ((b.array() < a.array()).any()) return;
+  const VoxelIndex tdims = (b - a).array() + 1;
+  scratch.assign(static_cast<std::size_t>(tdims.prod()), kNone);
+  const auto targetSlot = [&](const VoxelIndex& v) {
+    const VoxelIndex l = v - a;
+    return (static_cast<std::size_t>(l.z()) * tdims.y() + l.y()) * tdims.x() + l.x();
+  };
+
+  // Nearest-neighbour pull: every target voxel whose centre comes from inside the box.
+  const Eigen::Isometry3d D_inv = D.inverse();
+  for (int z = a.z(); z <= b.z(); ++z) {
+    for (int y = a.y(); y <= b.y(); ++y) {
+      for (int x = a.x(); x <= b.x(); ++x) {
+        const VoxelIndex v(x, y, z);
+        const auto src = boxIndex(map_->voxelOf(D_inv * map_->centerOf(v)));
+        if (src) scratch[targetSlot(v)] = s.log_odds[*src];
+      }
+    }
+  }
+  // Push of the occupied voxels: a rotation can skip a source voxel, never a wall voxel.
+  for (int z = 0; z < s.dims.z(); ++z) {
+    for (int y = 0; y < s.dims.y(); ++y) {
+      for (int x = 0; x < s.dims.x(); ++x) {
+        const float value = s.log_odds[(static_cast<std::size_t>(z) * s.dims.y() + y) * s.dims.x() + x];
+        if (!(value >= occ_log_)) continue;
+        const VoxelIndex t = map_->voxelOf(D * map_->centerOf(s.lo + VoxelIndex(x, y, z)));
+        if ((t.array() < a.array()).any() || (t.array() > b.array()).any()) continue;
+        float& slot = scratch[targetSlot(t)];
+        if (std::isnan(slot) || slot < value) slot = value;
+      }
+    }
+  }
+  for (int z = a.z(); z <= b.z(); ++z) {
+    for (int y = a.y(); y <= b.y(); ++y) {
+      for (int x = a.x(); x <= b.x(); ++x) {
+        const VoxelIndex v(x, y, z);
+        const float value = scratch[targetSlot(v)];
+        if (!std::isnan(value)) fuse(grid.linear(v), value);
+      }
+    }
+  }
+}
+
+std::vector<float> AnchoredSubmaps::fuse(const AnchorPose& anchor_pose) {
+  close();
+  std::vector<float> out(map_->grid().size(), kNone);
+  std::vector<float> scratch;
+  for (Submap& s : closed_) {
+    fuseInto(s, motion(s, anchor_pose), out, scratch);
+    if (s.anchor) s.T_WA_fused = anchor_pose(*s.anchor);
+  }
+  return out;
+}
+
+std::size_t AnchoredSubmaps::memoryBytes() const {
+  std::size_t bytes = 0;
+  for (const Submap& s : closed_) bytes += s.log_odds.capacity() * sizeof(float) + sizeof(Submap);
+  if (open_) bytes += open_->log_odds.size() * (sizeof(std::uint32_t) + sizeof(float) + 2 * sizeof(void*));
+  return bytes;
+}
+
+}  // namespace real

@@ -1,0 +1,99 @@
+// Explorer::correctPoses: the graph's nodes move, and the map follows them (MapReanchorOptions).
+#include <catch2/catch.hpp>
+
+#include <limits>
+#include <set>
+#include <tuple>
+#include <vector>
+
+#include <real/explorer.hpp>
+#include <real/map/frontier.hpp>
+
+#include "toy_host.hpp"
+
+using real::Occupancy;
+using real::Vec3;
+
+namespace {
+
+/// Returns of a wall at x = 6.07 (y in [2, 7], z in [0.5, 2.5]), every 5 cm, offset from the
+/// voxel faces.
+std::vector<Vec3> wallPoints() {
+  std::vector<Vec3> points;
+  for (double y = 2.013; y <= 7.0; y += 0.05) {
+    for (double z = 0.517; z <= 2.5; z += 0.05) points.emplace_back(6.07, y, z);
+  }
+  return points;
+}
+
+/// An Explorer that has planned once at (2.07, 4.53, 1.46) (so node 0 exists) and then seen
+/// the wall from there.
+real::Explorer explorerWithWall(bool reanchor) {
+  real::ExplorerOptions o = real::test::toyOptions(real::Aabb{Vec3(0, 0, 0), Vec3(12, 9, 3)});
+  o.reanchor.enabled = reanchor;
+  real::Explorer explorer(o);
+  explorer.plan(real::test::restAt(Vec3(2.07, 4.53, 1.46)));
+  REQUIRE(explorer.graph().size() == 1);
+  explorer.integrate(wallPoints(), Vec3(2.07, 4.53, 1.46), 0.1);
+  REQUIRE(explorer.map().occupancyAt(Vec3(6.07, 4.5, 1.5)) == Occupancy::Occupied);
+  return explorer;
+}
+
+real::NodePoseCorrection shifted(double dx) { return {0, Vec3(2.07 + dx, 4.53, 1.46), 0.0}; }
+
+}  // namespace
+
+TEST_CASE("A pose correction carries the map with the graph node its frames were filed under",
+          "[explorer][reanchor]") {
+  real::Explorer explorer = explorerWithWall(true);
+  // The estimator finds node 0 was 0.6 m (two voxels) further in +x: so was the wall.
+  explorer.correctPoses({shifted(0.6)});
+  CHECK(explorer.graph().node(0).p_W.x() == Approx(2.67));
+  CHECK(explorer.diagnostics().reanchors == 1);
+  CHECK(explorer.map().occupancyAt(Vec3(6.67, 4.5, 1.5)) == Occupancy::Occupied);
+  CHECK(explorer.map().occupancyAt(Vec3(6.07, 4.5, 1.5)) == Occupancy::Free);
+  // The frontier follows the map: F_map equals eq. (1) evaluated on every voxel of the new map.
+  std::set<std::tuple<int, int, int>> kept, reference;
+  for (const Vec3& c : explorer.frontierCells()) {
+    const real::VoxelIndex v = explorer.map().voxelOf(c);
+    kept.insert({v.x(), v.y(), v.z()});
+  }
+  for (const real::VoxelIndex& v : real::bruteForceFrontier(explorer.map())) reference.insert({v.x(), v.y(), v.z()});
+  CHECK(reference.size() > 50);
+  CHECK(kept == reference);
+}
+
+TEST_CASE("A correction below min_shift is kept and applied with the next one", "[explorer][reanchor]") {
+  real::Explorer explorer = explorerWithWall(true);
+  explorer.correctPoses({shifted(0.05)});  // below the default 0.1 m: the map is left alone
+  CHECK(explorer.diagnostics().reanchors == 0);
+  CHECK(explorer.map().occupancyAt(Vec3(6.07, 4.5, 1.5)) == Occupancy::Occupied);
+  explorer.correctPoses({shifted(0.6)});  // the whole 0.6 m is applied, not 0.55
+  CHECK(explorer.diagnostics().reanchors == 1);
+  CHECK(explorer.map().occupancyAt(Vec3(6.67, 4.5, 1.5)) == Occupancy::Occupied);
+  CHECK(explorer.map().occupancyAt(Vec3(6.07, 4.5, 1.5)) == Occupancy::Free);
+}
+
+TEST_CASE("With re-anchoring off a correction moves only the graph", "[explorer][reanchor]") {
+  real::Explorer explorer = explorerWithWall(false);
+  const std::size_t known = explorer.map().knownCount();
+  explorer.correctPoses({shifted(0.6)});
+  CHECK(explorer.graph().node(0).p_W.x() == Approx(2.67));
+  CHECK(explorer.diagnostics().reanchors == 0);
+  CHECK(explorer.map().occupancyAt(Vec3(6.07, 4.5, 1.5)) == Occupancy::Occupied);
+  CHECK(explorer.map().knownCount() == known);
+}
+
+TEST_CASE("A bad correction is refused by name and changes neither graph nor map", "[explorer][reanchor]") {
+  real::Explorer explorer = explorerWithWall(true);
+  const std::size_t known = explorer.map().knownCount();
+  REQUIRE_THROWS_WITH(explorer.correctPoses({shifted(0.6), {7, Vec3(1, 1, 1), 0.0}}),
+                      Catch::Contains("NodePoseCorrection.index"));
+  real::NodePoseCorrection nan = shifted(0.6);
+  nan.p_W.y() = std::numeric_limits<double>::quiet_NaN();
+  REQUIRE_THROWS_WITH(explorer.correctPoses({nan}), Catch::Contains("NodePoseCorrection.p_W of node 0"));
+  CHECK(explorer.graph().node(0).p_W.x() == Approx(2.07));
+  CHECK(explorer.diagnostics().reanchors == 0);
+  CHECK(explorer.map().occupancyAt(Vec3(6.07, 4.5, 1.5)) == Occupancy::Occupied);
+  CHECK(explorer.map().knownCount() == known);
+}
