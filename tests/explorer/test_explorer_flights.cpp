@@ -201,26 +201,32 @@ TEST_CASE("A loop flown the same way round triggers loop-closing, and never when
     }
     REQUIRE(host.sawMode(ExplorerMode::LoopClosing));
     REQUIRE(!lc_starts.empty());
-    const PlanRecord& lc = host.plans[lc_starts.front()];
-    REQUIRE(!lc.result.graph_path_W.empty());
-    const Vec3 target = lc.result.graph_path_W.back();
-    // The LC node n_LC*: the graph node at the end of the loop path, and its yaw psi (eq. 9).
-    std::size_t k = 0;
-    for (std::size_t i = 0; i < explorer.graph().size(); ++i) {
-      if ((explorer.graph().node(i).p_W - target).norm() < (explorer.graph().node(k).p_W - target).norm()) k = i;
+    // Every loop flight handed out ends at its LC node n_LC* with that node's yaw psi (eq. 9);
+    // every one flown to the end (the first plan after it that is not a routine check is the
+    // arrival, GoalReached) arrives there (the host flies exactly; 1e-3 covers rounding). A
+    // flight may also end early when new frames block its remaining path (PathBlocked); at
+    // least one must arrive.
+    int arrivals = 0;
+    for (const std::size_t start : lc_starts) {
+      const PlanRecord& lc = host.plans[start];
+      REQUIRE(!lc.result.graph_path_W.empty());
+      const Vec3 target = lc.result.graph_path_W.back();
+      std::size_t k = 0;
+      for (std::size_t i = 0; i < explorer.graph().size(); ++i) {
+        if ((explorer.graph().node(i).p_W - target).norm() < (explorer.graph().node(k).p_W - target).norm()) k = i;
+      }
+      REQUIRE((explorer.graph().node(k).p_W - target).norm() < 1e-9);
+      const double psi = explorer.graph().node(k).yaw;
+      const real::FlatState end = lc.trajectory.sample(lc.trajectory.endTime());
+      CHECK((end.p_W - target).norm() < 1e-6);
+      CHECK(std::abs(real::wrapAngle(end.yaw - psi)) < 1e-6);
+      std::size_t arrival = start + 1;
+      while (arrival < host.plans.size() && host.plans[arrival].result.trigger == Trigger::None) ++arrival;
+      if (arrival == host.plans.size() || host.plans[arrival].result.trigger != Trigger::GoalReached) continue;
+      ++arrivals;
+      CHECK((host.plans[arrival].state.p_W - target).norm() < 1e-3);
+      CHECK(std::abs(real::wrapAngle(host.plans[arrival].state.yaw - psi)) < 1e-3);
     }
-    REQUIRE((explorer.graph().node(k).p_W - target).norm() < 1e-9);
-    const double psi = explorer.graph().node(k).yaw;
-    // The handed-out loop flight ends at n_LC* with its yaw.
-    const real::FlatState end = lc.trajectory.sample(lc.trajectory.endTime());
-    CHECK((end.p_W - target).norm() < 1e-6);
-    CHECK(std::abs(real::wrapAngle(end.yaw - psi)) < 1e-6);
-    // And it was flown to the end: the first plan after it that is not a routine check is
-    // the arrival, at n_LC* with psi (the host flies exactly; 1e-3 covers rounding).
-    std::size_t arrival = lc_starts.front() + 1;
-    while (arrival < host.plans.size() && host.plans[arrival].result.trigger == Trigger::None) ++arrival;
-    REQUIRE(arrival < host.plans.size());
-    CHECK((host.plans[arrival].state.p_W - target).norm() < 1e-3);
-    CHECK(std::abs(real::wrapAngle(host.plans[arrival].state.yaw - psi)) < 1e-3);
+    CHECK(arrivals >= 1);
   }
 }
