@@ -46,6 +46,7 @@ void visitFields(ExplorerOptions& o, CameraFields& cam, F&& f) {
   f("peacock.yaw_spread", o.peacock.yaw_spread);
   f("peacock.second_yaw_samples", o.peacock.second_yaw_samples);
   f("peacock.second_yaw_spread", o.peacock.second_yaw_spread);
+  f("peacock.end_yaw_ratio", o.peacock.end_yaw_ratio);
   f("peacock.sample_spacing", o.peacock.sample_spacing);
   f("peacock.max_speed_ratio", o.peacock.max_speed_ratio);
   f("peacock.max_duration_stretch", o.peacock.max_duration_stretch);

@@ -167,14 +167,19 @@ void PeacockOptions::validate() const {
     throw Error("PeacockOptions.max_duration_stretch must be >= 1 and finite, got " +
                 detail::toString(max_duration_stretch));
   }
+  if (!(end_yaw_ratio >= 1.0 && end_yaw_ratio <= 2.0)) {
+    throw Error("PeacockOptions.end_yaw_ratio must be in [1, 2] (1: end heading = chord, 2: a circular arc), got " +
+                detail::toString(end_yaw_ratio));
+  }
   detail::requireNonNegative(follow_heading_min_speed, "PeacockOptions.follow_heading_min_speed");
   detail::requireNonNegative(follow_heading_tolerance, "PeacockOptions.follow_heading_tolerance");
   // The outermost first step turns its velocity heading fastest (rate grows with |psi| and |theta|).
   const double theta = pitch_samples > 1 ? pitch_spread : 0.0;
   const double psi = yaw_samples > 1 ? yaw_spread : 0.0;
   const Vec3 d = PeacockBank::direction(theta, psi);
+  const Vec3 e = PeacockBank::direction(theta, end_yaw_ratio * psi);
   const auto outer = minSnapSegment<3>(movingBoundary(Vec3::Zero(), v_max * Vec3::UnitX()),
-                                       movingBoundary(trajectory_length * d, v_max * d), stepDuration());
+                                       movingBoundary(trajectory_length * d, v_max * e), stepDuration());
   const double rate = peakHeadingRate(outer);
   if (rate > yaw_rate_max) {
     throw Error("PeacockOptions.yaw_spread " + detail::toString(yaw_spread) +
@@ -203,13 +208,15 @@ PeacockBank::PeacockBank(const PeacockOptions& options) : options_(options) {
   for (double theta : pitches_) {
     for (double psi : yaws_) {
       const Vec3 d = direction(theta, psi);
-      const BoundaryState<3> end = movingBoundary(l * d, o.v_max * d);
+      const double heading = o.end_yaw_ratio * psi;  // end velocity yaw in B
+      const BoundaryState<3> end = movingBoundary(l * d, o.v_max * direction(theta, heading));
       BoundedStep step = speedBoundedStep(start, end, o.stepDuration(), o.max_speed_ratio * o.v_max, o);
       first_B_.push_back(std::move(step.segment));
       first_peak_speed_.push_back(step.peak_speed);
       for (double psi_bar : second_yaws_) {  // eq. 4, second line: turned by psi_bar about z
-        const Vec3 d2 = direction(theta, psi + psi_bar);
-        second_B_.push_back(inverse.solve<3>(end, movingBoundary(l * d + l * d2, o.v_max * d2)));
+        const Vec3 d2 = direction(theta, heading + psi_bar);
+        const Vec3 e2 = direction(theta, heading + o.end_yaw_ratio * psi_bar);
+        second_B_.push_back(inverse.solve<3>(end, movingBoundary(l * d + l * d2, o.v_max * e2)));
       }
     }
   }
@@ -258,8 +265,9 @@ PlacedPeacockBank PeacockBank::placeFrom(const FlatState& start) const {
   for (double theta : pitches_) {
     for (double psi : yaws_) {
       const Vec3 d_W = placed.R_WB_ * direction(theta, psi);
+      const Vec3 e_W = placed.R_WB_ * direction(theta, o.end_yaw_ratio * psi);
       BoundedStep step =
-          speedBoundedStep(b0, movingBoundary(start.p_W + o.trajectory_length * d_W, o.v_max * d_W), T0,
+          speedBoundedStep(b0, movingBoundary(start.p_W + o.trajectory_length * d_W, o.v_max * e_W), T0,
                            placed.speed_limit_, o);
       placed.first_W_.push_back(std::move(step.segment));
       placed.first_peak_speed_.push_back(step.peak_speed);

@@ -262,3 +262,64 @@ TEST_CASE("Peacock and braking options and inputs are rejected by name", "[traj]
   REQUIRE_THROWS_WITH(real::planBraking(real::FlatState{}, 1.0, bo),
                       Catch::Contains("BrakingOptions.deceleration must be > 0, got 0"));
 }
+
+TEST_CASE("Peacock bank with arc end headings: end point on the chord, end velocity at twice its yaw",
+          "[traj][peacock]") {
+  real::PeacockOptions o;
+  o.end_yaw_ratio = 2.0;
+  o.yaw_spread = 0.45;  // heading turns 0.9 rad; validate() accepts it only if the rate keeps 1 rad/s
+  const real::PeacockBank bank(o);
+  const double l = o.trajectory_length;
+  double peak_rate = 0.0;
+  for (int i = 0; i < bank.pitchCount(); ++i) {
+    const double theta = gridAngle(i, o.pitch_samples, o.pitch_spread);
+    for (int j = 0; j < bank.yawCount(); ++j) {
+      const double psi = gridAngle(j, o.yaw_samples, o.yaw_spread);
+      const auto& seg = bank.firstStep_B(i, j);
+      const double T = seg.duration();
+      // 1e-9: closed-form solve evaluated at t = T (errors ~1e-14 observed).
+      CHECK((seg.evaluate(T) - l * dir(theta, psi)).norm() < 1e-9);
+      CHECK((seg.evaluate(T, 1) - o.v_max * dir(theta, 2.0 * psi)).norm() < 1e-9);
+      CHECK((seg.evaluate(0.0, 1) - o.v_max * Vec3::UnitX()).norm() < 1e-12);
+      for (int b = 0; b < bank.secondYawCount(); ++b) {
+        const double psi_bar = gridAngle(b, o.second_yaw_samples, o.second_yaw_spread);
+        const auto& second = bank.secondStep_B(i, j, b);
+        CHECK((second.evaluate(0.0) - l * dir(theta, psi)).norm() < 1e-9);
+        CHECK((second.evaluate(second.duration()) - (l * dir(theta, psi) + l * dir(theta, 2.0 * psi + psi_bar))).norm() <
+              1e-9);
+        CHECK((second.evaluate(second.duration(), 1) - o.v_max * dir(theta, 2.0 * psi + 2.0 * psi_bar)).norm() < 1e-9);
+      }
+      // Velocity-heading rate on 4001 instants (10x validate()'s grid).
+      for (int k = 0; k <= 4000; ++k) {
+        const Vec3 v = seg.evaluate(T * k / 4000.0, 1), a = seg.evaluate(T * k / 4000.0, 2);
+        peak_rate = std::max(peak_rate, std::abs(v.x() * a.y() - v.y() * a.x()) / v.head<2>().squaredNorm());
+      }
+    }
+  }
+  // validate() samples 400 instants; between them the smooth rate can rise by far less than 1 %.
+  CHECK(peak_rate <= 1.01 * o.yaw_rate_max);
+  // placeFrom re-solves to the same end states: from a cruise state at yaw 0.7 the end
+  // velocity points at 0.7 + 2 psi_j.
+  real::FlatState s;
+  s.p_W = Vec3(1, 2, 1.5);
+  s.v_W = o.v_max * dir(0.0, 0.7);
+  s.yaw = 0.7;
+  const auto placed = bank.placeFrom(s);
+  for (int j = 0; j < bank.yawCount(); ++j) {
+    const double psi = gridAngle(j, o.yaw_samples, o.yaw_spread);
+    const int i = bank.pitchCount() / 2;  // level
+    const auto& seg = placed.firstStep_W(i, j);
+    CHECK((seg.evaluate(seg.duration()) - (s.p_W + l * dir(0.0, 0.7 + psi))).norm() < 1e-9);
+    CHECK(std::abs(placed.endHeading(i, j) - (0.7 + 2.0 * psi)) < 1e-9);
+  }
+}
+
+TEST_CASE("Peacock options: end_yaw_ratio outside [1, 2] is rejected", "[traj][peacock]") {
+  real::PeacockOptions o;
+  o.end_yaw_ratio = 0.5;
+  REQUIRE_THROWS_WITH(real::PeacockBank(o), Catch::Contains("PeacockOptions.end_yaw_ratio") && Catch::Contains("0.5"));
+  o.end_yaw_ratio = std::numeric_limits<double>::quiet_NaN();
+  REQUIRE_THROWS_WITH(o.validate(), Catch::Contains("PeacockOptions.end_yaw_ratio"));
+  o.end_yaw_ratio = 2.5;
+  REQUIRE_THROWS_WITH(o.validate(), Catch::Contains("PeacockOptions.end_yaw_ratio"));
+}

@@ -62,6 +62,13 @@ struct PeacockOptions {
   /// tests/explorer/test_explorer.cpp peak at 1.58 v_max (cause not found yet, issue 7).
   double max_duration_stretch = 1.0;
   double yaw_rate_max = 1.0;       ///< [rad/s] psi_dot_max (Table I)
+  /// [-] end heading of first step (i, j) as a multiple of its chord yaw psi_j, in [1, 2].
+  /// Eq. 4 fixes the end point (chord yaw psi_j) and |v| = v_max there, not the direction of
+  /// the end velocity. 1: along the chord (the heading overshoots mid-step and comes back, so
+  /// the net turn is psi_j at a peak yaw rate of ~3 psi_j / T). 2: tangent of the circular arc
+  /// through the end point (the heading turns 2 psi_j at a nearly constant ~2 psi_j / T).
+  /// Second steps use the same ratio about the first step's end heading.
+  double end_yaw_ratio = 1.0;
   double fov_horizontal = 1.5707963267948966;  ///< [rad] camera FoV, 90 deg (Table I)
   double fov_vertical = 1.1780972450961724;    ///< [rad] camera FoV, 67.5 deg (Table I)
   /// placeFrom(): the yaw follows the velocity when the start moves at least this fast [m/s]
