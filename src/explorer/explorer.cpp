@@ -219,7 +219,7 @@ struct Explorer::Impl {
   /// Appends a brake to rest (min-snap, straight along the current motion) within one
   /// Peacock step length; false when no such stop exists.
   bool appendBrake(Trajectory& t) const {
-    const FlatState end = t.sample(t.endTime());
+    const FlatState end = t.endState();  // exactly what concatenate() compares the brake with
     if (atRest(end)) return true;
     const BrakingResult b = planBraking(end, options.trajectory_length, braking);
     if (b.status != BrakingStatus::Ok) return false;

@@ -27,7 +27,7 @@ bool exactlyAtRest(const FlatState& s) {
 /// moves by far less than the 1 mm margin of clearanceRadius, so it stays inside the balls
 /// already checked there.
 bool settle(Trajectory& t) {
-  const FlatState end = t.sample(t.endTime());
+  const FlatState end = t.endState();  // exactly what append() compares the settle with
   if (exactlyAtRest(end)) return true;
   // Anything more than rounding is not a stop: the caller treats the candidate as failed.
   if (std::max({end.v_W.norm(), end.a_W.norm(), end.j_W.norm()}) >= 1e-4) return false;
@@ -213,7 +213,7 @@ GraphFlight planGraphFlight(const MapView& map, const PoseGraph& graph, const Fl
     }
     prefix = b.trajectory;
     if (!settle(prefix)) return flight;
-    rest = prefix.sample(prefix.endTime());
+    rest = prefix.endState();
     rest.v_W.setZero();
     rest.a_W.setZero();
     rest.j_W.setZero();

@@ -195,6 +195,20 @@ FlatState Trajectory::sample(double t) const {
   return s;
 }
 
+FlatState Trajectory::endState() const {
+  detail::require(!empty(), "Trajectory::endState on an empty trajectory");
+  const TrajectoryPiece& p = pieces_.back();
+  const double T = p.position_W.duration();
+  FlatState s;
+  s.p_W = p.position_W.evaluate(T, 0);
+  s.v_W = p.position_W.evaluate(T, 1);
+  s.a_W = p.position_W.evaluate(T, 2);
+  s.j_W = p.position_W.evaluate(T, 3);
+  s.yaw = yawAt(p, T, &s.yaw_rate);
+  s.time = endTime();
+  return s;
+}
+
 PathSamples Trajectory::samplePoints(double spacing) const {
   detail::requirePositive(spacing, "Trajectory::samplePoints spacing");
   PathSamples out;

@@ -122,3 +122,40 @@ TEST_CASE("A hover turn reaches its yaw the short way within the yaw-rate limit"
   CHECK(peak == Approx(0.5).epsilon(1e-3));
   CHECK(turn.sample(turn.endTime()).yaw == Approx(-3.0).margin(1e-12));
 }
+
+TEST_CASE("endState is the last piece's exact end, so a continuation planned from it can be appended",
+          "[traj][trajectory]") {
+  // Short pieces with a large snap late in a run: (t0 + T) - t0 need not round back to T, and
+  // sample(endTime()) then reads the jerk an instant early, off by more than append's 1e-6
+  // tolerance (a settle planned from it threw "Trajectory::append: jerk jumps" out of
+  // Explorer::plan in a small_maze run at t ~ 500 s). endState() evaluates at T itself.
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0), start(100.0, 900.0), len(1e-4, 2e-3);
+  int sample_off = 0;  // how often sample(endTime()) missed the exact end (the hazard is real)
+  for (int trial = 0; trial < 200; ++trial) {
+    BoundaryState<3> a = BoundaryState<3>::Zero(), b = BoundaryState<3>::Zero();
+    for (int c = 0; c < 3; ++c) {
+      a(0, c) = 10.0 * u(rng);
+      b(0, c) = a(0, c) + 1e-4 * u(rng);
+      b(3, c) = 1e-3 * u(rng);  // jerk left at the end (a near-rest state)
+    }
+    const auto seg = real::minSnapSegment<3>(a, b, len(rng));
+    real::Trajectory t(seg, real::YawPlan::followVelocity(0.0), start(rng));
+    const real::FlatState end = t.endState();
+    const double T = seg.duration();
+    CHECK(end.p_W == seg.evaluate(T, 0));
+    CHECK(end.v_W == seg.evaluate(T, 1));
+    CHECK(end.a_W == seg.evaluate(T, 2));
+    CHECK(end.j_W == seg.evaluate(T, 3));
+    CHECK(end.time == t.endTime());
+    if (t.sample(t.endTime()).j_W != end.j_W) ++sample_off;
+    // A continuation from that state (here: to rest in 0.1 s) appends without a jump.
+    BoundaryState<3> from;
+    from << end.p_W.transpose(), end.v_W.transpose(), end.a_W.transpose(), end.j_W.transpose();
+    BoundaryState<3> rest = BoundaryState<3>::Zero();
+    rest.row(0) = end.p_W.transpose();
+    CHECK_NOTHROW(t.append(real::minSnapSegment<3>(from, rest, 0.1), real::YawPlan::followVelocity(0.0)));
+  }
+  CHECK(sample_off > 0);
+  REQUIRE_THROWS_WITH(real::Trajectory(1.0).endState(), Catch::Contains("endState on an empty trajectory"));
+}

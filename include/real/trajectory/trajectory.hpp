@@ -120,6 +120,11 @@ class Trajectory {
   /// The flat state at absolute time t (clamped to [startTime(), endTime()], see above).
   /// Throws real::Error when the trajectory is empty or t is not finite.
   FlatState sample(double t) const;
+  /// The last piece's own end state (at local time = its duration), time endTime(). Unlike
+  /// sample(endTime()), whose (t0 + T) - t0 need not round back to T, this is exactly the
+  /// state append() compares a continuation with: plan a brake or a settle from it.
+  /// Throws real::Error when the trajectory is empty.
+  FlatState endState() const;
 
   /// Sample points at most `spacing` [m] apart along the whole trajectory.
   PathSamples samplePoints(double spacing) const;
