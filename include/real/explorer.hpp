@@ -84,6 +84,11 @@ struct ExplorerDiagnostics {
   std::string last_reason;      ///< one sentence on the last mode change
 };
 
+/// Where the host's estimator now puts a body pose T_WB it reported at host time `time`
+/// (before its latest correction), e.g. moved rigidly with the keyframe taken just before
+/// `time`. Explorer::correctPoses uses it to carry the map along (MapReanchorOptions).
+using PastPoseCorrection = std::function<Eigen::Isometry3d(double time, const Eigen::Isometry3d& T_WB)>;
+
 /// REAL's flowchart (Fig. 2) as one embeddable object: it owns the map, the frontier and its
 /// clusters, the Peacock bank, the local planner, the pose graph, the global planner and the
 /// loop-closing selection.
@@ -120,11 +125,15 @@ class Explorer {
   const Trajectory& trajectory() const;
 
   /// The host's estimator corrected past poses (e.g. its own loop closure): moves the graph's
-  /// nodes and re-checks their edges, and (if options().reanchor.enabled) rebuilds the map with every
-  /// frame carried by the node it was filed under, so the map follows the correction. The next
-  /// plan() replans from the state it is given. Throws real::Error, nothing changed, on an
-  /// unknown node index or a non-finite pose.
-  void correctPoses(const std::vector<NodePoseCorrection>& corrections);
+  /// nodes to `corrections` and re-checks their edges. With `past` (and options().reanchor
+  /// enabled, the default) the map follows too: every frame is filed under a map anchor, the
+  /// body pose where a stretch of frames began (a new one every reanchor.anchor_spacing or
+  /// anchor_yaw, like a VIO keyframe); each anchor is moved to past(its time, its pose) and the
+  /// map is rebuilt with every frame carried by its anchor. Without `past` the map stays as it
+  /// is. The next plan() replans from the state it is given. Throws real::Error, nothing
+  /// changed, on an unknown node index, a non-finite pose, or a non-finite or non-rigid pose
+  /// returned by `past`.
+  void correctPoses(const std::vector<NodePoseCorrection>& corrections, const PastPoseCorrection& past = {});
 
   /// Optional log callback (the library never prints).
   void setLogCallback(std::function<void(const std::string&)> log);

@@ -132,15 +132,18 @@ struct Explorer::Impl {
     if (log) log(s);
   }
 
-  Eigen::Isometry3d cameraPose(const FlatState& s) const {
+  static Eigen::Isometry3d bodyPose(const FlatState& s) {
     Eigen::Isometry3d T_WB = Eigen::Isometry3d::Identity();
     T_WB.linear() = Eigen::AngleAxisd(s.yaw, Vec3::UnitZ()).toRotationMatrix();
     T_WB.translation() = s.p_W;
-    return T_WB * options.T_BC;
+    return T_WB;
   }
 
-  void afterInsert(const InsertResult& inserted, double time, std::chrono::steady_clock::time_point t0) {
-    recordForReanchoring(inserted);
+  Eigen::Isometry3d cameraPose(const FlatState& s) const { return bodyPose(s) * options.T_BC; }
+
+  void afterInsert(const InsertResult& inserted, const Eigen::Isometry3d& T_WB, double time,
+                   std::chrono::steady_clock::time_point t0) {
+    recordForReanchoring(inserted, T_WB, time);
     diag.integrate_ms = msSince(t0);
     const auto t1 = std::chrono::steady_clock::now();
     const FrontierUpdate update = frontier.update(inserted.changed);
@@ -154,31 +157,54 @@ struct Explorer::Impl {
     last_integrate_time = time;
   }
 
-  static Eigen::Isometry3d nodePose(const PoseNode& n) {
-    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-    T.linear() = Eigen::AngleAxisd(n.yaw, Vec3::UnitZ()).toRotationMatrix();
-    T.translation() = n.p_W;
-    return T;
+  /// A map anchor (MapReanchorOptions): the body pose T_WB, as the host's estimator now puts
+  /// it, at which the frames filed under it began, and the host time it was reported at.
+  struct MapAnchor {
+    double time = 0.0;
+    Eigen::Isometry3d T_WB = Eigen::Isometry3d::Identity();
+  };
+  std::vector<MapAnchor> anchors;
+
+  static double yawOf(const Eigen::Isometry3d& T) { return std::atan2(T.linear()(1, 0), T.linear()(0, 0)); }
+
+  /// Files a frame's updates, taken with the body at T_WB at `time`, under the current map
+  /// anchor; a new anchor starts once the body is anchor_spacing or anchor_yaw away from it.
+  void recordForReanchoring(const InsertResult& inserted, const Eigen::Isometry3d& T_WB, double time) {
+    if (!options.reanchor.enabled) return;
+    const bool fresh =
+        anchors.empty() ||
+        (anchors.back().T_WB.translation() - T_WB.translation()).norm() >= options.reanchor.anchor_spacing ||
+        std::abs(wrapAngle(yawOf(T_WB) - yawOf(anchors.back().T_WB))) >= options.reanchor.anchor_yaw;
+    if (fresh) anchors.push_back(MapAnchor{time, T_WB});
+    submaps.record(inserted, anchors.size() - 1, anchors.back().T_WB);
   }
 
-  /// Files a frame's updates under the node the vehicle last passed (fixed in W before the
-  /// first node), so a later pose correction can carry them along (MapReanchorOptions).
-  void recordForReanchoring(const InsertResult& inserted) {
-    if (!options.reanchor.enabled) return;
-    if (graph.empty()) {
-      submaps.record(inserted, std::nullopt, Eigen::Isometry3d::Identity());
-    } else {
-      const std::size_t k = graph.size() - 1;
-      submaps.record(inserted, k, nodePose(graph.node(k)));
+  /// The host moved its past poses: where `past` puts every map anchor (empty when the map is
+  /// not re-anchored). Throws real::Error on a non-finite or non-rigid result.
+  std::vector<Eigen::Isometry3d> movedAnchors(const PastPoseCorrection& past) const {
+    std::vector<Eigen::Isometry3d> moved;
+    if (!options.reanchor.enabled || !past) return moved;
+    moved.reserve(anchors.size());
+    for (const MapAnchor& a : anchors) {
+      moved.push_back(past(a.time, a.T_WB));
+      const Eigen::Isometry3d& T = moved.back();
+      detail::require(T.matrix().allFinite(), "Explorer.correctPoses past-pose correction returned a non-finite pose for time " +
+                                                  detail::toString(a.time));
+      detail::require((T.linear().transpose() * T.linear() - Eigen::Matrix3d::Identity()).norm() < 1e-6,
+                      "Explorer.correctPoses past-pose correction returned a non-rigid pose for time " +
+                          detail::toString(a.time));
     }
+    return moved;
   }
 
-  /// After the graph's nodes moved: rebuilds the map with every submap carried by its node,
-  /// when that moves some voxel by at least min_shift, and updates the frontier and clusters.
-  void reanchorMap() {
-    if (!options.reanchor.enabled) return;
+  /// Moves the anchors to `moved` and rebuilds the map with every submap carried by its anchor,
+  /// when that moves some voxel by at least min_shift, then updates the frontier and clusters
+  /// (their changes reach the graph's edge checks at the next plan()).
+  void reanchorMap(const std::vector<Eigen::Isometry3d>& moved) {
+    if (moved.empty() || moved.size() != anchors.size()) return;
+    for (std::size_t k = 0; k < anchors.size(); ++k) anchors[k].T_WB = moved[k];
     submaps.close();
-    const auto anchor_pose = [this](std::size_t k) { return nodePose(graph.node(k)); };
+    const auto anchor_pose = [this](std::size_t k) { return anchors[k].T_WB; };
     const double shift = submaps.maxShift(anchor_pose);
     if (shift < options.reanchor.min_shift) return;
     const auto t0 = std::chrono::steady_clock::now();
@@ -264,7 +290,7 @@ struct Explorer::Impl {
     const double r0 = options.startup.free_radius.value_or(2.0 * options.vehicle_radius);
     if (r0 > 0.0) {
       const InsertResult declared = map.setFreeSphere(s.p_W, r0);
-      recordForReanchoring(declared);
+      recordForReanchoring(declared, bodyPose(s), s.time);
       const FrontierUpdate update = frontier.update(declared.changed);
       for (const VoxelIndex& v : update.F_new) f_new_since_plan.push_back(map.centerOf(v));
       clusters.update(update);
@@ -719,22 +745,23 @@ void Explorer::integrate(const DepthImage& image, const Eigen::Isometry3d& T_WC,
   impl_->requireTime(time, impl_->last_integrate_time, "Explorer.integrate");
   const auto t0 = std::chrono::steady_clock::now();
   const InsertResult inserted = impl_->map.insertDepthImage(image, impl_->options.camera, T_WC);
-  impl_->afterInsert(inserted, time, t0);
+  impl_->afterInsert(inserted, T_WC * impl_->options.T_BC.inverse(), time, t0);
 }
 
 void Explorer::integrate(const std::vector<Vec3>& points_W, const Vec3& o_W, double time) {
   impl_->requireTime(time, impl_->last_integrate_time, "Explorer.integrate");
   const auto t0 = std::chrono::steady_clock::now();
   const InsertResult inserted = impl_->map.insertPointCloud(points_W, o_W);
-  impl_->afterInsert(inserted, time, t0);
+  impl_->afterInsert(inserted, Eigen::Isometry3d(Eigen::Translation3d(o_W)), time, t0);
 }
 
 PlanResult Explorer::plan(const FlatState& state) { return impl_->plan(state); }
 const Trajectory& Explorer::trajectory() const { return impl_->trajectory; }
 
-void Explorer::correctPoses(const std::vector<NodePoseCorrection>& corrections) {
+void Explorer::correctPoses(const std::vector<NodePoseCorrection>& corrections, const PastPoseCorrection& past) {
+  const std::vector<Eigen::Isometry3d> moved = impl_->movedAnchors(past);  // validated first
   impl_->graph.updateNodePoses(impl_->map, corrections);
-  impl_->reanchorMap();
+  impl_->reanchorMap(moved);
   impl_->pending_discontinuity = true;
 }
 

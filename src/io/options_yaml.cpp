@@ -39,6 +39,8 @@ void visitFields(ExplorerOptions& o, CameraFields& cam, F&& f) {
   visitMap("map.", o.map, f);
   f("reanchor.enabled", o.reanchor.enabled);
   f("reanchor.min_shift", o.reanchor.min_shift);
+  f("reanchor.anchor_spacing", o.reanchor.anchor_spacing);
+  f("reanchor.anchor_yaw", o.reanchor.anchor_yaw);
   f("clusters.max_radius", o.clusters.max_radius);
   f("peacock.pitch_samples", o.peacock.pitch_samples);
   f("peacock.pitch_spread", o.peacock.pitch_spread);

@@ -24,6 +24,8 @@ bool isIdentity(const Eigen::Isometry3d& D) {
 void MapReanchorOptions::validate() const {
   detail::requireFinite(min_shift, "MapReanchorOptions.min_shift");
   detail::requireNonNegative(min_shift, "MapReanchorOptions.min_shift");
+  detail::requirePositive(anchor_spacing, "MapReanchorOptions.anchor_spacing");
+  detail::requirePositive(anchor_yaw, "MapReanchorOptions.anchor_yaw");
 }
 
 AnchoredSubmaps::AnchoredSubmaps(const OccupancyMap& map) : map_(&map) {

@@ -1,3 +1,4 @@
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 
@@ -44,7 +45,8 @@ class ExplorerAgent final : public Agent {
   const Trajectory& trajectory() const override { return explorer_.trajectory(); }
 
   /// Moves every graph node with the keyframe it was made after (nodes carry the sim time
-  /// they were made at), through the Explorer's pose-correction hook, as a host would.
+  /// they were made at), through the Explorer's pose-correction hook, as a host would, and
+  /// tells it how to move any past body pose (the map's anchors) the same way.
   void correctPoses(const PoseUpdate& update) override {
     const PoseGraph& g = explorer_.graph();
     std::vector<NodePoseCorrection> corrections;
@@ -53,7 +55,17 @@ class ExplorerAgent final : public Agent {
       const Pose4 after = correctPastPose(update, n.time, Pose4{n.p_W, n.yaw});
       corrections.push_back(NodePoseCorrection{k, after.p_W, after.yaw});
     }
-    explorer_.correctPoses(corrections);
+    const PastPoseCorrection past = [&update](double time, const Eigen::Isometry3d& T_WB) {
+      const double yaw = std::atan2(T_WB.linear()(1, 0), T_WB.linear()(0, 0));
+      const Pose4 before{T_WB.translation(), yaw};
+      const Pose4 after = correctPastPose(update, time, before);
+      // The correction is a rigid motion about z: apply it to the full pose (roll and pitch kept).
+      Eigen::Isometry3d D = Eigen::Isometry3d::Identity();
+      D.linear() = Eigen::AngleAxisd(after.yaw - before.yaw, Vec3::UnitZ()).toRotationMatrix();
+      D.translation() = after.p_W - D.linear() * before.p_W;
+      return D * T_WB;
+    };
+    explorer_.correctPoses(corrections, past);
   }
   const MapView& map() const override { return explorer_.map(); }
   void saveMap(const std::string& path) const override { explorer_.map().save(path); }

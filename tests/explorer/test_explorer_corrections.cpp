@@ -41,13 +41,19 @@ real::Explorer explorerWithWall(bool reanchor) {
 
 real::NodePoseCorrection shifted(double dx) { return {0, Vec3(2.07 + dx, 4.53, 1.46), 0.0}; }
 
+/// The host's past-pose correction for a drift of dx in +x found by a loop closure: every past
+/// pose moves by dx.
+real::PastPoseCorrection pastShift(double dx) {
+  return [dx](double, const Eigen::Isometry3d& T_WB) { return Eigen::Translation3d(dx, 0.0, 0.0) * T_WB; };
+}
+
 }  // namespace
 
-TEST_CASE("A pose correction carries the map with the graph node its frames were filed under",
+TEST_CASE("A pose correction carries the map with the anchor its frames were filed under",
           "[explorer][reanchor]") {
   real::Explorer explorer = explorerWithWall(true);
-  // The estimator finds node 0 was 0.6 m (two voxels) further in +x: so was the wall.
-  explorer.correctPoses({shifted(0.6)});
+  // The estimator finds the vehicle was 0.6 m (two voxels) further in +x: so was the wall.
+  explorer.correctPoses({shifted(0.6)}, pastShift(0.6));
   CHECK(explorer.graph().node(0).p_W.x() == Approx(2.67));
   CHECK(explorer.diagnostics().reanchors == 1);
   CHECK(explorer.map().occupancyAt(Vec3(6.67, 4.5, 1.5)) == Occupancy::Occupied);
@@ -65,33 +71,50 @@ TEST_CASE("A pose correction carries the map with the graph node its frames were
 
 TEST_CASE("A correction below min_shift is kept and applied with the next one", "[explorer][reanchor]") {
   real::Explorer explorer = explorerWithWall(true);
-  explorer.correctPoses({shifted(0.05)});  // below the default 0.1 m: the map is left alone
+  explorer.correctPoses({shifted(0.05)}, pastShift(0.05));  // below the default 0.1 m: map left alone
   CHECK(explorer.diagnostics().reanchors == 0);
   CHECK(explorer.map().occupancyAt(Vec3(6.07, 4.5, 1.5)) == Occupancy::Occupied);
-  explorer.correctPoses({shifted(0.6)});  // the whole 0.6 m is applied, not 0.55
+  explorer.correctPoses({shifted(0.6)}, pastShift(0.55));  // the whole 0.6 m is applied, not 0.55
   CHECK(explorer.diagnostics().reanchors == 1);
   CHECK(explorer.map().occupancyAt(Vec3(6.67, 4.5, 1.5)) == Occupancy::Occupied);
   CHECK(explorer.map().occupancyAt(Vec3(6.07, 4.5, 1.5)) == Occupancy::Free);
 }
 
-TEST_CASE("With re-anchoring off a correction moves only the graph", "[explorer][reanchor]") {
-  real::Explorer explorer = explorerWithWall(false);
-  const std::size_t known = explorer.map().knownCount();
-  explorer.correctPoses({shifted(0.6)});
-  CHECK(explorer.graph().node(0).p_W.x() == Approx(2.67));
-  CHECK(explorer.diagnostics().reanchors == 0);
-  CHECK(explorer.map().occupancyAt(Vec3(6.07, 4.5, 1.5)) == Occupancy::Occupied);
-  CHECK(explorer.map().knownCount() == known);
+TEST_CASE("With re-anchoring off, or no past-pose correction, a correction moves only the graph",
+          "[explorer][reanchor]") {
+  for (const bool enabled : {false, true}) {
+    INFO("reanchor.enabled " << enabled);
+    real::Explorer explorer = explorerWithWall(enabled);
+    const std::size_t known = explorer.map().knownCount();
+    if (enabled) explorer.correctPoses({shifted(0.6)});  // the host gives no past correction
+    else explorer.correctPoses({shifted(0.6)}, pastShift(0.6));
+    CHECK(explorer.graph().node(0).p_W.x() == Approx(2.67));
+    CHECK(explorer.diagnostics().reanchors == 0);
+    CHECK(explorer.map().occupancyAt(Vec3(6.07, 4.5, 1.5)) == Occupancy::Occupied);
+    CHECK(explorer.map().knownCount() == known);
+  }
 }
 
 TEST_CASE("A bad correction is refused by name and changes neither graph nor map", "[explorer][reanchor]") {
   real::Explorer explorer = explorerWithWall(true);
   const std::size_t known = explorer.map().knownCount();
-  REQUIRE_THROWS_WITH(explorer.correctPoses({shifted(0.6), {7, Vec3(1, 1, 1), 0.0}}),
+  REQUIRE_THROWS_WITH(explorer.correctPoses({shifted(0.6), {7, Vec3(1, 1, 1), 0.0}}, pastShift(0.6)),
                       Catch::Contains("NodePoseCorrection.index"));
   real::NodePoseCorrection nan = shifted(0.6);
   nan.p_W.y() = std::numeric_limits<double>::quiet_NaN();
-  REQUIRE_THROWS_WITH(explorer.correctPoses({nan}), Catch::Contains("NodePoseCorrection.p_W of node 0"));
+  REQUIRE_THROWS_WITH(explorer.correctPoses({nan}, pastShift(0.6)), Catch::Contains("NodePoseCorrection.p_W of node 0"));
+  const real::PastPoseCorrection broken = [](double, const Eigen::Isometry3d& T) {
+    return Eigen::Translation3d(std::numeric_limits<double>::infinity(), 0.0, 0.0) * T;
+  };
+  REQUIRE_THROWS_WITH(explorer.correctPoses({shifted(0.6)}, broken),
+                      Catch::Contains("past-pose correction returned a non-finite pose"));
+  const real::PastPoseCorrection scaling = [](double, const Eigen::Isometry3d& T) {
+    Eigen::Isometry3d S = T;
+    S.linear() *= 1.5;
+    return S;
+  };
+  REQUIRE_THROWS_WITH(explorer.correctPoses({shifted(0.6)}, scaling),
+                      Catch::Contains("past-pose correction returned a non-rigid pose"));
   CHECK(explorer.graph().node(0).p_W.x() == Approx(2.07));
   CHECK(explorer.diagnostics().reanchors == 0);
   CHECK(explorer.map().occupancyAt(Vec3(6.07, 4.5, 1.5)) == Occupancy::Occupied);

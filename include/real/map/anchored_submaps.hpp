@@ -18,11 +18,16 @@ namespace real {
 /// map keeps every frame where it was first integrated; see docs/architecture.md, "Map
 /// re-anchoring").
 struct MapReanchorOptions {
-  /// Re-fuse the map when the host corrects poses (Explorer::correctPoses). Off (the default)
-  /// = the map keeps every frame at the pose it was integrated at, as in the paper. Opt-in for
-  /// now: on the small maze with the simulator's drift it did not raise coverage over 6 seeds
-  /// (docs/architecture.md, "Map re-anchoring", has the numbers).
-  bool enabled = false;
+  /// Re-fuse the map when the host corrects poses and says how (Explorer::correctPoses with a
+  /// PastPoseCorrection). Off = the map keeps every frame at the pose it was integrated at, as
+  /// in the paper. On small_maze with the simulator's drift it raised the mean coverage of six
+  /// seeds from 0.80 to 0.85 (docs/architecture.md, "Map re-anchoring").
+  bool enabled = true;
+  /// [m] a new map anchor once the body is this far from the current one (the simulator's
+  /// keyframe distance: frames under one anchor move together).
+  double anchor_spacing = 1.0;
+  /// [rad] ... or has turned this much from it (the simulator's keyframe yaw, 20 deg).
+  double anchor_yaw = 0.35;
   /// [m] a correction is applied to the map only when it moves some recorded voxel by at least
   /// this much; smaller ones are kept (not lost) and applied with the next larger one. A third
   /// of the default 0.3 m voxel: a smaller shift changes almost no voxel's label.
@@ -33,8 +38,9 @@ struct MapReanchorOptions {
 };
 
 /// The map's updates, grouped by anchor: each frame's log-odds updates (hit or miss, per voxel,
-/// section III.B) are recorded in a submap tied to an anchor pose T_WA (the pose-graph node the
-/// vehicle last passed) as the anchor stood when the frame was integrated. When an estimator
+/// section III.B) are recorded in a submap tied to an anchor pose T_WA (the Explorer's map
+/// anchor: the body pose where a stretch of frames began) as the anchor stood when the frame
+/// was integrated. When an estimator
 /// later moves anchors (a loop closure), fuse() rebuilds the whole map's log-odds with every
 /// submap carried rigidly by its anchor's motion T_WA_now * T_WA_then^-1, so walls seen before
 /// and after the correction land in the same voxels again.
