@@ -759,9 +759,19 @@ PlanResult Explorer::plan(const FlatState& state) { return impl_->plan(state); }
 const Trajectory& Explorer::trajectory() const { return impl_->trajectory; }
 
 void Explorer::correctPoses(const std::vector<NodePoseCorrection>& corrections, const PastPoseCorrection& past) {
-  const std::vector<Eigen::Isometry3d> moved = impl_->movedAnchors(past);  // validated first
-  impl_->graph.updateNodePoses(impl_->map, corrections);
+  // Everything is validated before anything changes; then the map is re-fused first, so that
+  // the graph's edges are re-checked (and moved nodes re-joined) against the corrected map
+  // rather than against the map the correction is about to replace.
+  const std::vector<Eigen::Isometry3d> moved = impl_->movedAnchors(past);
+  for (const NodePoseCorrection& c : corrections) {
+    detail::require(c.index < impl_->graph.size(), "NodePoseCorrection.index " + std::to_string(c.index) +
+                                                       " is not a node (the graph has " +
+                                                       std::to_string(impl_->graph.size()) + ")");
+    detail::requireFinite(c.p_W, "NodePoseCorrection.p_W of node " + std::to_string(c.index));
+    detail::requireFinite(c.yaw, "NodePoseCorrection.yaw of node " + std::to_string(c.index));
+  }
   impl_->reanchorMap(moved);
+  impl_->graph.updateNodePoses(impl_->map, corrections);
   impl_->pending_discontinuity = true;
 }
 
