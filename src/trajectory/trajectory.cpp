@@ -10,6 +10,16 @@ namespace real {
 
 namespace {
 
+/// Position and its derivatives up to jerk of `piece` at local time t_local (yaw and time unset).
+FlatState positionState(const TrajectoryPiece& piece, double t_local) {
+  FlatState s;
+  s.p_W = piece.position_W.evaluate(t_local, 0);
+  s.v_W = piece.position_W.evaluate(t_local, 1);
+  s.a_W = piece.position_W.evaluate(t_local, 2);
+  s.j_W = piece.position_W.evaluate(t_local, 3);
+  return s;
+}
+
 /// Heading of the horizontal velocity at local time t, when the piece moves fast enough there.
 bool velocityHeading(const PolynomialSegment<3>& p, double t, double* yaw) {
   const Vec3 v = p.evaluate(t, 1);
@@ -185,11 +195,7 @@ FlatState Trajectory::sample(double t) const {
                              [](double x, const TrajectoryPiece& p) { return x < p.start_time; });
   const TrajectoryPiece& p = (it == pieces_.begin()) ? pieces_.front() : *std::prev(it);
   const double tl = std::clamp(tc - p.start_time, 0.0, p.position_W.duration());
-  FlatState s;
-  s.p_W = p.position_W.evaluate(tl, 0);
-  s.v_W = p.position_W.evaluate(tl, 1);
-  s.a_W = p.position_W.evaluate(tl, 2);
-  s.j_W = p.position_W.evaluate(tl, 3);
+  FlatState s = positionState(p, tl);
   s.yaw = yawAt(p, tl, &s.yaw_rate);
   s.time = tc;
   return s;
@@ -199,11 +205,7 @@ FlatState Trajectory::endState() const {
   detail::require(!empty(), "Trajectory::endState on an empty trajectory");
   const TrajectoryPiece& p = pieces_.back();
   const double T = p.position_W.duration();
-  FlatState s;
-  s.p_W = p.position_W.evaluate(T, 0);
-  s.v_W = p.position_W.evaluate(T, 1);
-  s.a_W = p.position_W.evaluate(T, 2);
-  s.j_W = p.position_W.evaluate(T, 3);
+  FlatState s = positionState(p, T);
   s.yaw = yawAt(p, T, &s.yaw_rate);
   s.time = endTime();
   return s;
