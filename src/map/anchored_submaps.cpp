@@ -15,6 +15,11 @@ constexpr float kNone = std::numeric_limits<float>::quiet_NaN();
 // OctoMap's log-odds of a probability, in float as OcTree stores it.
 float logOdds(double p) { return static_cast<float>(std::log(p / (1.0 - p))); }
 
+/// Row-major index of `local` (0 <= local < dims) in a box of `dims` voxels.
+std::size_t boxSlot(const VoxelIndex& local, const VoxelIndex& dims) {
+  return (static_cast<std::size_t>(local.z()) * dims.y() + local.y()) * dims.x() + local.x();
+}
+
 bool isIdentity(const Eigen::Isometry3d& D) {
   return D.translation().norm() < 1e-12 && (D.linear() - Eigen::Matrix3d::Identity()).norm() < 1e-12;
 }
@@ -84,7 +89,7 @@ void AnchoredSubmaps::close() {
   s.log_odds.assign(static_cast<std::size_t>(s.dims.prod()), kNone);
   for (const auto& [idx, value] : open_->log_odds) {
     const VoxelIndex l = grid.voxel(idx) - lo;
-    s.log_odds[(static_cast<std::size_t>(l.z()) * s.dims.y() + l.y()) * s.dims.x() + l.x()] = value;
+    s.log_odds[boxSlot(l, s.dims)] = value;
   }
   closed_.push_back(std::move(s));
   open_.reset();
@@ -126,18 +131,16 @@ void AnchoredSubmaps::fuseInto(const Submap& s, const Eigen::Isometry3d& D, std:
   const auto boxIndex = [&](const VoxelIndex& v) -> std::optional<std::size_t> {
     const VoxelIndex l = v - s.lo;
     if ((l.array() < 0).any() || (l.array() >= s.dims.array()).any()) return std::nullopt;
-    return (static_cast<std::size_t>(l.z()) * s.dims.y() + l.y()) * s.dims.x() + l.x();
+    return boxSlot(l, s.dims);
   };
-  const auto fuse = [&](std::size_t target, float value) {
-    float& o = out[target];
-    o = std::isnan(o) ? value : std::clamp(o + value, clamp_min_log_, clamp_max_log_);
-  };
+  // Submap values are already within the clamps, so add()'s rule (unset = 0) is the fusion rule.
+  const auto fuse = [&](std::size_t target, float value) { out[target] = add(out[target], value); };
 
   if (isIdentity(D)) {
     for (int z = 0; z < s.dims.z(); ++z) {
       for (int y = 0; y < s.dims.y(); ++y) {
         for (int x = 0; x < s.dims.x(); ++x) {
-          const float value = s.log_odds[(static_cast<std::size_t>(z) * s.dims.y() + y) * s.dims.x() + x];
+          const float value = s.log_odds[boxSlot(VoxelIndex(x, y, z), s.dims)];
           if (std::isnan(value)) continue;
           const VoxelIndex v = s.lo + VoxelIndex(x, y, z);
           if (grid.contains(v)) fuse(grid.linear(v), value);
@@ -164,10 +167,7 @@ void AnchoredSubmaps::fuseInto(const Submap& s, const Eigen::Isometry3d& D, std:
   if ((b.array() < a.array()).any()) return;
   const VoxelIndex tdims = (b - a).array() + 1;
   scratch.assign(static_cast<std::size_t>(tdims.prod()), kNone);
-  const auto targetSlot = [&](const VoxelIndex& v) {
-    const VoxelIndex l = v - a;
-    return (static_cast<std::size_t>(l.z()) * tdims.y() + l.y()) * tdims.x() + l.x();
-  };
+  const auto targetSlot = [&](const VoxelIndex& v) { return boxSlot(v - a, tdims); };
 
   // Nearest-neighbour pull: every target voxel whose centre comes from inside the box.
   const Eigen::Isometry3d D_inv = D.inverse();
@@ -184,7 +184,7 @@ void AnchoredSubmaps::fuseInto(const Submap& s, const Eigen::Isometry3d& D, std:
   for (int z = 0; z < s.dims.z(); ++z) {
     for (int y = 0; y < s.dims.y(); ++y) {
       for (int x = 0; x < s.dims.x(); ++x) {
-        const float value = s.log_odds[(static_cast<std::size_t>(z) * s.dims.y() + y) * s.dims.x() + x];
+        const float value = s.log_odds[boxSlot(VoxelIndex(x, y, z), s.dims)];
         if (!(value >= occ_log_)) continue;
         const VoxelIndex t = map_->voxelOf(D * map_->centerOf(s.lo + VoxelIndex(x, y, z)));
         if ((t.array() < a.array()).any() || (t.array() > b.array()).any()) continue;
