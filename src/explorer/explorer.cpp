@@ -317,6 +317,16 @@ struct Explorer::Impl {
   }
 
   /// Local exploration (III.E). Falls through to global planning on a trigger.
+  /// The score matrix (III.E) of the bank placed at `s` against the F_new seen since the last
+  /// plan, with "is any F_map cell in the camera's view from `s`?" for the dead-end test.
+  LocalPlanResult scoreLocal(const FlatState& s, const PlacedPeacockBank& placed) const {
+    const Eigen::Isometry3d T_WC = cameraPose(s);
+    const FrontierInViewQuery in_view = [&] {
+      return frontier.inFrustum(options.camera, T_WC, options.camera.max_range, false).any;
+    };
+    return local.plan(map, placed, f_new_since_plan, in_view);
+  }
+
   /// Flies the chosen entry of `lp`, or the best other one whose brake tail is clear too,
   /// skipping first steps whose speed bound exceeds `max_speed` [m/s] (`too_fast` counts them).
   std::optional<PlanResult> flyBestEntry(const FlatState& s, const PlacedPeacockBank& placed,
@@ -354,11 +364,7 @@ struct Explorer::Impl {
   PlanResult planLocal(const FlatState& s, Trigger why) {
     const auto t0 = std::chrono::steady_clock::now();
     const PlacedPeacockBank placed = bank.placeFrom(s);
-    const Eigen::Isometry3d T_WC = cameraPose(s);
-    const FrontierInViewQuery in_view = [&] {
-      return frontier.inFrustum(options.camera, T_WC, options.camera.max_range, false).any;
-    };
-    const LocalPlanResult lp = local.plan(map, placed, f_new_since_plan, in_view);
+    const LocalPlanResult lp = scoreLocal(s, placed);
     diag.local_ms = msSince(t0);
     if (auto r = flyBestEntry(s, placed, lp, why, std::numeric_limits<double>::infinity())) return *r;
     if (log) {
@@ -660,11 +666,7 @@ struct Explorer::Impl {
       // Without any clear entry the local planner's fallbacks run as before (escape, turn, new
       // global plan).
       const PlacedPeacockBank placed = bank.placeFrom(s);
-      const Eigen::Isometry3d T_WC = cameraPose(s);
-      const FrontierInViewQuery in_view = [&] {
-        return frontier.inFrustum(options.camera, T_WC, options.camera.max_range, false).any;
-      };
-      const LocalPlanResult lp = local.plan(map, placed, f_new_since_plan, in_view);
+      const LocalPlanResult lp = scoreLocal(s, placed);
       int too_fast = 0;
       const double limit = kAbortSpeedRatio * options.v_max;
       if (auto r = flyBestEntry(s, placed, lp, Trigger::NewFrontier, limit, &too_fast)) return *r;
@@ -763,13 +765,7 @@ void Explorer::correctPoses(const std::vector<NodePoseCorrection>& corrections, 
   // the graph's edges are re-checked (and moved nodes re-joined) against the corrected map
   // rather than against the map the correction is about to replace.
   const std::vector<Eigen::Isometry3d> moved = impl_->movedAnchors(past);
-  for (const NodePoseCorrection& c : corrections) {
-    detail::require(c.index < impl_->graph.size(), "NodePoseCorrection.index " + std::to_string(c.index) +
-                                                       " is not a node (the graph has " +
-                                                       std::to_string(impl_->graph.size()) + ")");
-    detail::requireFinite(c.p_W, "NodePoseCorrection.p_W of node " + std::to_string(c.index));
-    detail::requireFinite(c.yaw, "NodePoseCorrection.yaw of node " + std::to_string(c.index));
-  }
+  impl_->graph.validateCorrections(corrections);
   impl_->reanchorMap(moved);
   impl_->graph.updateNodePoses(impl_->map, corrections);
   impl_->pending_discontinuity = true;

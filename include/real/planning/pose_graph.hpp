@@ -193,16 +193,22 @@ class PoseGraph {
     return result;
   }
 
-  /// Moves nodes to the poses the host's estimator corrected, then re-checks every edge of a
-  /// moved node (length <= r_max and clear), removes the invalid ones and joins moved nodes to
-  /// nodes that came within reach. All corrections are validated before anything changes.
-  GraphUpdateResult updateNodePoses(const MapView& map,
-                                    const std::vector<NodePoseCorrection>& corrections) {
+  /// Throws real::Error naming the first correction with an unknown node index or a
+  /// non-finite pose (what updateNodePoses checks before it changes anything).
+  void validateCorrections(const std::vector<NodePoseCorrection>& corrections) const {
     for (const NodePoseCorrection& c : corrections) {
       requireNode(c.index, "NodePoseCorrection.index");
       detail::requireFinite(c.p_W, "NodePoseCorrection.p_W of node " + std::to_string(c.index));
       detail::requireFinite(c.yaw, "NodePoseCorrection.yaw of node " + std::to_string(c.index));
     }
+  }
+
+  /// Moves nodes to the poses the host's estimator corrected, then re-checks every edge of a
+  /// moved node (length <= r_max and clear), removes the invalid ones and joins moved nodes to
+  /// nodes that came within reach. All corrections are validated before anything changes.
+  GraphUpdateResult updateNodePoses(const MapView& map,
+                                    const std::vector<NodePoseCorrection>& corrections) {
+    validateCorrections(corrections);
     std::vector<std::size_t> moved;
     for (const NodePoseCorrection& c : corrections) {
       PoseNode& n = nodes_[c.index];
