@@ -682,10 +682,32 @@ struct Explorer::Impl {
     return result(PlanStatus::Unchanged, Trigger::None);
   }
 
+  /// Feeds the pose graph (III.C, nodes at regular intervals of travel) the path flown since the
+  /// last plan, not only the positions at plan time. Plans come one Peacock step (l_traj, 2.5 m
+  /// by default) apart, and nodes that far apart on a curve round a wall end are joined by a
+  /// chord that cuts the corner: the graph then lost the very route the vehicle had flown
+  /// (small_maze seed 1 ended "complete" with 22 clusters behind such a gap). The flown
+  /// trajectory was checked clear when it was planned, so its samples are valid node positions.
+  /// Only while on track: otherwise the trajectory is not where the vehicle went.
+  std::optional<std::size_t> observeFlown(const FlatState& s, bool on_track, double since) {
+    std::optional<std::size_t> node;
+    if (on_track && !trajectory.empty()) {
+      // A quarter of the node spacing per sample at up to 1.1 v_max keeps every node within
+      // 0.28 node spacings of where observing the continuous path would put it.
+      const double step = 0.25 * options.graph.node_spacing / options.v_max;
+      for (double t = std::max(since, trajectory.startTime()) + step; t < s.time - 1e-9; t += step) {
+        if (const auto k = graph.observe(map, trajectory.sample(t))) node = k;
+      }
+    }
+    if (const auto k = graph.observe(map, s)) node = k;
+    return node;
+  }
+
   PlanResult plan(const FlatState& s) {
     s.validate("Explorer.plan state");
     requireTime(s.time, last_plan_time, "Explorer.plan state");
     const auto t0 = std::chrono::steady_clock::now();
+    const double previous_plan_time = last_plan_time;
     last_plan_time = s.time;
     PlanResult r;
     if (!started) {
@@ -700,7 +722,7 @@ struct Explorer::Impl {
                             !pending_discontinuity;
       pending_discontinuity = false;
       std::optional<std::size_t> node;
-      if (mode == ExplorerMode::Local) node = graph.observe(map, s);
+      if (mode == ExplorerMode::Local) node = observeFlown(s, on_track, previous_plan_time);
       if (mode == ExplorerMode::Finished) {
         r = result(PlanStatus::Finished, Trigger::None);
       } else if (!on_track) {
