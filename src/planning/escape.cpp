@@ -63,7 +63,9 @@ EscapeResult planEscape(const MapView& map, const FlatState& state, double radiu
     Vec3 best_goal = p;
     for (const Vec3& d : directions) {
       const Vec3 goal = p + length * d;
-      if (!map.isSphereFree(goal, radius)) continue;
+      // 1 mm beyond the radius, as clearanceRadius: the move ends at the goal up to rounding,
+      // and a goal exactly at the radius from a voxel face would end a rounding error inside.
+      if (!map.isSphereFree(goal, radius + 1e-3)) continue;
       if (!map.isCapsuleFree(p, goal, keep)) continue;
       const double c = clearanceAt(map, goal, radius + options.max_distance);
       if (c > best_clearance) {
