@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -76,57 +77,61 @@ constexpr double kGentleTurn = M_PI / 3;
 
 TEST_CASE("Global flights round a corner are refined, clear and join the flight continuously",
           "[explorer][flight]") {
-  // An L of two 3.5 m wide, 14 m long arms. The vehicle starts in arm B facing the corner and
-  // does not turn in place, so arm B behind it stays unknown: it explores round the corner to
-  // the end of arm A, and the way back to the frontier behind its start turns the corner.
-  const ToyWorld world{real::Aabb{Vec3(0, 0, 0), Vec3(14, 14, 3)}, {Box{Vec3(0, 3.5, 0), Vec3(10.5, 14, 3)}}};
-  real::ExplorerOptions o = optionsFor(world.room);
-  o.startup.spin_angle = 0.0;
-  real::Explorer explorer(o);
-  std::vector<std::string> log;
-  explorer.setLogCallback([&](const std::string& s) { log.push_back(s); });
-  ToyHost host{world, explorer};
+  // An L of two 14 m long arms. The vehicle starts in arm B facing the corner and does not turn
+  // in place, so arm B behind it stays unknown: it explores round the corner to the end of
+  // arm A, and the way back to the frontier behind its start turns the corner. Whether a graph
+  // path turns the corner, or cuts it on a diagonal the 1 m node spacing offers, depends on the
+  // whole course of the run (a change in the last digits of one polynomial changes it), so the
+  // counts are taken over three arm widths and every flight of every run is checked.
   int global_flights = 0, corner_flights = 0, refined_corner_flights = 0, interior_nodes = 0, fast_nodes = 0;
-  double worst_jump = 0.0, fastest = 0.0;
-  host.on_plan = [&](const PlanRecord& r) {
-    if (r.result.status != PlanStatus::NewTrajectory || r.result.mode != ExplorerMode::Global) return;
-    ++global_flights;
-    // (a) clear with the vehicle radius in the map it was planned on (occupied and unknown).
-    CHECK(blockedSamples(explorer.map(), r.trajectory, o.vehicle_radius) == 0);
-    // (b) continuous in p, v, a, j with what was flown (1e-6: rounding of the polynomials).
-    worst_jump = std::max(worst_jump, switchJump(r));
-    double fl = 0.0;
-    for (double s = r.t; s <= r.trajectory.endTime(); s += 0.01) {
-      fl = std::max(fl, r.trajectory.sample(s).v_W.norm());
-    }
-    fastest = std::max(fastest, fl);
-    if (turning(r.result.graph_path_W) > M_PI / 3) {
-      ++corner_flights;
-      // (c) no stop on the way: the vehicle passes the graph nodes where the path turns by less
-      // than kGentleTurn at more than 0.3 v_max (the stop-and-go stand-in stopped at each).
-      // The first node is left out: how fast it is passed depends on the state the flight
-      // starts from (it may have to reverse first).
-      // Refined from the moving state, or (after a brake) from rest on a path re-planned from
-      // the rest point: its nodes are those of graph_path_W that the trajectory passes.
-      const std::string& why = explorer.diagnostics().last_reason;
-      const bool moving = why.find("refined from the current state") != std::string::npos;
-      const bool braked = why.find("refined from rest") != std::string::npos;
-      if (moving || braked) {
-        ++refined_corner_flights;
-        const std::vector<Vec3>& w = r.result.graph_path_W;
-        for (std::size_t i = 2; i + 1 < w.size(); ++i) {
-          const Vec3 in = (w[i] - w[i - 1]).normalized(), out = (w[i + 1] - w[i]).normalized();
-          if (std::acos(std::clamp(in.dot(out), -1.0, 1.0)) > kGentleTurn) continue;
-          const double v = speedAt(r.trajectory, w[i]);
-          if (braked && !std::isfinite(v)) continue;  // not on the re-planned path
-          CHECK(std::isfinite(v));
-          fast_nodes += v > 0.3 * o.v_max ? 1 : 0;
-          ++interior_nodes;
+  double worst_jump = 0.0, fastest = 0.0, min_clearance = std::numeric_limits<double>::infinity();
+  real::ExplorerOptions o = optionsFor(real::Aabb{Vec3(0, 0, 0), Vec3(14, 14, 3)});
+  o.startup.spin_angle = 0.0;
+  for (const double width : {3.2, 3.5, 3.8}) {
+    const ToyWorld world{o.bounds, {Box{Vec3(0, width, 0), Vec3(14 - width, 14, 3)}}};
+    real::Explorer explorer(o);
+    ToyHost host{world, explorer};
+    host.on_plan = [&](const PlanRecord& r) {
+      if (r.result.status != PlanStatus::NewTrajectory || r.result.mode != ExplorerMode::Global) return;
+      ++global_flights;
+      // (a) clear with the vehicle radius in the map it was planned on (occupied and unknown).
+      CHECK(blockedSamples(explorer.map(), r.trajectory, o.vehicle_radius) == 0);
+      // (b) continuous in p, v, a, j with what was flown (1e-6: rounding of the polynomials).
+      worst_jump = std::max(worst_jump, switchJump(r));
+      double fl = 0.0;
+      for (double s = r.t; s <= r.trajectory.endTime(); s += 0.01) {
+        fl = std::max(fl, r.trajectory.sample(s).v_W.norm());
+      }
+      fastest = std::max(fastest, fl);
+      if (turning(r.result.graph_path_W) > M_PI / 3) {
+        ++corner_flights;
+        // (c) no stop on the way: the vehicle passes the graph nodes where the path turns by less
+        // than kGentleTurn at more than 0.3 v_max (the stop-and-go stand-in stopped at each).
+        // The first node is left out: how fast it is passed depends on the state the flight
+        // starts from (it may have to reverse first).
+        // Refined from the moving state, or (after a brake) from rest on a path re-planned from
+        // the rest point: its nodes are those of graph_path_W that the trajectory passes.
+        const std::string& why = explorer.diagnostics().last_reason;
+        const bool moving = why.find("refined from the current state") != std::string::npos;
+        const bool braked = why.find("refined from rest") != std::string::npos;
+        if (moving || braked) {
+          ++refined_corner_flights;
+          const std::vector<Vec3>& w = r.result.graph_path_W;
+          for (std::size_t i = 2; i + 1 < w.size(); ++i) {
+            const Vec3 in = (w[i] - w[i - 1]).normalized(), out = (w[i + 1] - w[i]).normalized();
+            if (std::acos(std::clamp(in.dot(out), -1.0, 1.0)) > kGentleTurn) continue;
+            const double v = speedAt(r.trajectory, w[i]);
+            if (braked && !std::isfinite(v)) continue;  // not on the re-planned path
+            CHECK(std::isfinite(v));
+            fast_nodes += v > 0.3 * o.v_max ? 1 : 0;
+            ++interior_nodes;
+          }
         }
       }
-    }
-  };
-  host.run(restAt(Vec3(12.25, 5.5, 1.5), -M_PI / 2), 500.0);
+    };
+    host.run(restAt(Vec3(14 - width / 2, 5.5, 1.5), -M_PI / 2), 500.0);
+    min_clearance = std::min(min_clearance, host.min_clearance);
+  }
   INFO("global flights " << global_flights << ", round the corner " << corner_flights);
   REQUIRE(corner_flights >= 1);
   CHECK(refined_corner_flights >= 1);
@@ -140,7 +145,7 @@ TEST_CASE("Global flights round a corner are refined, clear and join the flight 
   // The bound planGraphFlight keeps (speed_factor 1.1 on its 32 samples per piece; 1 % more
   // for these denser samples).
   CHECK(fastest <= 1.01 * o.global.flight.speed_factor * o.v_max);
-  CHECK(host.min_clearance >= o.vehicle_radius - 1e-6);
+  CHECK(min_clearance >= o.vehicle_radius - 1e-6);
 }
 
 TEST_CASE("Return home flies back to the start and ends there at rest", "[explorer][flight]") {

@@ -109,3 +109,20 @@ TEST_CASE("Minimum-snap inputs that are not finite are rejected by name", "[traj
   REQUIRE_THROWS_WITH(real::MinSnapBoundaryInverse(std::numeric_limits<double>::infinity()),
                       Catch::Contains("MinSnapBoundaryInverse duration must be > 0"));
 }
+
+TEST_CASE("A millimetre rest-to-rest segment far from the origin ends at rest to rounding", "[traj][minsnap]") {
+  // The leg of a stop-and-go flight that crashed small_maze seed 6 (1.7 mm in 2.5 ms at about
+  // (20, 25, 1.5) m). Its end jerk must be within what Trajectory::append accepts against a
+  // following hover (1e-6 absolute at a rest of 0): solved from absolute positions it was 7e-4.
+  BoundaryState<3> from = BoundaryState<3>::Zero(), to = BoundaryState<3>::Zero();
+  from.row(0) << 20.453, 25.5216, 1.4774;
+  to.row(0) << 20.4527, 25.5208, 1.47594;
+  const double T = 35.0 / 16.0 * (to.row(0) - from.row(0)).norm() / 1.5;
+  const real::PolynomialSegment<3> seg = real::minSnapSegment<3>(from, to, T);
+  for (int d = 1; d < 4; ++d) {
+    CHECK(seg.evaluate(0.0, d).norm() <= 1e-6);
+    CHECK(seg.evaluate(T, d).norm() <= 1e-6);
+  }
+  CHECK((seg.evaluate(T, 0) - to.row(0).transpose()).norm() <= 1e-12);
+  CHECK((seg.evaluate(0.0, 0) - from.row(0).transpose()).norm() == 0.0);
+}

@@ -70,12 +70,23 @@ class MinSnapBoundaryInverse {
 
   /// The minimum-snap segment from `start` to `end` over this duration. Inputs must be finite
   /// (checked by PolynomialSegment's constructor on the result).
+  ///
+  /// Solved for the displacement from the start position, then shifted back (exact: the
+  /// constant polynomial p0 has coefficients (p0, 0, ..., 0)). The higher coefficients of a short
+  /// segment are differences of entries scaled by T^-k; taken of absolute positions they lost
+  /// the digits of the position itself: a 1.7 mm, 2.5 ms rest-to-rest leg 25 m from the origin
+  /// ended with a jerk of 7e-4 m/s^3 instead of 0, which Trajectory::append refused.
   template <int Dim>
   PolynomialSegment<Dim> solve(const BoundaryState<Dim>& start, const BoundaryState<Dim>& end) const {
     Eigen::Matrix<double, 8, Dim> b;
     b.template topRows<4>() = start;
     b.template bottomRows<4>() = end;
-    return PolynomialSegment<Dim>(inverse_ * b, duration_);
+    const Eigen::Matrix<double, 1, Dim> p0 = start.row(0);
+    b.row(0) -= p0;
+    b.row(4) -= p0;
+    Eigen::Matrix<double, 8, Dim> c = inverse_ * b;
+    c.row(0) += p0;
+    return PolynomialSegment<Dim>(c, duration_);
   }
 
  private:
