@@ -119,6 +119,10 @@ TEST_CASE("The run's metrics agree with its own records and nothing collides", "
   };
   REQUIRE(r.t90_s == firstAt(0.90));
   REQUIRE(r.t95_s == firstAt(0.95));
+  // A voxel labelled right is labelled: the known fraction is never below the coverage, and
+  // the run knows some of the world by its end.
+  for (const TimelineSample& s : r.timeline) CHECK(s.known >= s.coverage);
+  CHECK(r.timeline.back().known > 0.0);
 
   // Every planning call was timed, local or global.
   REQUIRE(!r.local_planning_ms.empty());

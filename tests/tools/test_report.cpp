@@ -177,7 +177,7 @@ TEST_CASE("events.csv quotes free text and splits back", "[tool][report]") {
 }
 
 TEST_CASE("timeline.csv round trip", "[tool][report]") {
-  const std::vector<sim::TimelineSample> s{{0.0, 0.0, 0.0}, {0.5, 0.125, 0.03125}, {1.0, 0.96875, 1.5}};
+  const std::vector<sim::TimelineSample> s{{0.0, 0.0, 0.0, 0.0}, {0.5, 0.125, 0.03125, 0.25}, {1.0, 0.96875, 1.5, 0.984375}};
   const auto dir = test::freshDir("report_timeline");
   writeTimeline(dir / "timeline.csv", s);
   const auto back = readTimeline(dir / "timeline.csv");
@@ -186,6 +186,7 @@ TEST_CASE("timeline.csv round trip", "[tool][report]") {
     CHECK(back[i].t == s[i].t);  // dyadic values with 6 decimals are exact
     CHECK(back[i].coverage == s[i].coverage);
     CHECK(back[i].ape_m == s[i].ape_m);
+    CHECK(back[i].known == s[i].known);
   }
 }
 

@@ -157,7 +157,8 @@ Canvas drawTopdown(const MapView& map, const sim::RunRecord& r) {
 
   // Title, legend, scale bar.
   c.text(f.left, 14, runTitle(r), 3, palette::kText);
-  c.text(f.left, 44, "coverage " + fmt("%.1f %%", 100.0 * r.coverage) + " | " + timeSummary(r) +
+  const std::string known = r.timeline.empty() ? "" : fmt(" (known %.1f %%)", 100.0 * r.timeline.back().known);
+  c.text(f.left, 44, "coverage " + fmt("%.1f %%", 100.0 * r.coverage) + known + " | " + timeSummary(r) +
                          " | path " + fmt("%.0f m", r.path_length_m) + " | " +
                          std::to_string(r.loop_closures) + " loop closures",
          2, palette::kText);
@@ -201,12 +202,14 @@ Canvas drawCoverage(const sim::RunRecord& r) {
   drawAxes(c, cov, "simulated time [s]", "coverage [%]");
   drawAxes(c, ape, "simulated time [s]", "pose error [m]");
 
-  std::vector<Vec2> cov_px, ape_px;
+  std::vector<Vec2> cov_px, known_px, ape_px;
   for (const auto& s : r.timeline) {
     cov_px.push_back(cov.toPixel(s.t, 100.0 * s.coverage));
+    known_px.push_back(cov.toPixel(s.t, 100.0 * s.known));
     ape_px.push_back(ape.toPixel(s.t, s.ape_m));
   }
   const Rgb blue = palette::series()[0], orange = palette::series()[1], grey{110, 110, 110};
+  const Rgb light_blue{150, 190, 230};
   int k = 0;
   for (const auto& [level, t] : {std::pair{90.0, r.t90_s}, std::pair{95.0, r.t95_s}, std::pair{99.0, r.t99_s}}) {
     ++k;
@@ -221,6 +224,7 @@ Canvas drawCoverage(const sim::RunRecord& r) {
     const double px = ape.toPixel(e.t, 0).x();
     c.dashedLine({px, ape.top}, {px, ape.bottom}, 1.5, topdown_colours::kLoopClosure, 4, 4);
   }
+  c.polyline(known_px, 1.5, light_blue);
   c.polyline(cov_px, 2.5, blue);
   c.polyline(ape_px, 2.5, orange);
   if (r.exploration_time_s) {
@@ -228,7 +232,8 @@ Canvas drawCoverage(const sim::RunRecord& r) {
   }
   using M = LegendEntry::Mark;
   drawLegendRow(c, cov.right, cov.top - 16,
-                {{"coverage", blue, M::Line}, {"t90 / t95 / t99", grey, M::Dashed},
+                {{"coverage (labelled right)", blue, M::Line}, {"known (any label)", light_blue, M::Line},
+                 {"t90 / t95 / t99", grey, M::Dashed},
                  {"end of exploration", palette::kText, M::Ring}});
   drawLegendRow(c, ape.right, ape.top - 16,
                 {{"|p_est - p_true| [m]", orange, M::Line}, {"loop closure", topdown_colours::kLoopClosure, M::Dashed}});

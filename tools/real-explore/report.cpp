@@ -269,9 +269,10 @@ void writeEvents(const fs::path& file, const std::vector<sim::RunEvent>& events)
 
 void writeTimeline(const fs::path& file, const std::vector<sim::TimelineSample>& samples) {
   std::ofstream out = openForWriting(file);
-  out << "t,coverage,ape_m\n";
+  out << "t,coverage,ape_m,known\n";
   for (const sim::TimelineSample& s : samples) {
-    out << number(s.t, 6) << ',' << number(s.coverage, 6) << ',' << number(s.ape_m, 6) << '\n';
+    out << number(s.t, 6) << ',' << number(s.coverage, 6) << ',' << number(s.ape_m, 6) << ','
+        << number(s.known, 6) << '\n';
   }
   finish(out, file);
 }
@@ -285,11 +286,11 @@ std::vector<sim::TimelineSample> readTimeline(const fs::path& file) {
     ++n;
     if (n == 1 || line.empty()) continue;  // header
     const auto f = splitCsvLine(line);
-    if (f.size() != 3) {
-      throw Error("'" + file.string() + "' line " + std::to_string(n) + " must be t,coverage,ape_m");
+    if (f.size() != 4) {
+      throw Error("'" + file.string() + "' line " + std::to_string(n) + " must be t,coverage,ape_m,known");
     }
     samples.push_back(sim::TimelineSample{toDouble(f[0], file, n), toDouble(f[1], file, n),
-                                          toDouble(f[2], file, n)});
+                                          toDouble(f[2], file, n), toDouble(f[3], file, n)});
   }
   return samples;
 }

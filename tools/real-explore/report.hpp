@@ -62,7 +62,7 @@ std::vector<sim::TimedPose> readTum(const std::filesystem::path& file);
 
 /// events.csv: header `t,kind,detail,x,y,z`, one row per event; detail quoted when needed.
 void writeEvents(const std::filesystem::path& file, const std::vector<sim::RunEvent>& events);
-/// timeline.csv: header `t,coverage,ape_m`, the samples behind coverage.png and bench's ape.png.
+/// timeline.csv: header `t,coverage,ape_m,known`, the samples behind coverage.png and bench's ape.png.
 void writeTimeline(const std::filesystem::path& file, const std::vector<sim::TimelineSample>& samples);
 std::vector<sim::TimelineSample> readTimeline(const std::filesystem::path& file);
 

@@ -32,6 +32,10 @@ struct TimelineSample {
   double t = 0.0;         ///< [s]
   double coverage = 0.0;  ///< [0, 1] fraction of the explorable volume classified correctly
   double ape_m = 0.0;     ///< [m] |p_est - p_true|
+  /// [0, 1] fraction of the explorable volume the map labels at all, right or wrong
+  /// (Coverage::known_fraction): with drift, what was explored but mapped in the wrong voxel
+  /// is the gap between this and `coverage`.
+  double known = 0.0;
 };
 
 /// The scalar results of one run: what metrics.json reports, less the outcome and the
