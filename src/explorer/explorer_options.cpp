@@ -1,5 +1,9 @@
 #include "real/explorer/explorer_options.hpp"
 
+#include <algorithm>
+
+#include "real/planning/trajectory_check.hpp"
+
 namespace real {
 
 void StartupOptions::validate() const {
@@ -36,7 +40,12 @@ ExplorerOptions ExplorerOptions::resolved() const {
   o.local.vehicle_radius = vehicle_radius;
   o.local.yaw_rate_max = yaw_rate_max;
   o.graph.r_max = max_range;
-  o.graph.vehicle_radius = vehicle_radius;
+  // Graph edges keep the clearance a flown trajectory is checked with (isTrajectoryClear: balls
+  // of clearanceRadius at samples <= 0.1 m apart), not the bare vehicle radius: a stop-and-go
+  // flight along edges clear only by the radius failed that check (and the in-flight re-check)
+  // next to walls, and the Explorer gave up reachable clusters one after another (small_maze
+  // seed 4 ended "complete" with 24 % of the explorable free space unknown).
+  o.graph.vehicle_radius = clearanceRadius(vehicle_radius, std::max(0.1, o.global.flight.refinement.sample_spacing));
   o.global.flight.vehicle_radius = vehicle_radius;
   o.global.flight.yaw_rate_max = yaw_rate_max;
   o.global.flight.refinement.v_max = v_max;

@@ -4,6 +4,8 @@
 
 #include <real/explorer.hpp>
 #include <real/planning/astar.hpp>
+#include <real/planning/graph_flight.hpp>
+#include <real/planning/trajectory_check.hpp>
 
 #include "toy_host.hpp"
 
@@ -84,4 +86,31 @@ TEST_CASE("Local exploration places graph nodes along the flown path at the node
   CHECK(north > 0);
   CHECK(north_reached == north);
   CHECK(host.min_clearance >= options.vehicle_radius - 1e-6);
+}
+
+// A graph path is only worth finding if it can be flown: the last fallback of a graph flight is
+// stop-and-go along the straight edges, handed out only when isTrajectoryClear passes (balls of
+// radius + 0.505 gap + 1 mm at samples). Edges clear by the bare radius failed it next to walls,
+// and the Explorer gave up reachable clusters one by one (small_maze seed 4 ended at 68 % known).
+TEST_CASE("Every pose graph edge can be flown stop-and-go under the flight check", "[explorer][graph]") {
+  const ToyWorld world{real::Aabb{Vec3(0, 0, 0), Vec3(12, 9, 3)}, {Box{Vec3(0, 4.3, 0), Vec3(9, 4.7, 3)}}};
+  real::ExplorerOptions options = real::test::toyOptions(world.room);
+  real::Explorer explorer(options);
+  ToyHost host{world, explorer};
+  host.run(real::test::restAt(Vec3(2, 2, 1.5)), 300.0);
+
+  const real::PoseGraph& graph = explorer.graph();
+  std::size_t edges = 0, flyable = 0;
+  for (std::size_t a = 0; a < graph.size(); ++a) {
+    for (const real::PoseEdge& e : graph.edges(a)) {
+      if (e.to < a) continue;
+      ++edges;
+      const real::Trajectory leg = real::stopAndGoTrajectory(real::test::restAt(graph.node(a).p_W, graph.node(a).yaw),
+                                                             {graph.node(e.to).p_W}, graph.node(e.to).yaw,
+                                                             options.v_max, options.yaw_rate_max);
+      flyable += real::isTrajectoryClear(explorer.map(), leg, options.vehicle_radius) ? 1 : 0;
+    }
+  }
+  REQUIRE(edges >= 50);
+  CHECK(flyable == edges);
 }
