@@ -231,15 +231,30 @@ struct Explorer::Impl {
 
   // ---- building blocks ----------------------------------------------------------------
 
-  /// The Peacock first step (i, j) placed at `s`, followed by a brake to rest along its end
-  /// direction, when the whole of it is clear (a step marked above the bank's speed bound is
-  /// flown too: it is the slowest the bank found, see PeacockOptions).
+  /// The Peacock first step (i, j) placed at `s`, a cruise at its end velocity
+  /// (ExplorerOptions::cruise_after_step) and a brake to rest along its end direction, when
+  /// the whole of it is clear.
   std::optional<Trajectory> localTrajectory(const FlatState& s, const PlacedPeacockBank& placed,
                                             const EntryIndex& e) const {
     Trajectory t = placed.firstStepTrajectory(e.pitch, e.yaw, s.time);
+    appendCruise(t);
     if (!appendBrake(t)) return std::nullopt;
     if (!isTrajectoryClear(map, t, options.vehicle_radius)) return std::nullopt;
     return t;
+  }
+
+  /// Appends options.cruise_after_step [s] of straight flight at the end velocity of `t`, whose
+  /// end has no acceleration or jerk (a Peacock first step's), so p to jerk stay continuous. A
+  /// plan that comes that much after the step's end still starts from (v_max, a = 0, j = 0):
+  /// without it, a host late by one 0.05 s period planned from inside the brake, whose jerk
+  /// is ~16 m/s^3 by then, and the step re-solved from there peaked at 1.58 v_max.
+  void appendCruise(Trajectory& t) const {
+    if (!(options.cruise_after_step > 0.0)) return;
+    const FlatState end = t.endState();
+    PolynomialSegment<3>::Coefficients c = PolynomialSegment<3>::Coefficients::Zero();
+    c.row(0) = end.p_W.transpose();
+    c.row(1) = end.v_W.transpose();
+    t.append(PolynomialSegment<3>(c, options.cruise_after_step), YawPlan::followVelocity(end.yaw));
   }
 
   /// Appends a brake to rest (min-snap, straight along the current motion) within one
@@ -327,7 +342,7 @@ struct Explorer::Impl {
     return local.plan(map, placed, f_new_since_plan, in_view);
   }
 
-  /// Flies the chosen entry of `lp`, or the best other one whose brake tail is clear too,
+  /// Flies the chosen entry of `lp`, or the best other one whose cruise and brake are clear too,
   /// skipping first steps whose speed bound exceeds `max_speed` [m/s] (`too_fast` counts them).
   std::optional<PlanResult> flyBestEntry(const FlatState& s, const PlacedPeacockBank& placed,
                                          const LocalPlanResult& lp, Trigger why, double max_speed,

@@ -58,6 +58,7 @@ void ExplorerOptions::validate() const {
   detail::requirePositive(tracking_tolerance, "ExplorerOptions.tracking_tolerance");
   detail::require(replan_fraction > 0.0 && replan_fraction <= 1.0,
                   "ExplorerOptions.replan_fraction must be in (0, 1], got " + detail::toString(replan_fraction));
+  detail::requireNonNegative(cruise_after_step, "ExplorerOptions.cruise_after_step");
   detail::requirePositive(global_check_period, "ExplorerOptions.global_check_period");
   detail::require(abort_new_frontier >= 1, "ExplorerOptions.abort_new_frontier must be >= 1, got " +
                                                std::to_string(abort_new_frontier));

@@ -25,6 +25,7 @@ void visitFields(ExplorerOptions& o, CameraFields& cam, F&& f) {
   f("return_home", o.return_home);
   f("tracking_tolerance", o.tracking_tolerance);
   f("replan_fraction", o.replan_fraction);
+  f("cruise_after_step", o.cruise_after_step);
   f("global_check_period", o.global_check_period);
   f("abort_new_frontier", o.abort_new_frontier);
   f("min_cluster_size", o.min_cluster_size);

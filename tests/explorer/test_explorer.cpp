@@ -121,6 +121,9 @@ TEST_CASE("Bad input is rejected with a clear error and leaves the Explorer usab
   real::ExplorerOptions bad = optionsFor(world.room);
   bad.v_max = -1.0;
   REQUIRE_THROWS_WITH(real::Explorer(bad), Catch::Contains("v_max"));
+  real::ExplorerOptions no_cruise = optionsFor(world.room);
+  no_cruise.cruise_after_step = -0.1;
+  REQUIRE_THROWS_WITH(real::Explorer(no_cruise), Catch::Contains("ExplorerOptions.cruise_after_step must be >= 0, got -0.1"));
   real::ExplorerOptions no_bounds = optionsFor(world.room);
   no_bounds.bounds = real::Aabb{};
   REQUIRE_THROWS_WITH(real::Explorer(no_bounds), Catch::Contains("bounds"));

@@ -61,6 +61,12 @@ struct ExplorerOptions {
   /// [-] when, as a fraction of the first Peacock step's duration, the next local plan is due.
   /// 1 replans when the step ends, as in the paper; smaller reacts sooner to new frontier.
   double replan_fraction = 1.0;
+  /// [s] a local trajectory flies on straight at its first step's end velocity for this long
+  /// before it brakes (>= 0). The next plan is due at the step's end, but a host calls plan()
+  /// on its own clock, up to one period later: within this cruise that plan still starts from
+  /// the step's end state (v_max, no acceleration or jerk), the start state the Peacock speed
+  /// bound holds for. 0.1 s covers a 10 Hz planning loop (the simulator's step is 0.02 s).
+  double cruise_after_step = 0.1;
   /// [s] period of the checks made during a global or loop-closing flight (abort test,
   /// re-check of the remaining path).
   double global_check_period = 0.5;
