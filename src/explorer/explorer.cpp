@@ -70,10 +70,6 @@ const char* toString(Trigger trigger) {
   return "unknown";
 }
 
-/// [-] a global flight is aborted for a local first step only if the step's speed bound stays
-/// within this many v_max (see planFlight).
-constexpr double kAbortSpeedRatio = 1.5;
-
 struct Explorer::Impl {
   explicit Impl(const ExplorerOptions& o)
       : options((o.validate(), o.resolved())),
@@ -381,7 +377,27 @@ struct Explorer::Impl {
     const PlacedPeacockBank placed = bank.placeFrom(s);
     const LocalPlanResult lp = scoreLocal(s, placed);
     diag.local_ms = msSince(t0);
-    if (auto r = flyBestEntry(s, placed, lp, why, std::numeric_limits<double>::infinity())) return *r;
+    // Only steps within the bank's speed bound. When every clear one exceeds it (a state the
+    // host reports mid-brake, e.g. after a pose correction: a step re-solved from its jerk
+    // peaked at 2.6 v_max on small_maze seed 3), brake and plan from rest, where every step is
+    // bounded. Going global instead livelocked the abort scenario of test_explorer_abort.cpp
+    // (every entry too fast, back to global, abort again). The best-scoring step is flown, as
+    // before, only when no brake is clear either.
+    int too_fast = 0;
+    if (auto r = flyBestEntry(s, placed, lp, why, placed.speedLimit(), &too_fast)) return *r;
+    if (too_fast > 0) {
+      if (!atRest(s)) {
+        if (auto b = brakeFrom(s)) {
+          trajectory = *b;
+          mode = ExplorerMode::Local;
+          next_plan_time = trajectory.endTime();
+          say("every clear first step exceeds " + detail::toString(placed.speedLimit()) +
+              " m/s from this state: braking, then planning from rest");
+          return result(PlanStatus::NewTrajectory, why);
+        }
+      }
+      if (auto r = flyBestEntry(s, placed, lp, why, std::numeric_limits<double>::infinity())) return *r;
+    }
     if (log) {
       int counts[4] = {0, 0, 0, 0};
       for (EntryState e : lp.states) ++counts[static_cast<int>(e)];
@@ -675,15 +691,15 @@ struct Explorer::Impl {
     if (mode == ExplorerMode::Global && static_cast<int>(f_new_since_plan.size()) >= options.abort_new_frontier) {
       // From a state mid-manoeuvre (braking hard to reverse, say) a first step re-solved for it
       // can peak at several times v_max (1.9 and 4.0 v_max measured on small_maze seed 2).
-      // Such a step is not flown: the global flight, checked and within speed_factor v_max,
-      // goes on, and the abort is tried again at the next check. The limit, kAbortSpeedRatio
-      // v_max, passes the up to 1.3 v_max of ordinary mid-step starts (peacock_bank.hpp).
-      // Without any clear entry the local planner's fallbacks run as before (escape, turn, new
-      // global plan).
+      // Only a step within the bank's speed bound (PlacedPeacockBank::speedLimit(): it never
+      // speeds up past max_speed_ratio v_max or the flight's own speed) is flown; otherwise the
+      // global flight, checked and within speed_factor v_max, goes on, and the abort is tried
+      // again at the next check. Without any clear entry the local planner's fallbacks run as
+      // before (escape, turn, new global plan).
       const PlacedPeacockBank placed = bank.placeFrom(s);
       const LocalPlanResult lp = scoreLocal(s, placed);
       int too_fast = 0;
-      const double limit = kAbortSpeedRatio * options.v_max;
+      const double limit = placed.speedLimit();
       if (auto r = flyBestEntry(s, placed, lp, Trigger::NewFrontier, limit, &too_fast)) return *r;
       if (too_fast == 0) return planLocal(s, Trigger::NewFrontier);
       if (log) log("abort skipped: " + std::to_string(too_fast) + " clear first steps exceed " + detail::toString(limit) + " m/s from this state");

@@ -76,17 +76,16 @@ TEST_CASE("Loop-closing never happens when disabled", "[explorer]") {
 
 TEST_CASE("Consecutive plans join continuously up to jerk and keep within v_max", "[explorer]") {
   const ToyWorld world{real::Aabb{Vec3(0, 0, 0), Vec3(22, 3, 3)}, {}};
-  // Pinned to the every-ray map this scenario was tuned on: with the default downsampled map
-  // the plans differ and one minimum-snap piece peaks at 1.114 v_max, past the 1.1 allowance
-  // below (an overshoot bound for the trajectory owners to settle, not a map property).
-  real::ExplorerOptions options = optionsFor(world.room);
-  options.map.insertion = real::InsertionMode::Exact;
-  real::Explorer explorer(options);
+  real::Explorer explorer(optionsFor(world.room));
+  const double v_max = explorer.options().v_max;
+  const real::PeacockOptions& peacock = explorer.options().peacock;
   // Record each new trajectory's start against the state it was planned from.
   double t = 0.0, next_plan = 0.0;
   real::FlatState state = restAt(Vec3(3, 1.5, 1.5));
-  int new_plans = 0, frames = 0;
-  double max_speed = 0.0;
+  int new_plans = 0, local_plans = 0, frames = 0;
+  double max_speed = 0.0, worst_local_ratio = 0.0;
+  // The speed bound of the trajectory being flown (set at each new trajectory).
+  double bound = std::numeric_limits<double>::infinity();
   for (; t < 60.0; t += 0.05) {
     if (frames <= static_cast<int>(t * 10.0 + 1e-9)) {
       const Eigen::Isometry3d T_WC = real::cameraPoseFromBody(state.p_W, state.yaw);
@@ -106,14 +105,72 @@ TEST_CASE("Consecutive plans join continuously up to jerk and keep within v_max"
         CHECK((s0.v_W - state.v_W).norm() < 1e-6);
         CHECK((s0.a_W - state.a_W).norm() < 1e-6);
         CHECK((s0.j_W - state.j_W).norm() < 1e-5);
+        // Local trajectories (first step, cruise, brake; turns; brakes) keep the bank's
+        // rigorous bound, max(max_speed_ratio v_max, |v_start| + 0.01 m/s) (PeacockOptions::
+        // speedLimitFrom): the first step is bounded by detail::speedBound, the cruise flies at
+        // its end speed and the brake only slows down. Global flights keep speed_factor v_max
+        // on 32 samples per piece (planGraphFlight), so 1 % more for these denser samples.
+        const bool local = r.mode == real::ExplorerMode::Local;
+        local_plans += local ? 1 : 0;
+        bound = local ? peacock.speedLimitFrom(state.v_W.norm())
+                      : 1.01 * explorer.options().global.flight.speed_factor * v_max;
       }
     }
     state = explorer.trajectory().sample(t + 0.05);
     max_speed = std::max(max_speed, state.v_W.norm());
+    // Only rounding is allowed above a local bound (1e-9 m/s): it is rigorous, not measured.
+    CHECK(state.v_W.norm() <= bound + 1e-9);
+    if (explorer.mode() == real::ExplorerMode::Local) worst_local_ratio = std::max(worst_local_ratio, state.v_W.norm() / v_max);
   }
   CHECK(new_plans > 5);
-  // Minimum-snap pieces between v_max boundary states may overshoot v_max slightly mid-piece.
-  CHECK(max_speed <= 1.1 * explorer.options().v_max);
+  CHECK(local_plans > 5);
+  // The steps do reach v_max (the bound is not met by flying slowly). The Explorer before the
+  // cruise after each step (ExplorerOptions::cruise_after_step), which flew marked steps too,
+  // fails the checks above: with the stretch a plan 0.05 s late re-solved a step from the
+  // brake's jerk and peaked at 1.60 v_max, without it the bent steps peaked at 1.11 v_max.
+  CHECK(max_speed >= v_max - 1e-6);
+  // Every local plan here starts at most at v_max (global flights in this corridor stay
+  // below 1.01 v_max), so the whole local flight keeps max_speed_ratio v_max.
+  INFO("fastest sample in local mode " << worst_local_ratio << " v_max");
+  CHECK(worst_local_ratio <= peacock.max_speed_ratio + 1e-9);
+}
+
+TEST_CASE("The Explorer's Peacock fan keeps within max_speed_ratio v_max from every step end",
+          "[explorer]") {
+  // A local plan is due at the end of the first step being flown (replan_fraction 1), and the
+  // cruise after the step makes that the start state even for a late host: v_max along the end
+  // direction, no acceleration or jerk. The Explorer widens the fan beyond the bank's default
+  // (up to 0.6 rad of yaw at low v_max), so the bound is checked on its resolved options, at
+  // the speeds of Table II and the toy tests' 1 m/s, against dense samples (4001 instants;
+  // the bound is rigorous, so 1e-12 m/s is rounding only).
+  for (const double v_max : {0.75, 1.0, 1.5, 2.5}) {
+    real::ExplorerOptions o = optionsFor(real::Aabb{Vec3(0, 0, 0), Vec3(10, 10, 3)});
+    o.v_max = v_max;
+    o.camera = real::ExplorerOptions().camera;
+    const real::PeacockBank bank(o.resolved().peacock);
+    for (int i = 0; i < bank.pitchCount(); ++i) {
+      for (int j = 0; j < bank.yawCount(); ++j) {
+        const real::PolynomialSegment<3>& step = bank.firstStep_B(i, j);
+        const double T = step.duration();
+        real::FlatState end;
+        end.p_W = step.evaluate(T);
+        end.v_W = step.evaluate(T, 1);
+        end.yaw = std::atan2(end.v_W.y(), end.v_W.x());
+        const real::PlacedPeacockBank placed = bank.placeFrom(end);
+        REQUIRE(placed.speedLimit() == Approx(bank.options().max_speed_ratio * v_max));
+        for (int a = 0; a < bank.pitchCount(); ++a) {
+          for (int b = 0; b < bank.yawCount(); ++b) {
+            INFO("v_max " << v_max << ", from the end of (" << i << ", " << j << "), entry (" << a << ", " << b << ")");
+            CHECK(placed.firstStepWithinSpeedBound(a, b));
+            const real::PolynomialSegment<3>& next = placed.firstStep_W(a, b);
+            double dense = 0.0;
+            for (int k = 0; k <= 4000; ++k) dense = std::max(dense, next.evaluate(next.duration() * k / 4000.0, 1).norm());
+            CHECK(dense <= placed.speedLimit() + 1e-12);
+          }
+        }
+      }
+    }
+  }
 }
 
 TEST_CASE("Bad input is rejected with a clear error and leaves the Explorer usable", "[explorer]") {

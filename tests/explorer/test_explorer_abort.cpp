@@ -53,7 +53,6 @@ TEST_CASE("An abort from a hard-braking state never hands out a first step far a
     s.j_W.setZero();
   };
   host.run(real::test::restAt(Vec3(9, 1.5, 1.5)), 400.0);
-  const double v_max = explorer.options().v_max;
   int abort_tests = 0;
   double worst = 0.0;
   for (std::size_t k = 1; k < host.plans.size(); ++k) {
@@ -66,7 +65,9 @@ TEST_CASE("An abort from a hard-braking state never hands out a first step far a
     }
   }
   CHECK(abort_tests >= 1);  // global flights happened, with the hard-braking state
-  // 1.5 v_max is the Explorer's abort limit (kAbortSpeedRatio); 0.1 % for the 5 ms sampling.
-  CHECK(worst <= 1.5 * v_max * 1.001);
+  // An abort flies only a step within the bank's rigorous speed bound from the reported
+  // state, max(max_speed_ratio v_max, 0.05 m/s + 0.01 m/s); samples can only fall below a
+  // peak, so 1e-9 m/s is rounding.
+  CHECK(worst <= explorer.options().peacock.speedLimitFrom(0.05) + 1e-9);
   CHECK(host.min_clearance >= explorer.options().vehicle_radius - 1e-6);
 }

@@ -23,8 +23,9 @@ using real::test::ToyWorld;
 
 namespace {
 
-// Pinned to the Exact insertion these scenarios were built on (as test_explorer.cpp's v_max
-// test is): the scenario, not the map mode, is what these tests are about.
+// Pinned to the Exact insertion these scenarios were built on: the scenario, not the map mode,
+// is what these tests are about. (With the default map the corner run's plans differ and one
+// refined flight passes only 2 of its 3 gentle nodes above 0.3 v_max, below check (c)'s 80 %.)
 real::ExplorerOptions optionsFor(const real::Aabb& bounds) {
   real::ExplorerOptions o = real::test::toyOptions(bounds);
   o.map.insertion = real::InsertionMode::Exact;

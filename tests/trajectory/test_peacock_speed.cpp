@@ -72,7 +72,6 @@ std::vector<std::pair<std::string, FlatState>> startStates(const real::PeacockBa
 TEST_CASE("Every Peacock first step keeps within max_speed_ratio v_max, by dense sampling",
           "[traj][peacock]") {
   real::PeacockOptions o;
-  o.max_duration_stretch = 1.5;  // the stretch is opt-in (PeacockOptions)
   const real::PeacockBank bank(o);
   const double limit = o.max_speed_ratio * o.v_max;
   // The bank's bound is rigorous: dense samples never exceed it (1e-12 m/s: rounding), and it

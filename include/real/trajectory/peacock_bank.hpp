@@ -27,16 +27,16 @@ namespace real {
 /// Speed bound (issue 7). A first step that bends covers more than its chord l_traj in
 /// T = l_traj / v_max with v_max at both ends, so its minimum-snap speed must peak above v_max
 /// mid-step: 1.09 v_max at the default corner entries, 1.21 from the end of a pitched step and
-/// 1.30 from mid-step (placeFrom). With max_duration_stretch > 1 (opt-in, default 1: see that
-/// field) each first step therefore gets its own duration: the
+/// 1.30 from mid-step (placeFrom). With max_duration_stretch > 1 (default 1.5) each first
+/// step therefore gets its own duration: the
 /// shortest (to 0.1 % of T0, regula falsi) in [T0, max_duration_stretch T0] whose speed
 /// bound is <= max_speed_ratio v_max, T0 being T (place) or T' (placeFrom). The end states
 /// are unchanged, so every step still starts and ends at the paper's maximum speed; only its
 /// middle slows down (to 0.95 v_max at the default corners). A step still too fast at the
 /// longest stretch (e.g. a start still accelerating hard) is marked, firstStepWithinSpeedBound()
-/// false, and is the slowest of the durations tried (never faster than the unstretched step). The Explorer still flies a marked
-/// step when it is the best clear entry: refusing them livelocked the global-flight abort of
-/// tests/explorer/test_explorer_abort.cpp (every entry marked, back to global, abort again). From a start already about as fast as the bound (a
+/// false, and is the slowest of the durations tried (never faster than the unstretched step).
+/// The Explorer flies only unmarked steps (it brakes to rest first when every clear entry is
+/// marked, docs/architecture.md). From a start already about as fast as the bound (a
 /// graph flight keeps up to speed_factor v_max) the bound is |v_start| + 0.01 m/s
 /// (speedLimitFrom): a step may not speed up. Second steps keep T: they are only
 /// collision-checked, never flown.
@@ -57,10 +57,10 @@ struct PeacockOptions {
   double sample_spacing = 0.1;     ///< [m] largest arc length between consecutive collision samples
   /// [-] every first step keeps |v| <= max_speed_ratio v_max (a rigorous bound, see above); > 1
   double max_speed_ratio = 1.02;
-  /// [-] longest stretch of a first step's duration for the speed bound; >= 1. Default 1 (off):
-  /// 1.5 bounds every measured start, but in the Explorer it made the corridor run of
-  /// tests/explorer/test_explorer.cpp peak at 1.58 v_max (cause not found yet, issue 7).
-  double max_duration_stretch = 1.0;
+  /// [-] longest stretch of a first step's duration for the speed bound; >= 1 (1: off, every
+  /// first step over T or T'). 1.5 bounds every start measured: rest, cruise, the end or
+  /// middle of any first step (the most needed was 1.28 T).
+  double max_duration_stretch = 1.5;
   double yaw_rate_max = 1.0;       ///< [rad/s] psi_dot_max (Table I)
   /// [-] end heading of first step (i, j) as a multiple of its chord yaw psi_j, in [1, 2].
   /// Eq. 4 fixes the end point (chord yaw psi_j) and |v| = v_max there, not the direction of
