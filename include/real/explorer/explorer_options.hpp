@@ -84,7 +84,7 @@ struct ExplorerOptions {
 
   StartupOptions startup;
   OccupancyMapOptions map;            ///< bounds, resolution and max_range are overwritten
-  /// Whether the map follows correctPoses (opt-in, off by default; beyond the paper, see
+  /// Whether the map follows correctPoses (on by default; beyond the paper, see
   /// docs/architecture.md "Map re-anchoring").
   MapReanchorOptions reanchor;
   FrontierClusterOptions clusters;

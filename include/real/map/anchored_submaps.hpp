@@ -19,11 +19,12 @@ namespace real {
 /// re-anchoring").
 struct MapReanchorOptions {
   /// Re-fuse the map when the host corrects poses and says how (Explorer::correctPoses with a
-  /// PastPoseCorrection). Off (the default) = the map keeps every frame at the pose it was
-  /// integrated at, as in the paper. Opt-in for now: on small_maze it raised the mean coverage
-  /// of six seeds from 0.80 to 0.85, but on the built-in maze one run of three ended early at
-  /// 0.36 (docs/architecture.md, "Map re-anchoring").
-  bool enabled = false;
+  /// PastPoseCorrection). Off = the map keeps every frame at the pose it was integrated at, as
+  /// in the paper: after a loop closure the vehicle's corrected pose and the uncorrected map
+  /// then disagree by the correction, which is how a built-in-maze run collided just after two
+  /// closures. On by default since the graph follows the flown path (docs/architecture.md,
+  /// "Map re-anchoring"); a host that never passes a PastPoseCorrection gets the paper's map.
+  bool enabled = true;
   /// [m] a new map anchor once the body is this far from the current one (the simulator's
   /// keyframe distance: frames under one anchor move together).
   double anchor_spacing = 1.0;
