@@ -10,6 +10,7 @@
 
 #include "real/planning/astar.hpp"
 #include "real/planning/escape.hpp"
+#include "real/planning/graph_bridge.hpp"
 #include "real/planning/graph_flight.hpp"
 #include "real/planning/trajectory_check.hpp"
 #include "real/trajectory/braking.hpp"
@@ -573,10 +574,24 @@ struct Explorer::Impl {
         same.push_back(NodePoseCorrection{k, graph.node(k).p_W, graph.node(k).yaw});
       }
       const GraphUpdateResult g = graph.updateNodePoses(map, same);
+      // No straight edge joins the parts: the way between them may still be in the map, bent
+      // round what cut the graph (a wall mapped at another time's drift next to a node on the
+      // only route). Search the map for it and add nodes along it.
+      std::string bridged;
+      if (g.edges_added == 0) {
+        std::vector<std::size_t> targets;
+        for (const GlobalCandidate& c : gp.candidates) {
+          if (c.status == CandidateStatus::Unreachable) targets.push_back(c.node);
+        }
+        const GraphBridgeResult b = bridgeGraph(map, graph, s.p_W, targets, s.time);
+        bridged = b.status == GraphBridgeStatus::Bridged
+                      ? ", bridged through the map with " + std::to_string(b.added.size()) + " nodes"
+                      : ", no way through the map (" + std::to_string(b.voxels_searched) + " voxels searched)";
+      }
       say("no reachable cluster but " + std::to_string(std::count_if(gp.candidates.begin(), gp.candidates.end(),
           [](const GlobalCandidate& c) { return c.status == CandidateStatus::Unreachable; })) +
           " paired with nodes out of reach: re-joined the graph (" + std::to_string(g.edges_added) +
-          " edges added), looking again");
+          " edges added" + bridged + "), looking again");
       return holdAndRetry(s, why);
     }
     if (options.return_home && mode != ExplorerMode::ReturnHome && graph.size() > 1) {

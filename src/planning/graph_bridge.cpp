@@ -1,0 +1,154 @@
+#include "real/planning/graph_bridge.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <deque>
+#include <string>
+
+#include "real/core/error.hpp"
+
+namespace real {
+
+void GraphBridgeOptions::validate() const { detail::requirePositive(join_distance, "GraphBridgeOptions.join_distance"); }
+
+namespace {
+
+/// Component label of every node (connected components of the undirected graph).
+std::vector<int> componentsOf(const PoseGraph& graph) {
+  std::vector<int> label(graph.size(), -1);
+  int next = 0;
+  for (std::size_t k = 0; k < graph.size(); ++k) {
+    if (label[k] >= 0) continue;
+    std::vector<std::size_t> stack{k};
+    label[k] = next;
+    while (!stack.empty()) {
+      const std::size_t a = stack.back();
+      stack.pop_back();
+      for (const PoseEdge& e : graph.edges(a)) {
+        if (label[e.to] < 0) {
+          label[e.to] = next;
+          stack.push_back(e.to);
+        }
+      }
+    }
+    ++next;
+  }
+  return label;
+}
+
+}  // namespace
+
+GraphBridgeResult bridgeGraph(const MapView& map, PoseGraph& graph, const Vec3& start_W,
+                              const std::vector<std::size_t>& target_nodes, double time,
+                              const GraphBridgeOptions& options) {
+  options.validate();
+  detail::requireFinite(start_W, "bridgeGraph start_W");
+  detail::requireFinite(time, "bridgeGraph time");
+  for (std::size_t t : target_nodes) {
+    detail::require(t < graph.size(), "bridgeGraph target node must be < " + std::to_string(graph.size()) +
+                                          " (the node count), got " + std::to_string(t));
+  }
+  GraphBridgeResult out;
+  const std::vector<int> label = componentsOf(graph);
+  std::vector<char> start_component(graph.size() + 1, 0), target_component(graph.size() + 1, 0);
+  std::vector<std::size_t> seeds_nodes;
+  for (const PoseEdge& link : graph.connectPosition(map, start_W)) start_component[label[link.to]] = 1;
+  for (std::size_t k = 0; k < graph.size(); ++k) {
+    if (start_component[label[k]]) seeds_nodes.push_back(k);
+  }
+  for (std::size_t t : target_nodes) {
+    if (!start_component[label[t]]) target_component[label[t]] = 1;
+  }
+  if (std::none_of(target_component.begin(), target_component.end(), [](char c) { return c != 0; })) {
+    out.status = GraphBridgeStatus::AlreadyConnected;
+    return out;
+  }
+
+  // 1. Breadth-first search over the voxels of V from the start and its component's nodes.
+  const double res = map.resolution();
+  const double edge_radius = graph.options().vehicle_radius;
+  const double search_radius = edge_radius + 0.5 * res;
+  const VoxelIndex lo = map.minVoxel(), hi = map.maxVoxel();
+  const VoxelIndex dims = hi - lo + VoxelIndex::Ones();
+  if ((dims.array() <= 0).any()) return out;
+  const auto linear = [&](const VoxelIndex& v) {
+    const VoxelIndex l = v - lo;
+    return (static_cast<std::size_t>(l.z()) * dims.y() + l.y()) * dims.x() + l.x();
+  };
+  const auto inside = [&](const VoxelIndex& v) { return (v.array() >= lo.array()).all() && (v.array() <= hi.array()).all(); };
+  constexpr std::uint32_t kUnseen = 0xffffffffu, kSeed = 0xfffffffeu;
+  std::vector<std::uint32_t> parent(static_cast<std::size_t>(dims.prod()), kUnseen);
+  std::vector<VoxelIndex> voxel_of;  // by BFS order
+  std::deque<std::uint32_t> queue;
+  std::vector<Vec3> seed_position;  // where the way begins, for seeds
+  const auto seed = [&](const Vec3& p_W) {
+    const VoxelIndex v = map.voxelOf(p_W);
+    if (!inside(v) || parent[linear(v)] != kUnseen) return;
+    parent[linear(v)] = kSeed;
+    queue.push_back(static_cast<std::uint32_t>(voxel_of.size()));
+    voxel_of.push_back(v);
+    seed_position.resize(voxel_of.size());
+    seed_position.back() = p_W;
+  };
+  seed(start_W);
+  for (std::size_t k : seeds_nodes) seed(graph.node(k).p_W);
+
+  const auto joins = [&](const Vec3& c_W) {
+    for (std::size_t k : graph.nodesWithin(c_W, options.join_distance)) {
+      if (target_component[label[k]] && map.isCapsuleFree(c_W, graph.node(k).p_W, edge_radius)) return true;
+    }
+    return false;
+  };
+  static const int kSteps[6][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+  std::vector<std::uint32_t> from;  // BFS-order parent (index into voxel_of), kSeed for seeds
+  from.resize(voxel_of.size(), kSeed);
+  std::int64_t goal = -1;
+  while (!queue.empty() && goal < 0) {
+    const std::uint32_t i = queue.front();
+    queue.pop_front();
+    ++out.voxels_searched;
+    const VoxelIndex v = voxel_of[i];
+    if (from[i] != kSeed && joins(map.centerOf(v))) {
+      goal = i;
+      break;
+    }
+    for (const auto& d : kSteps) {
+      const VoxelIndex n = v + VoxelIndex(d[0], d[1], d[2]);
+      if (!inside(n) || parent[linear(n)] != kUnseen) continue;
+      parent[linear(n)] = i;
+      if (!map.isSphereFree(map.centerOf(n), search_radius)) continue;
+      queue.push_back(static_cast<std::uint32_t>(voxel_of.size()));
+      voxel_of.push_back(n);
+      from.push_back(i);
+    }
+  }
+  if (goal < 0) return out;
+
+  // 2. The way back to its seed, start side first.
+  std::vector<std::uint32_t> chain;
+  for (std::uint32_t i = static_cast<std::uint32_t>(goal);; i = from[i]) {
+    chain.push_back(i);
+    if (from[i] == kSeed) break;
+  }
+  std::reverse(chain.begin(), chain.end());
+  out.way_W.push_back(seed_position[chain.front()]);
+  for (std::size_t k = 1; k < chain.size(); ++k) out.way_W.push_back(map.centerOf(voxel_of[chain[k]]));
+
+  // 3. Nodes along it, each joined to the one before by a clear edge of at most node_spacing.
+  const std::vector<Vec3>& w = out.way_W;
+  const double spacing = graph.options().node_spacing;
+  Vec3 last = w.front();
+  for (std::size_t k = 1; k < w.size(); ++k) {
+    const bool end = k + 1 == w.size();
+    if (!end && (w[k + 1] - last).norm() <= spacing && map.isCapsuleFree(last, w[k + 1], edge_radius)) continue;
+    const Vec3 d = (end ? w[k] - w[k - 1] : w[k + 1] - w[k]);
+    const double yaw = std::atan2(d.y(), d.x());
+    out.added.push_back(graph.addNode(map, w[k], yaw, time));
+    last = w[k];
+  }
+  out.status = GraphBridgeStatus::Bridged;
+  return out;
+}
+
+}  // namespace real

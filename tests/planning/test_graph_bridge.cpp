@@ -1,0 +1,87 @@
+#include <catch2/catch.hpp>
+
+#include <real/map/grid_map.hpp>
+#include <real/planning/astar.hpp>
+#include <real/planning/graph_bridge.hpp>
+
+using real::Aabb;
+using real::GraphBridgeStatus;
+using real::Occupancy;
+using real::Vec3;
+
+namespace {
+
+// A 10 x 6 x 3 m room split by a wall at x = 5 from y = 0 up to `wall_end`; free elsewhere.
+// Two nodes face each other through the wall, 6 m apart (r_max): no straight edge joins them.
+struct SplitRoom {
+  explicit SplitRoom(double wall_end) : map(Aabb{Vec3(0, 0, 0), Vec3(10, 6, 3)}, 0.3) {
+    map.fill(Occupancy::Free);
+    map.setBox(Aabb{Vec3(4.8, 0, 0), Vec3(5.2, wall_end, 3)}, Occupancy::Occupied);
+    a = graph.addNode(map, Vec3(2, 1, 1.5), 0.0, 0.0);
+    b = graph.addNode(map, Vec3(8, 1, 1.5), 0.0, 1.0);
+  }
+  real::GridMap map;
+  real::PoseGraph graph;
+  std::size_t a = 0, b = 0;
+};
+
+}  // namespace
+
+TEST_CASE("The bridge joins two graph parts round a wall through the map", "[planning][bridge]") {
+  SplitRoom room(4.5);  // a 1.5 m opening at the north end
+  REQUIRE(real::findPath(room.graph, room.a, room.b).status == real::PathStatus::Unreachable);
+  const real::GraphBridgeResult r = real::bridgeGraph(room.map, room.graph, Vec3(2, 1, 1.5), {room.b}, 5.0);
+  REQUIRE(r.status == GraphBridgeStatus::Bridged);
+  REQUIRE(!r.added.empty());
+  CHECK(real::findPath(room.graph, room.a, room.b).status == real::PathStatus::Found);
+  // The way goes round the wall end: some bridge node is north of it.
+  bool north = false;
+  for (std::size_t k : r.added) north = north || room.graph.node(k).p_W.y() > 4.5;
+  CHECK(north);
+  // Every edge the graph now holds is clear by its radius, as addNode's are (the map check is
+  // the same query, so this holds exactly), and every added node is in free space.
+  const double radius = room.graph.options().vehicle_radius;
+  for (std::size_t k = 0; k < room.graph.size(); ++k) {
+    CHECK(room.map.isSphereFree(room.graph.node(k).p_W, radius));
+    for (const real::PoseEdge& e : room.graph.edges(k)) {
+      CHECK(room.map.isCapsuleFree(room.graph.node(k).p_W, room.graph.node(e.to).p_W, radius));
+    }
+  }
+  // Consecutive bridge nodes are joined to each other (the walk's rule), not only via others.
+  for (std::size_t i = 1; i < r.added.size(); ++i) CHECK(room.graph.hasEdge(r.added[i - 1], r.added[i]));
+  CHECK(room.graph.node(r.added.front()).time == 5.0);
+}
+
+TEST_CASE("The bridge adds nothing when the map has no way through", "[planning][bridge]") {
+  SplitRoom closed(6.0);  // the wall spans the room
+  const std::size_t nodes = closed.graph.size();
+  const real::GraphBridgeResult r = real::bridgeGraph(closed.map, closed.graph, Vec3(2, 1, 1.5), {closed.b}, 5.0);
+  CHECK(r.status == GraphBridgeStatus::NotConnected);
+  CHECK(r.added.empty());
+  CHECK(closed.graph.size() == nodes);
+  CHECK(r.voxels_searched > 0);
+
+  // Unknown space is never free: an opening the camera never saw is no way either.
+  SplitRoom unseen(4.5);
+  unseen.map.setBox(Aabb{Vec3(4.0, 4.2, 0), Vec3(6.0, 6, 3)}, Occupancy::Unknown);
+  CHECK(real::bridgeGraph(unseen.map, unseen.graph, Vec3(2, 1, 1.5), {unseen.b}, 5.0).status ==
+        GraphBridgeStatus::NotConnected);
+  CHECK(unseen.graph.size() == nodes);
+}
+
+TEST_CASE("The bridge leaves a connected graph alone and rejects bad input by name", "[planning][bridge]") {
+  SplitRoom room(4.5);
+  CHECK(real::bridgeGraph(room.map, room.graph, Vec3(2, 1, 1.5), {room.a}, 5.0).status ==
+        GraphBridgeStatus::AlreadyConnected);
+  CHECK(real::bridgeGraph(room.map, room.graph, Vec3(2, 1, 1.5), {}, 5.0).status == GraphBridgeStatus::AlreadyConnected);
+  CHECK(room.graph.size() == 2);
+  REQUIRE_THROWS_WITH(real::bridgeGraph(room.map, room.graph, Vec3(2, 1, 1.5), {7}, 5.0),
+                      "bridgeGraph target node must be < 2 (the node count), got 7");
+  REQUIRE_THROWS_WITH(real::bridgeGraph(room.map, room.graph, Vec3(NAN, 1, 1.5), {room.b}, 5.0),
+                      Catch::Contains("bridgeGraph start_W"));
+  real::GraphBridgeOptions bad;
+  bad.join_distance = 0.0;
+  REQUIRE_THROWS_WITH(real::bridgeGraph(room.map, room.graph, Vec3(2, 1, 1.5), {room.b}, 5.0, bad),
+                      Catch::Contains("GraphBridgeOptions.join_distance"));
+  CHECK(room.graph.size() == 2);
+}
