@@ -10,6 +10,20 @@ namespace real {
 
 namespace {
 
+/// [-] the most samples one segment may need (at sample_spacing) before it is refused unsampled:
+/// 10 km of arc at the default 0.1 m. A segment that long is never flown, and sampling it
+/// rigorously allocated without bound: at v_max 0.75 m/s one refinement from a fast, hard-braking
+/// state asked for more than 24 GB and the run was killed (small_maze seed 2).
+constexpr double kMaxSamplesPerSegment = 1e5;
+
+/// [m] upper bound on a segment's arc length: T max |v| <= T sum_k k |c_k| T^(k-1).
+double arcLengthBound(const PolynomialSegment<3>& segment) {
+  const double T = segment.duration();
+  double speed = 0.0, power = 1.0;  // T^(k-1)
+  for (int k = 1; k < 8; ++k, power *= T) speed += k * segment.coefficients().row(k).norm() * power;
+  return T * speed;
+}
+
 /// Snap cost in boundary space for T = 1: H1 = M1^-T Q1 M1^-1, with Q1 the coefficient-space
 /// Hessian of the integral of the squared 4th derivative over [0, 1].
 const Eigen::Matrix<double, 8, 8>& unitBoundaryHessian() {
@@ -181,6 +195,10 @@ RefinementResult refineTrajectory(const FlatState& start, const std::vector<Vec3
     PathSamples samples;
     std::vector<bool> violates(segments.size(), false);
     for (std::size_t i = 0; i < segments.size(); ++i) {
+      if (!(arcLengthBound(segments[i]) <= kMaxSamplesPerSegment * options.sample_spacing)) {
+        violates[i] = true;  // not sampled, never handed out: repaired or the refinement fails
+        continue;
+      }
       const std::size_t first = samples.points_W.size();
       samples.max_gap = std::max(samples.max_gap, detail::appendSegmentSamples(segments[i], options.sample_spacing,
                                                                                i == 0, samples.points_W));

@@ -201,3 +201,22 @@ TEST_CASE("A waypoint micrometres from a moving start is dropped, not refined in
   CHECK(real::refineTrajectory(start, {start.p_W + Vec3(5e-4, 0, 0)}, std::nullopt, clear, o).status ==
         real::RefinementStatus::AlreadyThere);
 }
+
+TEST_CASE("A segment too long to sample is refused without sampling it", "[traj][refine]") {
+  // A start far faster than the path allows (here 3e4 m/s, 2 m from the goal) gives a
+  // minimum-snap segment whose arc runs to kilometres. Sampling it rigorously allocated without
+  // bound (a run at v_max 0.75 m/s was killed at 24 GB). Such a segment is never flown: it is
+  // refused unsampled (limit 1e5 samples), so the refinement fails with few samples taken.
+  real::RefinementOptions o;
+  o.max_repair_iterations = 2;
+  const auto clear = [](const Vec3&) { return true; };
+  real::FlatState start;
+  start.p_W = Vec3(20.0, 25.0, 1.5);
+  start.v_W = Vec3(-3e4, 1e4, 0.0);
+  start.a_W = Vec3(5e3, 0.0, 0.0);
+  const real::RefinementResult r = real::refineTrajectory(start, {Vec3(22.0, 25.0, 1.5)}, std::nullopt, clear, o);
+  CHECK(r.status == real::RefinementStatus::RepairFailed);
+  CHECK(r.trajectory.empty());
+  // Fewer samples than the refused segment would have needed (it would take ~1e6 here).
+  CHECK(r.samples.points_W.size() < 100000);
+}
