@@ -560,10 +560,12 @@ struct Explorer::Impl {
       say("no graph node reachable from here; turning in place to look again");
       return holdAndRetry(s, why);
     }
-    const bool fragmented = std::any_of(gp.candidates.begin(), gp.candidates.end(), [](const GlobalCandidate& c) {
-      return c.status == CandidateStatus::Unreachable;
-    });
-    if (fragmented && fragmented_retries < 3) {
+    // The nodes paired with clusters that the start cannot reach (one per such cluster).
+    std::vector<std::size_t> out_of_reach;
+    for (const GlobalCandidate& c : gp.candidates) {
+      if (c.status == CandidateStatus::Unreachable) out_of_reach.push_back(c.node);
+    }
+    if (!out_of_reach.empty() && fragmented_retries < 3) {
       // Clusters are paired with nodes the start cannot reach: the graph lost edges (voxels
       // that turned occupied) and edges are never re-added by revalidation. Not the end:
       // re-join the nodes around the vehicle to every node within r_max that is clear now
@@ -579,18 +581,12 @@ struct Explorer::Impl {
       // only route). Search the map for it and add nodes along it.
       std::string bridged;
       if (g.edges_added == 0) {
-        std::vector<std::size_t> targets;
-        for (const GlobalCandidate& c : gp.candidates) {
-          if (c.status == CandidateStatus::Unreachable) targets.push_back(c.node);
-        }
-        const GraphBridgeResult b = bridgeGraph(map, graph, s.p_W, targets, s.time);
+        const GraphBridgeResult b = bridgeGraph(map, graph, s.p_W, out_of_reach, s.time);
         bridged = b.status == GraphBridgeStatus::Bridged
                       ? ", bridged through the map with " + std::to_string(b.added.size()) + " nodes"
                       : ", no way through the map (" + std::to_string(b.voxels_searched) + " voxels searched)";
       }
-      say("no reachable cluster but " + std::to_string(std::count_if(gp.candidates.begin(), gp.candidates.end(),
-          [](const GlobalCandidate& c) { return c.status == CandidateStatus::Unreachable; })) +
-          " paired with nodes out of reach: re-joined the graph (" + std::to_string(g.edges_added) +
+      say("no reachable cluster but " + std::to_string(out_of_reach.size()) + " paired with nodes out of reach: re-joined the graph (" + std::to_string(g.edges_added) +
           " edges added" + bridged + "), looking again");
       return holdAndRetry(s, why);
     }

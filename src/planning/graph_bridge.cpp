@@ -51,7 +51,7 @@ GraphBridgeResult bridgeGraph(const MapView& map, PoseGraph& graph, const Vec3& 
   }
   GraphBridgeResult out;
   const std::vector<int> label = componentsOf(graph);
-  std::vector<char> start_component(graph.size() + 1, 0), target_component(graph.size() + 1, 0);
+  std::vector<char> start_component(graph.size(), 0), target_component(graph.size(), 0);  // by label
   std::vector<std::size_t> seeds_nodes;
   for (const PoseEdge& link : graph.connectPosition(map, start_W)) start_component[label[link.to]] = 1;
   for (std::size_t k = 0; k < graph.size(); ++k) {
@@ -77,15 +77,15 @@ GraphBridgeResult bridgeGraph(const MapView& map, PoseGraph& graph, const Vec3& 
     return (static_cast<std::size_t>(l.z()) * dims.y() + l.y()) * dims.x() + l.x();
   };
   const auto inside = [&](const VoxelIndex& v) { return (v.array() >= lo.array()).all() && (v.array() <= hi.array()).all(); };
-  constexpr std::uint32_t kUnseen = 0xffffffffu, kSeed = 0xfffffffeu;
-  std::vector<std::uint32_t> parent(static_cast<std::size_t>(dims.prod()), kUnseen);
+  constexpr std::uint32_t kSeed = 0xffffffffu;
+  std::vector<char> seen(static_cast<std::size_t>(dims.prod()), 0);  // by linear voxel index
   std::vector<VoxelIndex> voxel_of;  // by BFS order
   std::deque<std::uint32_t> queue;
   std::vector<Vec3> seed_position;  // where the way begins, for seeds
   const auto seed = [&](const Vec3& p_W) {
     const VoxelIndex v = map.voxelOf(p_W);
-    if (!inside(v) || parent[linear(v)] != kUnseen) return;
-    parent[linear(v)] = kSeed;
+    if (!inside(v) || seen[linear(v)]) return;
+    seen[linear(v)] = 1;
     queue.push_back(static_cast<std::uint32_t>(voxel_of.size()));
     voxel_of.push_back(v);
     seed_position.resize(voxel_of.size());
@@ -115,8 +115,8 @@ GraphBridgeResult bridgeGraph(const MapView& map, PoseGraph& graph, const Vec3& 
     }
     for (const auto& d : kSteps) {
       const VoxelIndex n = v + VoxelIndex(d[0], d[1], d[2]);
-      if (!inside(n) || parent[linear(n)] != kUnseen) continue;
-      parent[linear(n)] = i;
+      if (!inside(n) || seen[linear(n)]) continue;
+      seen[linear(n)] = 1;
       if (!map.isSphereFree(map.centerOf(n), search_radius)) continue;
       queue.push_back(static_cast<std::uint32_t>(voxel_of.size()));
       voxel_of.push_back(n);
