@@ -16,12 +16,18 @@ namespace {
 /// state asked for more than 24 GB and the run was killed (small_maze seed 2).
 constexpr double kMaxSamplesPerSegment = 1e5;
 
-/// [m] upper bound on a segment's arc length: T max |v| <= T sum_k k |c_k| T^(k-1).
+/// [m] upper bound on a segment's arc length, T max |v|: the Taylor expansion of v (degree 6)
+/// about T / 2 is exact, so |v(t)| <= sum_m |v^(m)(T/2)| (T/2)^m / m! (as
+/// detail::accelerationBound does for a). Bounding by the coefficients in t instead
+/// (sum_k k |c_k| T^(k-1)) was far too loose on long ordinary segments and refused some.
 double arcLengthBound(const PolynomialSegment<3>& segment) {
-  const double T = segment.duration();
-  double speed = 0.0, power = 1.0;  // T^(k-1)
-  for (int k = 1; k < 8; ++k, power *= T) speed += k * segment.coefficients().row(k).norm() * power;
-  return T * speed;
+  const double h = 0.5 * segment.duration();
+  double speed = 0.0, factor = 1.0;
+  for (int m = 0; m <= 6; ++m) {
+    speed += segment.evaluate(h, m + 1).norm() * factor;
+    factor *= h / (m + 1);
+  }
+  return segment.duration() * speed;
 }
 
 /// Snap cost in boundary space for T = 1: H1 = M1^-T Q1 M1^-1, with Q1 the coefficient-space
