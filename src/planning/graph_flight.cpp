@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "real/planning/trajectory_check.hpp"
+#include "real/trajectory/detail/derivative_bound.hpp"
 #include "real/trajectory/min_snap_segment.hpp"
 
 namespace real {
@@ -38,19 +39,6 @@ bool settle(Trajectory& t) {
   return true;
 }
 
-/// [m/s] Peak speed of a trajectory, from 32 samples per piece (a degree-7 piece's speed has
-/// at most a few maxima; the bound only decides whether to stretch the timing).
-double peakSpeed(const Trajectory& t) {
-  double peak = 0.0;
-  for (const TrajectoryPiece& piece : t.pieces()) {
-    const double T = piece.position_W.duration();
-    for (int i = 0; i <= 32; ++i) {
-      peak = std::max(peak, piece.position_W.evaluate(T * i / 32.0, 1).norm());
-    }
-  }
-  return peak;
-}
-
 /// The refinement of `waypoints_W` from `start`, turned on arrival to final_yaw. From rest the
 /// vehicle first turns in place to the heading the refined curve leaves in (its yaw follows
 /// the velocity), so the yaw never jumps.
@@ -59,11 +47,13 @@ RefinementResult refineFrom(const MapView& map, const FlatState& start, const st
   const PointPredicate clear = clearancePredicate(map, o.vehicle_radius, o.refinement.sample_spacing);
   RefinementOptions ro = o.refinement;
   RefinementResult r = refineTrajectory(start, waypoints_W, std::nullopt, clear, ro);
-  // Stretch the time allocation while the peak speed overshoots (eq. 10 fixes mean speeds).
-  // From rest this is an exact time scaling of the same curve; from a moving start the curve
-  // changes, and one that still overshoots (a sharp reversal at speed) counts as failed.
+  // Stretch the time allocation while the speed bound overshoots (eq. 10 fixes mean speeds).
+  // From rest this is an exact time scaling of the same curve, and the bound (samples plus
+  // J dt^2 / 8 at the same relative instants) scales with it: one stretch brings it to v_max.
+  // From a moving start the curve changes, and one that still overshoots (a sharp reversal at
+  // speed) counts as failed.
   for (int k = 0; r.status == RefinementStatus::Ok; ++k) {
-    const double peak = peakSpeed(r.trajectory);
+    const double peak = detail::speedBound(r.trajectory);
     if (peak <= o.speed_factor * o.refinement.v_max) break;
     if (k == o.max_time_stretches) {
       r.status = RefinementStatus::RepairFailed;

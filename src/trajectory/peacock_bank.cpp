@@ -48,12 +48,6 @@ double peakHeadingRate(const PolynomialSegment<3>& seg) {
   return peak;
 }
 
-/// Uniform intervals of detail::speedBound. Its slack J dt^2 / 8 (J the Bernstein jerk bound)
-/// is part of the bound, so a coarse grid can only stretch a step a little more than needed:
-/// at 64 intervals the bound exceeds a 4001-instant dense maximum by at most 7.2e-3 m/s
-/// (0.5 % of the default v_max) over the start states of tests/trajectory/test_peacock_speed.cpp,
-/// the most at re-solves from mid-step, whose jerk is largest.
-constexpr int kSpeedIntervals = 64;
 /// Root finding on the stretch stops once the bracket is this narrow [fraction of T0] or the
 /// step found is within kSpeedTolerance [fraction of v_max] of the bound: a near-shortest
 /// duration (0.1 % of T0 is a millimetre-per-second of mean speed at the defaults).
@@ -76,7 +70,7 @@ BoundedStep speedBoundedStep(const BoundaryState<3>& start, const BoundaryState<
                              double limit, const PeacockOptions& o) {
   const auto solve = [&](double T) {
     const PolynomialSegment<3> seg = MinSnapBoundaryInverse(T).solve<3>(start, end);
-    return BoundedStep{seg, detail::speedBound(seg, kSpeedIntervals)};
+    return BoundedStep{seg, detail::speedBound(seg, detail::kSpeedBoundIntervals)};
   };
   BoundedStep low = solve(T0);
   if (low.peak_speed <= limit || o.max_duration_stretch <= 1.0) return low;

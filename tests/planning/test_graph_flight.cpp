@@ -2,11 +2,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <random>
 #include <vector>
 
 #include <real/map/grid_map.hpp>
 #include <real/planning/global_planner.hpp>
 #include <real/planning/graph_flight.hpp>
+#include <real/trajectory/detail/derivative_bound.hpp>
+#include <real/trajectory/min_snap_segment.hpp>
 
 #include "fixtures.hpp"
 
@@ -119,9 +122,9 @@ TEST_CASE("A refined flight round a corner stays clear, joins the moving state a
 
     // (c) Speed: eq. 10 times every interior segment at l / v_max, and a minimum-snap curve
     // through fixed points overshoots that mean between them; planGraphFlight stretches the
-    // timing until the peak is within speed_factor = 1.1 (sampled 32 times per piece, so the
-    // 5 ms samples here may see a little more: 1 % margin).
-    CHECK(maxSpeed(t) <= 1.01 * o.speed_factor * o.refinement.v_max);
+    // timing until a rigorous bound on the speed is within speed_factor v_max, so any sample
+    // is too (1e-9: rounding of the polynomial evaluation).
+    CHECK(maxSpeed(t) <= o.speed_factor * o.refinement.v_max * (1 + 1e-9));
     // No stop at interior graph nodes: where the path turns by less than 100 degrees the
     // vehicle passes at more than 0.3 v_max (stop-and-go would pass at 0).
     int checked = 0;
@@ -136,6 +139,77 @@ TEST_CASE("A refined flight round a corner stays clear, joins the moving state a
     }
     CHECK(checked >= 1);
   }
+}
+
+namespace {
+
+/// [m/s] The largest speed of a trajectory at instants 1 ms apart (at most) on every piece: a
+/// lower bound on its true maximum.
+double denseSpeed(const real::Trajectory& t) {
+  double dense = 0.0;
+  for (const real::TrajectoryPiece& piece : t.pieces()) {
+    const double T = piece.position_W.duration();
+    const int n = static_cast<int>(std::ceil(T / 1e-3));
+    for (int i = 0; i <= n; ++i) dense = std::max(dense, piece.position_W.evaluate(T * i / n, 1).norm());
+  }
+  return dense;
+}
+
+}  // namespace
+
+TEST_CASE("The speed bound planGraphFlight keeps is rigorous and close to the dense maximum",
+          "[planning][flight]") {
+  // Against the speed sampled every 1 ms, detail::speedBound must never be below it, wherever
+  // the peak falls (1e-9: rounding of the evaluation). A bound sampled at 32 instants per
+  // piece is below it on most of these: their pieces last 3 to 11 s, and a peak between two
+  // of 32 instants can be missed by up to ~1e-2 m/s.
+  SECTION("refined flights of the corner, from moving states and from rest") {
+    // From across leg A at 0 to 1.5 m/s, the faster ones accelerating and jerking. It must
+    // also be tight: a loose bound would stretch ordinary flights below v_max. Measured slack
+    // 3.4e-3 m/s at most (0.23 % of v_max), on the longest pieces from moving starts; 5e-3
+    // leaves room for rounding in other solvers, not for a bound several times as loose.
+    LCorridor c(Occupancy::Occupied);
+    const real::GraphFlightOptions o = flightOptions();
+    const std::size_t goal = c.graph.size() - 1;
+    for (const double x : {1.5, 2.7, 4.1, 6.3}) {
+      for (const double speed : {0.0, 0.3, 0.9, 1.5}) {
+        INFO("start x " << x << " m, speed " << speed << " m/s");
+        const Vec3 a = speed > 0.5 ? Vec3(-0.4, 0.2, 0.0) : Vec3::Zero();
+        const Vec3 j = speed > 1.0 ? Vec3(0.3, -0.2, 0.1) : Vec3::Zero();
+        const real::FlatState s = moving(Vec3(x, 1.8, 1.5), Vec3(speed, 0, 0), a, j, 0.0);
+        const real::GraphPath path =
+            real::findPathFrom(c.graph, s.p_W, c.graph.connectPosition(c.map, s.p_W), goal);
+        REQUIRE(path.status == real::PathStatus::Found);
+        const real::GraphFlight f = real::planGraphFlight(c.map, c.graph, s, path, 0.0, o);
+        REQUIRE(f.status != GraphFlightStatus::NoClearTrajectory);
+        const double dense = denseSpeed(f.trajectory), bound = real::detail::speedBound(f.trajectory);
+        CHECK(dense <= bound * (1 + 1e-9));
+        CHECK(bound - dense <= 5e-3);
+        CHECK(bound <= o.speed_factor * o.refinement.v_max);
+      }
+    }
+  }
+  SECTION("single long segments whose speed peaks anywhere") {
+    // Random boundary states (fixed seed), 3 to 9 s long: the peak falls at no particular
+    // instant. Their jerk is higher for their speed than a flight's, so the slack is too: at
+    // most 1.03 % measured, 1.5 % allowed.
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    for (int k = 0; k < 20; ++k) {
+      real::BoundaryState<3> from = real::BoundaryState<3>::Zero(), to = real::BoundaryState<3>::Zero();
+      for (int axis = 0; axis < 3; ++axis) {
+        from.col(axis) << 0.0, 1.5 * u(rng), 0.5 * u(rng), 0.2 * u(rng);
+        to.col(axis) << 6.0 * u(rng), 1.5 * u(rng), 0.0, 0.0;
+      }
+      const double T = 6.0 + 3.0 * u(rng);
+      const real::Trajectory t(real::minSnapSegment<3>(from, to, T), real::YawPlan::followVelocity(0.0), 0.0);
+      const double dense = denseSpeed(t), bound = real::detail::speedBound(t);
+      INFO("segment " << k << ", T " << T << " s");
+      CHECK(dense <= bound * (1 + 1e-9));
+      CHECK(bound <= 1.015 * dense);
+    }
+  }
+  CHECK(real::detail::speedBound(real::Trajectory(3.0)) == 0.0);  // nothing to fly
 }
 
 TEST_CASE("A flight that cannot be refined from the moving state brakes, then refines from rest",

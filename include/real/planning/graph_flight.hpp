@@ -24,9 +24,10 @@ struct GraphFlightOptions {
   RefinementOptions refinement;       ///< v_max of eq. 10, sample spacing, repair rounds
   /// [-] eq. 10 sets every interior segment's MEAN speed to v_max; the minimum-snap curve
   /// through fixed points peaks above it on long segments (by ~30 % at worst in our tests).
-  /// When the peak exceeds speed_factor * v_max, the segment times are stretched by the
-  /// overshoot and the problem solved again (at most max_time_stretches times; from rest that
-  /// is an exact time scaling, from a moving start a curve still too fast counts as failed).
+  /// When a rigorous bound on the speed (detail::speedBound over every piece) exceeds
+  /// speed_factor * v_max, the segment times are stretched by the overshoot and the problem
+  /// solved again (at most max_time_stretches times; from rest that is an exact time scaling,
+  /// from a moving start a curve still too fast counts as failed).
   double speed_factor = 1.1;
   int max_time_stretches = 3;         ///< [-] re-solves allowed for the speed bound
   BrakingOptions braking;             ///< the fallback stop
@@ -74,7 +75,7 @@ struct GraphFlight {
 /// turned to `final_yaw` (facing a cluster, eq. 9's psi of n_LC*, or the home yaw):
 ///  1. refineTrajectory from start's p, v, a, j (eq. 10) with a conservative point predicate
 ///     (clearancePredicate: known-free balls, unknown is never free); yaw follows velocity;
-///     re-solved with longer segment times while the peak speed exceeds speed_factor v_max
+///     re-solved with longer segment times while the speed bound exceeds speed_factor v_max
 ///     (from a moving start it fails when it still does after max_time_stretches);
 ///  2. if that fails and the start moves: a clear brake (planBraking), a new A* path from the
 ///     rest point to the same goal node, and its refinement from rest appended;

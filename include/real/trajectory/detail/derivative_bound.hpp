@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 
 #include "real/trajectory/polynomial.hpp"
+#include "real/trajectory/trajectory.hpp"
 
 namespace real::detail {
 
@@ -61,6 +62,23 @@ double speedBound(const PolynomialSegment<Dim>& segment, int n) {
     peak = std::max(peak, v.norm());
   }
   return peak + derivativeBound(segment, 3) * dt * dt / 8.0;
+}
+
+/// [-] Uniform intervals of speedBound where the library bounds what it flies (Peacock first
+/// steps, graph flights). Its slack J dt^2 / 8 (J the Bernstein jerk bound) is part of the
+/// bound, so a coarse grid can only slow a flight a little more than needed: at 64 intervals
+/// the bound exceeds a 4001-instant dense maximum by at most 7.2e-3 m/s (0.5 % of the default
+/// v_max) over the Peacock start states of tests/trajectory/test_peacock_speed.cpp, the most at
+/// re-solves from mid-step, whose jerk is largest; for graph flights see
+/// tests/planning/test_graph_flight.cpp.
+constexpr int kSpeedBoundIntervals = 64;
+
+/// [m/s] Upper bound on the speed of a whole trajectory: the largest speedBound of its pieces'
+/// positions, each over n intervals (0 for an empty trajectory). Rigorous, like speedBound.
+inline double speedBound(const Trajectory& trajectory, int n = kSpeedBoundIntervals) {
+  double bound = 0.0;
+  for (const TrajectoryPiece& piece : trajectory.pieces()) bound = std::max(bound, speedBound(piece.position_W, n));
+  return bound;
 }
 
 }  // namespace real::detail
