@@ -734,7 +734,8 @@ struct Explorer::Impl {
   std::optional<std::size_t> observeFlown(const FlatState& s, bool on_track, double since) {
     std::optional<std::size_t> node;
     if (on_track && !trajectory.empty()) {
-      // A quarter of the node spacing per sample at up to 1.1 v_max keeps every node within
+      // A quarter of the node spacing per sample at up to 1.1 v_max (a margin over the flights'
+      // bounds: 1.02 v_max, or |v| + 0.01 m/s from a faster start) keeps every node within
       // 0.28 node spacings of where observing the continuous path would put it.
       const double step = 0.25 * options.graph.node_spacing / options.v_max;
       for (double t = std::max(since, trajectory.startTime()) + step; t < s.time - 1e-9; t += step) {

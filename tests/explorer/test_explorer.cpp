@@ -108,17 +108,17 @@ TEST_CASE("Consecutive plans join continuously up to jerk and keep within v_max"
         // Local trajectories (first step, cruise, brake; turns; brakes) keep the bank's
         // rigorous bound, max(max_speed_ratio v_max, |v_start| + 0.01 m/s) (PeacockOptions::
         // speedLimitFrom): the first step is bounded by detail::speedBound, the cruise flies at
-        // its end speed and the brake only slows down. Global flights keep speed_factor v_max
-        // on 32 samples per piece (planGraphFlight), so 1 % more for these denser samples.
+        // its end speed and the brake only slows down. Global flights keep speed_factor v_max,
+        // by the same rigorous bound (planGraphFlight).
         const bool local = r.mode == real::ExplorerMode::Local;
         local_plans += local ? 1 : 0;
         bound = local ? peacock.speedLimitFrom(state.v_W.norm())
-                      : 1.01 * explorer.options().global.flight.speed_factor * v_max;
+                      : explorer.options().global.flight.speed_factor * v_max;
       }
     }
     state = explorer.trajectory().sample(t + 0.05);
     max_speed = std::max(max_speed, state.v_W.norm());
-    // Only rounding is allowed above a local bound (1e-9 m/s): it is rigorous, not measured.
+    // Only rounding is allowed above either bound (1e-9 m/s): both are rigorous, not measured.
     CHECK(state.v_W.norm() <= bound + 1e-9);
     if (explorer.mode() == real::ExplorerMode::Local) worst_local_ratio = std::max(worst_local_ratio, state.v_W.norm() / v_max);
   }

@@ -143,9 +143,8 @@ TEST_CASE("Global flights round a corner are refined, clear and join the flight 
   INFO("gentle interior nodes " << interior_nodes << ", passed fast " << fast_nodes);
   CHECK(fast_nodes >= 0.8 * interior_nodes);
   CHECK(worst_jump < 1e-6);
-  // The bound planGraphFlight keeps (speed_factor 1.1 on its 32 samples per piece; 1 % more
-  // for these denser samples).
-  CHECK(fastest <= 1.01 * o.global.flight.speed_factor * o.v_max);
+  // The rigorous bound planGraphFlight keeps (1e-9: rounding of the polynomial evaluation).
+  CHECK(fastest <= o.global.flight.speed_factor * o.v_max * (1 + 1e-9));
   CHECK(min_clearance >= o.vehicle_radius - 1e-6);
 }
 

@@ -27,8 +27,9 @@ struct GraphFlightOptions {
   /// When a rigorous bound on the speed (detail::speedBound over every piece) exceeds
   /// speed_factor * v_max, the segment times are stretched by the overshoot and the problem
   /// solved again (at most max_time_stretches times; from rest that is an exact time scaling,
-  /// from a moving start a curve still too fast counts as failed).
-  double speed_factor = 1.1;
+  /// from a moving start a curve still too fast counts as failed). The default is the
+  /// guarantee of local steps (PeacockOptions::max_speed_ratio).
+  double speed_factor = 1.02;
   int max_time_stretches = 3;         ///< [-] re-solves allowed for the speed bound
   BrakingOptions braking;             ///< the fallback stop
 
