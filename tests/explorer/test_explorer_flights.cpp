@@ -24,14 +24,7 @@ using real::test::ToyWorld;
 
 namespace {
 
-// Pinned to the Exact insertion these scenarios were built on: the scenario, not the map mode,
-// is what these tests are about. (With the default map the corner run's plans differ and one
-// refined flight passes only 2 of its 3 gentle nodes above 0.3 v_max, below check (c)'s 80 %.)
-real::ExplorerOptions optionsFor(const real::Aabb& bounds) {
-  real::ExplorerOptions o = real::test::toyOptions(bounds);
-  o.map.insertion = real::InsertionMode::Exact;
-  return o;
-}
+real::ExplorerOptions optionsFor(const real::Aabb& bounds) { return real::test::toyOptions(bounds); }
 using real::test::restAt;
 
 /// Number of samples (2 cm of arc apart) whose ball of `radius` touches a voxel of the
@@ -137,9 +130,10 @@ TEST_CASE("Global flights round a corner are refined, clear and join the flight 
   REQUIRE(corner_flights >= 1);
   CHECK(refined_corner_flights >= 1);
   CHECK(interior_nodes >= 1);
-  // Not every one: a flight whose corners needed 5 rounds of repair midpoints slowed to
-  // 0.06 m/s at one gentle node in this run (known limitation, docs/architecture.md). The
-  // stop-and-go stand-in would pass none of them above 0.3 v_max.
+  // Not every one need be: a flight whose corners needed 5 rounds of repair midpoints slowed
+  // to 0.06 m/s at one gentle node in an earlier version of this run (known limitation,
+  // docs/architecture.md; now 9 of 9 are passed fast). The stop-and-go stand-in would pass
+  // none of them above 0.3 v_max.
   INFO("gentle interior nodes " << interior_nodes << ", passed fast " << fast_nodes);
   CHECK(fast_nodes >= 0.8 * interior_nodes);
   CHECK(worst_jump < 1e-6);
