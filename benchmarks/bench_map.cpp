@@ -9,6 +9,7 @@
 #include <benchmark/benchmark.h>
 #include <octomap/OcTree.h>
 
+#include <real/map/dormant_frontier.hpp>
 #include <real/map/frontier_clusters.hpp>
 #include <real/map/grid_map.hpp>
 #include <real/map/occupancy_map.hpp>
@@ -181,6 +182,36 @@ void BM_FrontierCluster(benchmark::State& state) {
   state.counters["clusters"] = double(s.clusters->clusters().size());
 }
 BENCHMARK(BM_FrontierCluster)->Unit(benchmark::kMicrosecond)->Iterations(64);
+
+// DormantFrontier::observe after each frame (640 x 480): the per-frame cost of the dormant-frontier
+// test on top of BM_FrontierUpdate. Cells it puts to sleep are applied untimed.
+void BM_DormantFrontierObserve(benchmark::State& state) {
+  const Scenario& sc = Scenario::get();
+  Session s;
+  s.reset();
+  std::unique_ptr<DormantFrontier> dormant = std::make_unique<DormantFrontier>(*s.frontier);
+  std::size_t asleep = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    if (s.next >= kFrames) {
+      dormant.reset();
+      s.reset();
+      dormant = std::make_unique<DormantFrontier>(*s.frontier);
+    }
+    const int k = s.next++;
+    const InsertResult r = s.map->insertDepthImage(sc.images[k], sc.camera, sc.poses[k]);
+    s.clusters->update(s.frontier->update(r.changed));
+    state.ResumeTiming();
+    const std::vector<VoxelIndex> cells = dormant->observe(sc.images[k], sc.camera, sc.poses[k], r);
+    state.PauseTiming();
+    asleep += cells.size();
+    s.clusters->update(s.frontier->setDormant(cells));
+    state.ResumeTiming();
+  }
+  state.counters["F_map"] = double(s.frontier->size());
+  state.counters["put_to_sleep"] = double(asleep) / double(state.iterations());
+}
+BENCHMARK(BM_DormantFrontierObserve)->Unit(benchmark::kMicrosecond)->Iterations(64);
 
 /// The map after the whole loop, and 1024 query centres near the path (mostly free space).
 struct QueryScene {

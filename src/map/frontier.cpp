@@ -32,6 +32,7 @@ std::vector<VoxelIndex> bruteForceFrontier(const MapView& map) {
 Frontier::Frontier(const MapView& map) : map_(&map), grid_(map) {
   if (const auto* occ = dynamic_cast<const OccupancyMap*>(&map)) dense_ = occ->denseStates().data();
   slot_.assign(grid_.size(), -1);
+  dormant_.assign(grid_.size(), 0);
   rebuild();
 }
 
@@ -62,6 +63,11 @@ void Frontier::examine(const VoxelIndex& v, FrontierUpdate& out) {
   if (!grid_.contains(v)) return;
   const std::size_t i = grid_.linear(v);
   ++out.examined;
+  // Examined means the cell or a face neighbour changed: a dormant cell wakes up.
+  if (dormant_[i] != 0) {
+    dormant_[i] = 0;
+    --dormant_count_;
+  }
   const bool now = evaluate(i);
   std::int32_t& s = slot_[i];
   if (now && s < 0) {
@@ -69,14 +75,32 @@ void Frontier::examine(const VoxelIndex& v, FrontierUpdate& out) {
     cells_.push_back(v);
     out.F_new.push_back(v);
   } else if (!now && s >= 0) {
-    // Swap-remove: the last cell takes the freed slot.
-    const VoxelIndex last = cells_.back();
-    cells_[static_cast<std::size_t>(s)] = last;
-    slot_[grid_.linear(last)] = s;
-    cells_.pop_back();
-    s = -1;
+    take(i);
     out.removed.push_back(v);
   }
+}
+
+// Swap-remove of cell i from cells_: the last cell takes the freed slot.
+void Frontier::take(std::size_t i) {
+  std::int32_t& s = slot_[i];
+  const VoxelIndex last = cells_.back();
+  cells_[static_cast<std::size_t>(s)] = last;
+  slot_[grid_.linear(last)] = s;
+  cells_.pop_back();
+  s = -1;
+}
+
+FrontierUpdate Frontier::setDormant(const std::vector<VoxelIndex>& cells) {
+  FrontierUpdate out;
+  for (const VoxelIndex& v : cells) {
+    if (!contains(v)) continue;
+    const std::size_t i = grid_.linear(v);
+    take(i);
+    dormant_[i] = 1;
+    ++dormant_count_;
+    out.removed.push_back(v);
+  }
+  return out;
 }
 
 FrontierUpdate Frontier::update(const std::vector<VoxelIndex>& changed) {
@@ -95,6 +119,8 @@ FrontierUpdate Frontier::rebuild() {
   FrontierUpdate out;
   for (const VoxelIndex& v : cells_) out.removed.push_back(v);
   std::fill(slot_.begin(), slot_.end(), -1);
+  std::fill(dormant_.begin(), dormant_.end(), std::uint8_t{0});
+  dormant_count_ = 0;
   cells_.clear();
   for (std::size_t i = 0; i < grid_.size(); ++i) {
     ++out.examined;

@@ -12,17 +12,14 @@
 #include <real/map/occupancy_map.hpp>
 
 #include "box_scene.hpp"
+#include "voxel_sets.hpp"
 
 using namespace real;
 
 namespace {
 
-using Key = std::tuple<int, int, int>;
-std::set<Key> asSet(const std::vector<VoxelIndex>& cells) {
-  std::set<Key> s;
-  for (const VoxelIndex& v : cells) s.insert({v.x(), v.y(), v.z()});
-  return s;
-}
+using Key = real_test::VoxelKey;
+using real_test::asSet;
 std::set<Key> minus(const std::set<Key>& a, const std::set<Key>& b) {
   std::set<Key> out;
   std::set_difference(a.begin(), a.end(), b.begin(), b.end(), std::inserter(out, out.begin()));

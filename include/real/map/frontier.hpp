@@ -35,6 +35,12 @@ struct FrustumFrontier {
 
 /// F_map (section III.B), kept incrementally: after each frame only the voxels whose state
 /// changed and their face neighbours are re-examined. F_new is the last update's new cells.
+///
+/// Beyond the paper, a cell of eq. (1) can be put to sleep (setDormant): it leaves F_map, so it
+/// makes no cluster, no F_new and no "frontier in view", until it or a face neighbour changes
+/// state; then update() re-examines it as usual (it re-enters F_map, and F_new, if it still is
+/// a frontier cell). DormantFrontier decides which cells sleep: those whose unknown neighbour
+/// the camera keeps failing to see although the map says it is in plain view.
 /// Holds a reference to the map, which must outlive it. When the map is an OccupancyMap its
 /// dense state bytes are read directly.
 class Frontier {
@@ -45,8 +51,16 @@ class Frontier {
   /// Re-examines `changed` (InsertResult::changed, or every voxel set by hand on a GridMap)
   /// and their face neighbours; returns F_new and the removed cells.
   FrontierUpdate update(const std::vector<VoxelIndex>& changed);
-  /// Full rescan (after OccupancyMap::load, for instance). F_new is then every cell.
+  /// Full rescan (after OccupancyMap::load, for instance). F_new is then every cell; no cell
+  /// stays dormant.
   FrontierUpdate rebuild();
+
+  /// Takes the given cells of F_map out of it until their neighbourhood changes (see above).
+  /// Cells that are not in F_map are ignored. The result lists the cells taken out as
+  /// `removed` (feed it to FrontierClusters::update); F_new is empty.
+  FrontierUpdate setDormant(const std::vector<VoxelIndex>& cells);
+  bool isDormant(const VoxelIndex& v) const { return grid_.contains(v) && dormant_[grid_.linear(v)] != 0; }
+  std::size_t dormantCount() const { return dormant_count_; }
 
   /// F_map, in no particular order.
   const std::vector<VoxelIndex>& cells() const { return cells_; }
@@ -65,12 +79,15 @@ class Frontier {
  private:
   bool evaluate(std::size_t linear_index) const;
   void examine(const VoxelIndex& v, FrontierUpdate& out);
+  void take(std::size_t linear_index);
 
   const MapView* map_;
   detail::VoxelGrid grid_;
   const std::uint8_t* dense_ = nullptr;  ///< OccupancyMap's state bytes, when available
   std::vector<std::int32_t> slot_;       ///< index into cells_, -1 when not frontier
   std::vector<VoxelIndex> cells_;
+  std::vector<std::uint8_t> dormant_;  ///< 1 for a sleeping cell of eq. (1), see setDormant
+  std::size_t dormant_count_ = 0;
 };
 
 }  // namespace real
