@@ -73,6 +73,7 @@ struct ExplorerDiagnostics {
   double plan_ms = 0.0;        ///< last plan() in total
   double reanchor_ms = 0.0;    ///< last map re-anchoring (correctPoses, MapReanchorOptions)
   std::size_t frontier_cells = 0;
+  std::size_t dormant_cells = 0;  ///< eq. (1) cells asleep (DormantFrontierOptions), not in F_map
   std::size_t clusters = 0;
   std::size_t nodes = 0;
   std::size_t edges = 0;
@@ -143,7 +144,7 @@ class Explorer {
   const OccupancyMap& map() const;
   const PoseGraph& graph() const;
   const ExplorerDiagnostics& diagnostics() const;
-  /// F_map cell centres (for drawing).
+  /// F_map cell centres (for drawing); dormant cells (DormantFrontierOptions) are not among them.
   std::vector<Vec3> frontierCells() const;
 
  private:

@@ -78,6 +78,7 @@ struct Explorer::Impl {
         frontier(map),
         submaps(map),
         clusters(frontier, options.clusters),
+        dormant(frontier, options.dormant_frontier),
         bank(options.peacock),
         local(options.local),
         graph(options.graph),
@@ -90,6 +91,7 @@ struct Explorer::Impl {
   Frontier frontier;
   AnchoredSubmaps submaps;
   FrontierClusters clusters;
+  DormantFrontier dormant;
   PeacockBank bank;
   LocalPlanner local;
   PoseGraph graph;
@@ -154,6 +156,24 @@ struct Explorer::Impl {
     last_integrate_time = time;
   }
 
+  /// Puts to sleep the frontier cells this frame showed to be unresolvable (DormantFrontier);
+  /// they leave F_map and their clusters until their neighbourhood changes.
+  void sleepUnresolvable(const DepthImage& image, const Eigen::Isometry3d& T_WC, const InsertResult& inserted) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const std::vector<VoxelIndex> asleep = dormant.observe(image, options.camera, T_WC, inserted);
+    if (!asleep.empty()) {
+      clusters.update(frontier.setDormant(asleep));
+      if (log) {
+        log(std::to_string(asleep.size()) + " frontier cells put to sleep near " + detail::toString(map.centerOf(asleep.front())) +
+            " (" + std::to_string(frontier.dormantCount()) + " asleep)");
+      }
+    }
+    diag.frontier_ms += msSince(t0);
+    diag.frontier_cells = frontier.size();
+    diag.dormant_cells = frontier.dormantCount();
+    diag.clusters = clusters.clusters().size();
+  }
+
   /// A map anchor (MapReanchorOptions): the body pose T_WB, as the host's estimator now puts
   /// it, at which the frames filed under it began, and the host time it was reported at.
   struct MapAnchor {
@@ -207,6 +227,7 @@ struct Explorer::Impl {
     const auto t0 = std::chrono::steady_clock::now();
     const InsertResult replaced = map.replaceLogOdds(submaps.fuse(anchor_pose));
     const FrontierUpdate update = frontier.update(replaced.changed);
+    dormant.forget(replaced.changed);
     clusters.update(update);
     changed_since_plan.insert(changed_since_plan.end(), replaced.changed.begin(), replaced.changed.end());
     diag.reanchor_ms = msSince(t0);
@@ -537,7 +558,8 @@ struct Explorer::Impl {
         goal_W = gp.path.waypoints_W.back();
         target_cluster_W = gp.target_centre_W;
         next_plan_time = s.time + options.global_check_period;
-        say("global flight to cluster " + std::to_string(gp.target_cluster_id) + ": " + describe(gp.flight));
+        say("global flight to cluster " + std::to_string(gp.target_cluster_id) + " at " +
+            detail::toString(gp.target_centre_W) + ": " + describe(gp.flight));
         PlanResult r = result(PlanStatus::NewTrajectory, why);
         r.graph_path_W = gp.path.waypoints_W;
         return r;
@@ -812,6 +834,7 @@ void Explorer::integrate(const DepthImage& image, const Eigen::Isometry3d& T_WC,
   const auto t0 = std::chrono::steady_clock::now();
   const InsertResult inserted = impl_->map.insertDepthImage(image, impl_->options.camera, T_WC);
   impl_->afterInsert(inserted, T_WC * impl_->options.T_BC.inverse(), time, t0);
+  impl_->sleepUnresolvable(image, T_WC, inserted);
 }
 
 void Explorer::integrate(const std::vector<Vec3>& points_W, const Vec3& o_W, double time) {

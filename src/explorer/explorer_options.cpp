@@ -80,6 +80,7 @@ void ExplorerOptions::validate() const {
   detail::require(T_BC.matrix().allFinite(), "ExplorerOptions.T_BC must be finite");
   startup.validate();
   reanchor.validate();
+  dormant_frontier.validate();
   const ExplorerOptions r = resolved();
   r.map.validate();
   r.clusters.validate();

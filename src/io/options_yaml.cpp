@@ -43,6 +43,9 @@ void visitFields(ExplorerOptions& o, CameraFields& cam, F&& f) {
   f("reanchor.anchor_spacing", o.reanchor.anchor_spacing);
   f("reanchor.anchor_yaw", o.reanchor.anchor_yaw);
   f("clusters.max_radius", o.clusters.max_radius);
+  f("dormant_frontier.enabled", o.dormant_frontier.enabled);
+  f("dormant_frontier.blocked_views", o.dormant_frontier.blocked_views);
+  f("dormant_frontier.max_distance", o.dormant_frontier.max_distance);
   f("peacock.pitch_samples", o.peacock.pitch_samples);
   f("peacock.pitch_spread", o.peacock.pitch_spread);
   f("peacock.yaw_samples", o.peacock.yaw_samples);

@@ -5,6 +5,7 @@
 #include "real/core/types.hpp"
 #include "real/map/anchored_submaps.hpp"
 #include "real/map/depth_image.hpp"
+#include "real/map/dormant_frontier.hpp"
 #include "real/map/frontier.hpp"
 #include "real/map/frontier_clusters.hpp"
 #include "real/map/occupancy_map.hpp"
@@ -88,6 +89,10 @@ struct ExplorerOptions {
   /// docs/architecture.md "Map re-anchoring").
   MapReanchorOptions reanchor;
   FrontierClusterOptions clusters;
+  /// Frontier cells that depth frames show cannot be resolved sleep until their neighbourhood
+  /// changes (on by default; beyond the paper, docs/architecture.md "Dormant frontier"). Only
+  /// depth images feed it: a point cloud carries no per-pixel "surface before u".
+  DormantFrontierOptions dormant_frontier;
   /// Peacock options; v_max, trajectory_length, yaw_rate_max and the FoV are overwritten.
   /// The second-step fan defaults to +-1.2 rad: second steps are only checked, never flown
   /// (III.D), so a wide fan lets the score see a corridor turning a corner ahead.
