@@ -201,10 +201,11 @@ TEST_CASE("A loop flown the same way round triggers loop-closing, and never when
     REQUIRE(host.sawMode(ExplorerMode::LoopClosing));
     REQUIRE(!lc_starts.empty());
     // Every loop flight handed out ends at its LC node n_LC* with that node's yaw psi (eq. 9);
-    // every one flown to the end (the first plan after it that is not a routine check is the
-    // arrival, GoalReached) arrives there (the host flies exactly; 1e-3 covers rounding). A
-    // flight may also end early when new frames block its remaining path (PathBlocked); at
-    // least one must arrive.
+    // every one flown to the end (no new trajectory handed out before its end time; the first
+    // plan at or after it is the arrival) arrives there (the host flies exactly; 1e-3 covers
+    // rounding). The arrival's trigger is GoalReached, or what local exploration found there
+    // at once (a dead end when nothing is left in view). A flight may also end early when new
+    // frames block its remaining path (PathBlocked); at least one must arrive.
     int arrivals = 0;
     for (const std::size_t start : lc_starts) {
       const PlanRecord& lc = host.plans[start];
@@ -219,9 +220,13 @@ TEST_CASE("A loop flown the same way round triggers loop-closing, and never when
       const real::FlatState end = lc.trajectory.sample(lc.trajectory.endTime());
       CHECK((end.p_W - target).norm() < 1e-6);
       CHECK(std::abs(real::wrapAngle(end.yaw - psi)) < 1e-6);
+      const double end_time = lc.trajectory.endTime();
       std::size_t arrival = start + 1;
-      while (arrival < host.plans.size() && host.plans[arrival].result.trigger == Trigger::None) ++arrival;
-      if (arrival == host.plans.size() || host.plans[arrival].result.trigger != Trigger::GoalReached) continue;
+      bool replaced = false;
+      for (; arrival < host.plans.size() && host.plans[arrival].t < end_time - 1e-9; ++arrival) {
+        replaced = replaced || host.plans[arrival].result.status == PlanStatus::NewTrajectory;
+      }
+      if (replaced || arrival == host.plans.size()) continue;
       ++arrivals;
       CHECK((host.plans[arrival].state.p_W - target).norm() < 1e-3);
       CHECK(std::abs(real::wrapAngle(host.plans[arrival].state.yaw - psi)) < 1e-3);
