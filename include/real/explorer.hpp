@@ -57,7 +57,8 @@ struct PlanResult {
   ExplorerMode mode = ExplorerMode::Startup;
   Trigger trigger = Trigger::None;  ///< what caused this call's decision (None: routine)
   /// [s] host time at which plan() should be called next (the receding-horizon replanning
-  /// point); calling earlier is allowed and cheap.
+  /// point); calling earlier is allowed and cheap: until then the trajectory handed out goes on
+  /// (Unchanged) while its rest stays clear in the map, unless a loop closure is selected.
   double next_plan_time = 0.0;
   /// The graph path being flown when a global / loop-closing / home flight started now.
   std::vector<Vec3> graph_path_W;

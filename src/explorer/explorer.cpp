@@ -811,7 +811,16 @@ struct Explorer::Impl {
       } else if (mode == ExplorerMode::Local) {
         std::optional<PlanResult> lc;
         if (node && options.loop_closing) lc = tryLoopClosing(s, *node);
-        r = lc ? *lc : planLocal(s, Trigger::None);
+        if (lc) {
+          r = *lc;
+        } else if (s.time < next_plan_time - 1e-9 && isTrajectoryClear(map, trajectory.from(s.time), options.vehicle_radius)) {
+          // Called before the plan is due (a host on its own clock): the step, turn or brake
+          // handed out goes on while it stays clear. Replanning here cut turns in place short
+          // (a 30 Hz host replaced each one 33 ms later) and spent a full scoring per call.
+          r = result(PlanStatus::Unchanged, Trigger::None);
+        } else {
+          r = planLocal(s, Trigger::None);
+        }
       } else {
         r = planFlight(s);
       }

@@ -41,6 +41,35 @@ TEST_CASE("An enclosed empty room ends in Finished, safely", "[explorer]") {
   requireSafe(host, explorer.options().vehicle_radius);
 }
 
+TEST_CASE("A host calling plan() at every step keeps what was handed out until it is due", "[explorer]") {
+  // The 8 x 6 m room of the test above and the corridor of the one below, with plan() called
+  // every 50 ms instead of at next_plan_time. A routine local plan (mode Local, no trigger)
+  // must not replace the trajectory before its due time: early calls answer Unchanged, so a
+  // turn in place is flown to its end and a Peacock step to its replanning point.
+  for (const real::Aabb& room : {real::Aabb{Vec3(0, 0, 0), Vec3(8, 6, 3)}, real::Aabb{Vec3(0, 0, 0), Vec3(22, 3, 3)}}) {
+    const ToyWorld world{room, {}};
+    real::Explorer explorer(optionsFor(world.room));
+    ToyHost host{world, explorer};
+    host.plan_every_step = true;
+    const Vec3 start = room.max.x() > 10 ? Vec3(11, 1.5, 1.5) : Vec3(2, 2, 1.5);
+    host.run(restAt(start), 400.0);
+    REQUIRE(host.finished);
+    requireSafe(host, explorer.options().vehicle_radius);
+    int early_replans = 0, unchanged = 0, routine = 0;
+    for (std::size_t i = 1; i < host.plans.size(); ++i) {
+      const real::PlanResult& r = host.plans[i].result;
+      if (r.status == real::PlanStatus::Unchanged) ++unchanged;
+      if (r.status != real::PlanStatus::NewTrajectory || r.mode != ExplorerMode::Local || r.trigger != Trigger::None) continue;
+      ++routine;
+      if (host.plans[i].t < host.plans[i - 1].result.next_plan_time - 1e-9) ++early_replans;
+    }
+    INFO("plans " << host.plans.size() << ", routine local plans " << routine << ", Unchanged " << unchanged);
+    CHECK(routine > 0);
+    CHECK(early_replans == 0);
+    CHECK(unchanged > 4 * routine);  // most calls come early and are cheap
+  }
+}
+
 TEST_CASE("A corridor dead end triggers global planning", "[explorer]") {
   // A 3 m wide corridor, 22 m long; the start sees 6 m each way after its turn in place.
   const ToyWorld world{real::Aabb{Vec3(0, 0, 0), Vec3(22, 3, 3)}, {}};

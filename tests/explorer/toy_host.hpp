@@ -105,6 +105,9 @@ struct ToyHost {
   /// Called on the state just before each plan() (e.g. to report a measured v, a that differ
   /// from the trajectory's, as a host's estimator may).
   std::function<void(FlatState&)> before_plan;
+  /// Call plan() at every controller step, not only when next_plan_time is reached (a host on
+  /// its own clock; calling early is allowed).
+  bool plan_every_step = false;
 
   void run(FlatState state, double max_time, double dt = 0.05) {
     double next_plan = state.time;
@@ -116,7 +119,7 @@ struct ToyHost {
         explorer.integrate(world.render(explorer.options().camera, T_WC), T_WC, t);
         ++frames;
       }
-      if (t >= next_plan - 1e-9) {
+      if (plan_every_step || t >= next_plan - 1e-9) {
         state.time = t;
         if (before_plan) before_plan(state);
         const Trajectory previous = explorer.trajectory();
