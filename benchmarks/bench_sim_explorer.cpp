@@ -82,7 +82,7 @@ double percentile(std::vector<double> values, double q) {
 /// integrate() of one 640 x 480 frame plus plan(), mid-exploration: 30 s of exploration at
 /// 1.5 m/s in the maze (start-up turn included; frames at 5 Hz to keep the set-up short) come
 /// first, then each iteration is one 30 Hz camera period. The reported time is the thread's
-/// CPU time of the step (rendering excluded). Counters: p50_ms / p99_ms of the steps,
+/// CPU time of the step (rendering excluded). Counters: p50_ms / p99_ms / max_ms of the steps,
 /// plans_new (the fraction of steps that handed out a new trajectory), and the frontier and
 /// graph sizes at the end.
 void BM_ExplorerStep(benchmark::State& state) {
@@ -106,6 +106,7 @@ void BM_ExplorerStep(benchmark::State& state) {
   }
   state.counters["p50_ms"] = percentile(step_ms, 0.50);
   state.counters["p99_ms"] = percentile(step_ms, 0.99);
+  state.counters["max_ms"] = step_ms.empty() ? 0.0 : *std::max_element(step_ms.begin(), step_ms.end());
   state.counters["plans_new"] = step_ms.empty() ? 0.0 : static_cast<double>(new_plans) / static_cast<double>(step_ms.size());
   state.counters["frontier"] = static_cast<double>(loop.explorer().diagnostics().frontier_cells);
   state.counters["nodes"] = static_cast<double>(loop.explorer().diagnostics().nodes);
