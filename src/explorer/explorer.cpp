@@ -131,6 +131,14 @@ struct Explorer::Impl {
     if (log) log(s);
   }
 
+  /// Hands out trajectory `t` in mode `m`; the next plan is due at `due`, or at the end of
+  /// `t` when not given.
+  void handOut(Trajectory t, ExplorerMode m, std::optional<double> due = std::nullopt) {
+    trajectory = std::move(t);
+    mode = m;
+    next_plan_time = due ? *due : trajectory.endTime();
+  }
+
   static Eigen::Isometry3d bodyPose(const FlatState& s) {
     Eigen::Isometry3d T_WB = Eigen::Isometry3d::Identity();
     T_WB.linear() = Eigen::AngleAxisd(s.yaw, Vec3::UnitZ()).toRotationMatrix();
@@ -339,9 +347,7 @@ struct Explorer::Impl {
       for (int k = 1; k <= legs; ++k) {
         t.appendYawTurn(s.yaw + options.startup.spin_angle * k / legs, options.yaw_rate_max);
       }
-      trajectory = t;
-      mode = ExplorerMode::Startup;
-      next_plan_time = trajectory.endTime();
+      handOut(t, ExplorerMode::Startup);
       say("start-up: take-off ball declared free, turning in place");
       return result(PlanStatus::NewTrajectory, Trigger::None);
     }
@@ -384,9 +390,7 @@ struct Explorer::Impl {
       if (auto t = localTrajectory(s, placed, e)) {
         turns_in_place = 0;
         global_pending.reset();
-        trajectory = *t;
-        mode = ExplorerMode::Local;
-        next_plan_time = s.time + options.replan_fraction * placed.firstStepDuration(e.pitch, e.yaw);
+        handOut(*t, ExplorerMode::Local, s.time + options.replan_fraction * placed.firstStepDuration(e.pitch, e.yaw));
         f_new_since_plan.clear();
         return result(PlanStatus::NewTrajectory, why);
       }
@@ -410,9 +414,7 @@ struct Explorer::Impl {
     if (too_fast > 0) {
       if (!atRest(s)) {
         if (auto b = brakeFrom(s)) {
-          trajectory = *b;
-          mode = ExplorerMode::Local;
-          next_plan_time = trajectory.endTime();
+          handOut(*b, ExplorerMode::Local);
           say("every clear first step exceeds " + detail::toString(placed.speedLimit()) +
               " m/s from this state: braking, then planning from rest");
           return result(PlanStatus::NewTrajectory, why);
@@ -467,9 +469,7 @@ struct Explorer::Impl {
     }
     if (!(best_score > 0.0)) return std::nullopt;
     ++turns_in_place;
-    trajectory = Trajectory::hoverTurn(s.p_W, s.yaw, best_yaw, options.yaw_rate_max, s.time);
-    mode = ExplorerMode::Local;
-    next_plan_time = trajectory.endTime();
+    handOut(Trajectory::hoverTurn(s.p_W, s.yaw, best_yaw, options.yaw_rate_max, s.time), ExplorerMode::Local);
     say("turning in place towards open space");
     return result(PlanStatus::NewTrajectory, why);
   }
@@ -485,9 +485,7 @@ struct Explorer::Impl {
     const double check_radius = options.vehicle_radius + 0.06;
     const EscapeResult e = planEscape(map, s, check_radius, options.escape);
     if (e.status != EscapeStatus::Found) return std::nullopt;
-    trajectory = e.trajectory;
-    mode = ExplorerMode::Local;
-    next_plan_time = trajectory.endTime();
+    handOut(e.trajectory, ExplorerMode::Local);
     ++diag.escapes;
     say("vehicle ball no longer free (clearance " + detail::toString(e.start_clearance) +
         " m): escaping to " + detail::toString(e.goal_W));
@@ -553,11 +551,9 @@ struct Explorer::Impl {
     if (gp.status == GlobalPlanStatus::Ok) {
       fragmented_retries = 0;
       if (gp.flight.status != GraphFlightStatus::NoClearTrajectory) {
-        trajectory = gp.flight.trajectory;
-        mode = ExplorerMode::Global;
+        handOut(gp.flight.trajectory, ExplorerMode::Global, s.time + options.global_check_period);
         goal_W = gp.path.waypoints_W.back();
         target_cluster_W = gp.target_centre_W;
-        next_plan_time = s.time + options.global_check_period;
         say("global flight to cluster " + std::to_string(gp.target_cluster_id) + " at " +
             detail::toString(gp.target_centre_W) + ": " + describe(gp.flight));
         PlanResult r = result(PlanStatus::NewTrajectory, why);
@@ -653,9 +649,7 @@ struct Explorer::Impl {
   }
 
   PlanResult holdAndRetry(const FlatState& s, Trigger why) {
-    trajectory = Trajectory::hoverTurn(s.p_W, s.yaw, wrapAngle(s.yaw + 1.0), options.yaw_rate_max, s.time);
-    mode = ExplorerMode::Local;
-    next_plan_time = trajectory.endTime();
+    handOut(Trajectory::hoverTurn(s.p_W, s.yaw, wrapAngle(s.yaw + 1.0), options.yaw_rate_max, s.time), ExplorerMode::Local);
     return result(PlanStatus::NewTrajectory, why);
   }
 
@@ -664,10 +658,8 @@ struct Explorer::Impl {
     const GraphPath path = findPathFrom(graph, s.p_W, links, 0);
     if (path.status == PathStatus::Found) {
       if (auto t = flyPath(s, path, graph.node(0).yaw, "return home")) {
-        trajectory = *t;
-        mode = ExplorerMode::ReturnHome;
+        handOut(*t, ExplorerMode::ReturnHome);
         goal_W = graph.node(0).p_W;
-        next_plan_time = trajectory.endTime();
         say("exploration finished: returning home");
         PlanResult r = result(PlanStatus::NewTrajectory, Trigger::NoReachableFrontier);
         r.graph_path_W = path.waypoints_W;
@@ -692,10 +684,8 @@ struct Explorer::Impl {
     const std::vector<Vec3>& waypoints = path.waypoints_W;
     // On arrival the yaw is brought to psi of n_LC* (eq. 9).
     if (auto t = flyPath(s, path, lc.target_yaw, "loop-closing to node " + std::to_string(lc.target_node))) {
-      trajectory = *t;
-      mode = ExplorerMode::LoopClosing;
+      handOut(*t, ExplorerMode::LoopClosing, s.time + options.global_check_period);
       goal_W = graph.node(lc.target_node).p_W;
-      next_plan_time = s.time + options.global_check_period;
       ++diag.loop_closures_started;
       say("loop-closing flight to node " + std::to_string(lc.target_node));
       PlanResult r = result(PlanStatus::NewTrajectory, Trigger::LoopCandidate);
