@@ -4,6 +4,8 @@
 #include <cmath>
 #include <string>
 
+#include "real/map/detail/pinhole_projection.hpp"
+
 namespace real {
 
 void DormantFrontierOptions::validate() const {
@@ -27,11 +29,10 @@ void DormantFrontier::countIfBlocked(const VoxelIndex& u, const DepthImage& imag
   if (stamp_[i] == mark) return;  // once per frame
   stamp_[i] = mark;
   const Vec3 u_C = T_CW * map.centerOf(u);
-  if (u_C.z() <= 0.0 || u_C.norm() > options_.max_distance) return;
-  const double px = camera.fx * u_C.x() / u_C.z() + camera.cx;
-  const double py = camera.fy * u_C.y() / u_C.z() + camera.cy;
-  if (!(px >= 0.0 && px < camera.width && py >= 0.0 && py < camera.height)) return;
-  const int pu = static_cast<int>(px), pv = static_cast<int>(py);
+  if (u_C.norm() > options_.max_distance) return;
+  const std::optional<Eigen::Vector2d> px = detail::pixelOf(camera, u_C);
+  if (!px) return;
+  const int pu = static_cast<int>(px->x()), pv = static_cast<int>(px->y());
   const float d = image.at(pu, pv);
   if (!DepthImage::isReturn(d) || d >= u_C.z()) return;  // no surface, or one beyond u
   const VoxelIndex hit = map.voxelOf(T_WC * (camera.ray(pu, pv) * static_cast<double>(d)));

@@ -1,5 +1,6 @@
 #include "real/map/frontier.hpp"
 
+#include "real/map/detail/pinhole_projection.hpp"
 #include "real/map/occupancy_map.hpp"
 
 namespace real {
@@ -144,10 +145,7 @@ FrustumFrontier Frontier::inFrustum(const PinholeCamera& camera, const Eigen::Is
   FrustumFrontier out;
   for (const VoxelIndex& v : cells_) {
     const Vec3 p_C = R_CW * map_->centerOf(v) + t_CW;
-    if (p_C.z() <= 0.0 || p_C.squaredNorm() > range2) continue;
-    const double u = camera.fx * p_C.x() / p_C.z() + camera.cx;
-    const double w = camera.fy * p_C.y() / p_C.z() + camera.cy;
-    if (u < 0.0 || u >= camera.width || w < 0.0 || w >= camera.height) continue;
+    if (p_C.squaredNorm() > range2 || !detail::pixelOf(camera, p_C)) continue;
     out.any = true;
     ++out.count;
     if (!count_all) break;
