@@ -139,6 +139,9 @@ struct Explorer::Impl {
     next_plan_time = due ? *due : trajectory.endTime();
   }
 
+  /// Whether what is left of the trajectory handed out, from host time t on, is still clear.
+  bool restClear(double t) const { return isTrajectoryClear(map, trajectory.from(t), options.vehicle_radius); }
+
   static Eigen::Isometry3d bodyPose(const FlatState& s) {
     Eigen::Isometry3d T_WB = Eigen::Isometry3d::Identity();
     T_WB.linear() = Eigen::AngleAxisd(s.yaw, Vec3::UnitZ()).toRotationMatrix();
@@ -629,18 +632,15 @@ struct Explorer::Impl {
     // the whole graph path, possibly the very path found blocked: brake now instead.
     const bool on_track = !trajectory.empty() && s.time <= trajectory.endTime() &&
                           (trajectory.sample(s.time).p_W - s.p_W).norm() <= options.tracking_tolerance;
-    const auto restClear = [&] { return isTrajectoryClear(map, trajectory.from(s.time), options.vehicle_radius); };
-    if (on_track && mode == ExplorerMode::Local && restClear()) {
+    if (on_track && mode == ExplorerMode::Local && restClear(s.time)) {
       next_plan_time = trajectory.endTime();
       return result(PlanStatus::Unchanged, why);
     }
     if (auto b = brakeFrom(s)) {
-      mode = ExplorerMode::Local;
-      trajectory = *b;
-      next_plan_time = trajectory.endTime();
+      handOut(*b, ExplorerMode::Local);
       return result(PlanStatus::NewTrajectory, why);
     }
-    if (on_track && restClear()) {
+    if (on_track && restClear(s.time)) {
       next_plan_time = trajectory.endTime();
       return result(PlanStatus::Unchanged, why);
     }
@@ -727,7 +727,7 @@ struct Explorer::Impl {
       if (too_fast == 0) return planLocal(s, Trigger::NewFrontier);
       if (log) log("abort skipped: " + std::to_string(too_fast) + " clear first steps exceed " + detail::toString(limit) + " m/s from this state");
     }
-    if (!isTrajectoryClear(map, trajectory.from(s.time), options.vehicle_radius)) {
+    if (!restClear(s.time)) {
       say("remaining path no longer clear");
       return planGlobal(s, Trigger::PathBlocked);
     }
@@ -803,7 +803,7 @@ struct Explorer::Impl {
         if (node && options.loop_closing) lc = tryLoopClosing(s, *node);
         if (lc) {
           r = *lc;
-        } else if (s.time < next_plan_time - 1e-9 && isTrajectoryClear(map, trajectory.from(s.time), options.vehicle_radius)) {
+        } else if (s.time < next_plan_time - 1e-9 && restClear(s.time)) {
           // Called before the plan is due (a host on its own clock): the step, turn or brake
           // handed out goes on while it stays clear. Replanning here cut turns in place short
           // (a 30 Hz host replaced each one 33 ms later) and spent a full scoring per call.

@@ -39,8 +39,8 @@ struct FrustumFrontier {
 /// Beyond the paper, a cell of eq. (1) can be put to sleep (setDormant): it leaves F_map, so it
 /// makes no cluster, no F_new and no "frontier in view", until it or a face neighbour changes
 /// state; then update() re-examines it as usual (it re-enters F_map, and F_new, if it still is
-/// a frontier cell). DormantFrontier decides which cells sleep: those whose unknown neighbour
-/// the camera keeps failing to see although the map says it is in plain view.
+/// a frontier cell). DormantFrontier decides which cells sleep: those whose unknown neighbours
+/// all lie directly behind a surface the camera keeps measuring.
 /// Holds a reference to the map, which must outlive it. When the map is an OccupancyMap its
 /// dense state bytes are read directly.
 class Frontier {
