@@ -89,6 +89,10 @@ write_basic_package_version_file("${PROJECT_BINARY_DIR}/realConfigVersion.cmake"
 install(FILES "${PROJECT_BINARY_DIR}/realConfig.cmake" "${PROJECT_BINARY_DIR}/realConfigVersion.cmake"
   DESTINATION ${REAL_CMAKE_DIR})
 
+# The .pc file finds its prefix relative to itself (${pcfiledir}), so a relocated install works.
+file(RELATIVE_PATH REAL_PC_TO_PREFIX
+  "${CMAKE_INSTALL_FULL_LIBDIR}/pkgconfig" "${CMAKE_INSTALL_PREFIX}")
+string(REGEX REPLACE "/$" "" REAL_PC_TO_PREFIX "${REAL_PC_TO_PREFIX}")
 configure_file(cmake/real.pc.in "${PROJECT_BINARY_DIR}/real.pc" @ONLY)
 install(FILES "${PROJECT_BINARY_DIR}/real.pc" DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
 install(FILES LICENSE DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/real)

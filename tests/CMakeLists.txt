@@ -23,9 +23,13 @@ if(REAL_BUILD_SIM AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/tools/CMakeLists.txt")
   add_subdirectory(tools)
 endif()
 
-# A separate project finds the *installed* package and links real::real (docs/embedding.md).
+# A separate project finds the *installed* package and links real::real (docs/embedding.md),
+# then the same program is built a second way, with the flags `pkg-config real` gives.
+find_program(REAL_PKG_CONFIG pkg-config REQUIRED)
 add_test(NAME install.consumer_project
   COMMAND ${CMAKE_COMMAND}
+    -DREAL_CXX_COMPILER=${CMAKE_CXX_COMPILER}
+    -DREAL_PKG_CONFIG=${REAL_PKG_CONFIG}
     -DREAL_BUILD_DIR=${PROJECT_BINARY_DIR}
     -DREAL_CONSUMER_SOURCE=${PROJECT_SOURCE_DIR}/examples/consumer
     -DREAL_WORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_consumer

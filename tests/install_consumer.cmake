@@ -1,5 +1,6 @@
 # Installs the build tree into a temporary prefix, then configures, builds and runs the
-# consumer project in examples/consumer against that install only (not the build tree).
+# consumer project in examples/consumer against that install only (not the build tree); then
+# compiles the same main.cpp with the flags of the installed real.pc and runs it too.
 file(REMOVE_RECURSE "${REAL_WORK_DIR}")
 set(prefix "${REAL_WORK_DIR}/prefix")
 
@@ -21,3 +22,34 @@ if(NOT step_output MATCHES "real 0\\.1\\.0")
   message(FATAL_ERROR "consumer printed an unexpected version: ${step_output}")
 endif()
 message(STATUS "consumer output: ${step_output}")
+
+# pkg-config: the installed real.pc, found through PKG_CONFIG_PATH only, gives working flags.
+file(GLOB pc_files "${prefix}/*/pkgconfig/real.pc" "${prefix}/*/*/pkgconfig/real.pc")
+list(LENGTH pc_files pc_count)
+if(NOT pc_count EQUAL 1)
+  message(FATAL_ERROR "expected one installed real.pc under ${prefix}, found: ${pc_files}")
+endif()
+get_filename_component(pc_dir "${pc_files}" DIRECTORY)
+set(ENV{PKG_CONFIG_PATH} "${pc_dir}")
+run_step(${REAL_PKG_CONFIG} --modversion real)
+string(STRIP "${step_output}" pc_version)
+if(NOT pc_version STREQUAL "0.1.0")
+  message(FATAL_ERROR "pkg-config reports version '${pc_version}', expected 0.1.0")
+endif()
+run_step(${REAL_PKG_CONFIG} --cflags --libs real)
+string(STRIP "${step_output}" pc_flags)
+string(REGEX MATCH "^-I([^ ]+)" first_include "${pc_flags}")
+file(REAL_PATH "${CMAKE_MATCH_1}" pc_include)
+file(REAL_PATH "${prefix}/include" prefix_include)
+if(NOT pc_include STREQUAL prefix_include)
+  message(FATAL_ERROR "real.pc points to ${pc_include}, not into the install prefix: ${pc_flags}")
+endif()
+separate_arguments(pc_flags UNIX_COMMAND "${pc_flags}")
+separate_arguments(extra_flags UNIX_COMMAND "${REAL_CXX_FLAGS} ${REAL_EXE_LINKER_FLAGS}")
+run_step(${REAL_CXX_COMPILER} -std=c++17 ${extra_flags} "${REAL_CONSUMER_SOURCE}/main.cpp"
+  ${pc_flags} -o "${REAL_WORK_DIR}/real_consumer_pkg_config")
+run_step("${REAL_WORK_DIR}/real_consumer_pkg_config")
+if(NOT step_output MATCHES "real 0\\.1\\.0")
+  message(FATAL_ERROR "pkg-config consumer printed an unexpected version: ${step_output}")
+endif()
+message(STATUS "pkg-config consumer output: ${step_output}")
