@@ -4,6 +4,7 @@
 #include <cmath>
 #include <random>
 
+#include <real/map/frontier.hpp>
 #include <real/map/grid_map.hpp>
 #include <real/planning/local_planner.hpp>
 #include <real/trajectory/peacock_bank.hpp>
@@ -145,6 +146,43 @@ TEST_CASE("Real bank, frontier far to the right: the level rightmost entry wins"
   CHECK(*r.chosen == EntryIndex{2, 0});
   // With no frontier, ties go to the least heading change and climb: straight and level.
   CHECK(*LocalPlanner().plan(map, placed, {}, kInView).chosen == EntryIndex{2, 3});
+}
+
+TEST_CASE("Real bank with F_map only behind the camera: trigger (a) DeadEnd from a built map",
+          "[planning]") {
+  // V spans x in [-3, 13]; everything with x >= 0 is known free, x < 0 is unknown. F_map is
+  // then the plane of free cells at x in [0, 0.3] (their -x neighbours are unknown inside V).
+  GridMap map(Aabb{Vec3(-3, -4, -1.5), Vec3(13, 4, 4.5)}, 0.3);
+  map.setBox(Aabb{Vec3(0.01, -3.99, -1.49), Vec3(12.99, 3.99, 4.49)}, Occupancy::Free);
+  const real::Frontier frontier(map);
+  REQUIRE(frontier.size() > 100);
+  for (const auto& v : frontier.cells()) REQUIRE(map.centerOf(v).x() < 0.3);
+
+  const auto camera = real::PinholeCamera::fromFov(M_PI / 2, 67.5 * M_PI / 180, 160, 120, 8.0);
+  const real::PeacockBank bank;
+  const auto plan = [&](const Vec3& p0, double yaw) {
+    const Eigen::Isometry3d T_WC = real::cameraPoseFromBody(p0, yaw);
+    const real::FrontierInViewQuery in_view = [&] {
+      return frontier.inFrustum(camera, T_WC, camera.max_range, false).any;
+    };
+    return LocalPlanner().plan(map, bank.place(p0, yaw), {}, in_view);
+  };
+
+  // Facing +x at x = 6.5: the frontier is 6.2 m behind the camera; both steps stay in the
+  // known free half (x <= 11.5 + R < 13, |y| <= 2.15, z in 1.5 ± 1.48). Nothing new, nothing
+  // of F_map in view: a dead end (or revisiting), so global planning, with a safe step chosen.
+  const auto dead_end = plan(Vec3(6.5, 0, 1.5), 0.0);
+  CHECK(dead_end.status == LocalPlanStatus::DeadEnd);
+  CHECK(dead_end.Lambda == Eigen::MatrixXd::Constant(5, 7, 5.0));  // all clear
+  CHECK(dead_end.chosen);
+
+  // Turned round at the same point the frontier plane is 6.35 m ahead, inside the 8 m range:
+  // the same empty F_new is local exploration towards it.
+  const auto facing = plan(Vec3(6.5, 0, 1.5), M_PI);
+  CHECK(facing.status == LocalPlanStatus::TrajectoryChosen);
+  // Out of range (the frontier plane 10.35 m ahead from x = 10.5, range 8 m) it is a dead end again.
+  const auto far = plan(Vec3(10.5, 0, 1.5), M_PI);
+  CHECK(far.status == LocalPlanStatus::DeadEnd);
 }
 
 TEST_CASE("Real bank on random maps: same as the copied samples, and the chosen step is safe",
