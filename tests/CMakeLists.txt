@@ -16,6 +16,29 @@ target_compile_definitions(real_tests PRIVATE
 real_set_warnings(real_tests)
 catch_discover_tests(real_tests)
 
+# Every header under include/real compiles on its own as C++17 with our warnings (each one
+# includes what it uses), twice in one translation unit (include guards). A build-only check:
+# a header that is not self-contained fails the build of real_header_check.
+file(GLOB_RECURSE REAL_PUBLIC_HEADERS CONFIGURE_DEPENDS RELATIVE "${PROJECT_SOURCE_DIR}/include"
+  "${PROJECT_SOURCE_DIR}/include/real/*.hpp")
+if(NOT TARGET real::sim)
+  list(FILTER REAL_PUBLIC_HEADERS EXCLUDE REGEX "^real/sim/")
+endif()
+set(REAL_HEADER_CHECK_SOURCES)
+foreach(header IN LISTS REAL_PUBLIC_HEADERS)
+  string(MAKE_C_IDENTIFIER "${header}" stem)
+  set(source "${CMAKE_CURRENT_BINARY_DIR}/header_check/${stem}.cpp")
+  file(CONFIGURE OUTPUT "${source}" CONTENT "#include <${header}>\n#include <${header}>\n")
+  list(APPEND REAL_HEADER_CHECK_SOURCES "${source}")
+endforeach()
+add_library(real_header_check OBJECT ${REAL_HEADER_CHECK_SOURCES})
+set_target_properties(real_header_check PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON CXX_EXTENSIONS OFF)
+target_link_libraries(real_header_check PRIVATE real::real real::yaml)
+if(TARGET real::sim)
+  target_link_libraries(real_header_check PRIVATE real::sim)
+endif()
+real_set_warnings(real_header_check)
+
 if(REAL_BUILD_SIM AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/sim")
   add_subdirectory(sim)
 endif()

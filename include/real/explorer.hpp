@@ -128,7 +128,7 @@ class Explorer {
 
   /// The host's estimator corrected past poses (e.g. its own loop closure): moves the graph's
   /// nodes to `corrections` and re-checks their edges. With `past` (and options().reanchor
-  /// enabled; off by default) the map follows too: every frame is filed under a map anchor, the
+  /// enabled, the default) the map follows too: every frame is filed under a map anchor, the
   /// body pose where a stretch of frames began (a new one every reanchor.anchor_spacing or
   /// anchor_yaw, like a VIO keyframe); each anchor is moved to past(its time, its pose) and the
   /// map is rebuilt with every frame carried by its anchor. Without `past` the map stays as it
