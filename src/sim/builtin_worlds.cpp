@@ -93,14 +93,14 @@ Scenario smallMapScenario(const std::string& name, std::uint64_t seed) {
 }  // namespace
 
 void MazeOptions::validate() const {
-  detail::require(cells_x >= 1 && cells_x <= 200, "MazeOptions.cells_x must be in 1..200, got " + std::to_string(cells_x));
-  detail::require(cells_y >= 1 && cells_y <= 200, "MazeOptions.cells_y must be in 1..200, got " + std::to_string(cells_y));
-  detail::requirePositive(wall_thickness, "MazeOptions.wall_thickness");
-  detail::requirePositive(cell_size - wall_thickness, "MazeOptions.cell_size - wall_thickness (corridor width)");
-  detail::requirePositive(wall_height, "MazeOptions.wall_height");
-  detail::requirePositive(height, "MazeOptions.height");
-  detail::require(loop_fraction >= 0.0 && loop_fraction <= 1.0,
-                  "MazeOptions.loop_fraction must be in [0, 1], got " + detail::toString(loop_fraction));
+  real::detail::require(cells_x >= 1 && cells_x <= 200, "MazeOptions.cells_x must be in 1..200, got " + std::to_string(cells_x));
+  real::detail::require(cells_y >= 1 && cells_y <= 200, "MazeOptions.cells_y must be in 1..200, got " + std::to_string(cells_y));
+  real::detail::requirePositive(wall_thickness, "MazeOptions.wall_thickness");
+  real::detail::requirePositive(cell_size - wall_thickness, "MazeOptions.cell_size - wall_thickness (corridor width)");
+  real::detail::requirePositive(wall_height, "MazeOptions.wall_height");
+  real::detail::requirePositive(height, "MazeOptions.height");
+  real::detail::require(loop_fraction >= 0.0 && loop_fraction <= 1.0,
+                  "MazeOptions.loop_fraction must be in [0, 1], got " + real::detail::toString(loop_fraction));
 }
 
 BuiltinWorld builtinMaze(std::uint64_t seed, const MazeOptions& o) {

@@ -17,8 +17,8 @@
 namespace real::sim {
 
 void CollisionOptions::validate() const {
-  detail::requirePositive(radius, "CollisionOptions.radius");
-  detail::requirePositive(max_step, "CollisionOptions.max_step");
+  real::detail::requirePositive(radius, "CollisionOptions.radius");
+  real::detail::requirePositive(max_step, "CollisionOptions.max_step");
 }
 
 struct CollisionChecker::Impl {
@@ -40,15 +40,15 @@ CollisionChecker::CollisionChecker(const World& world, const CollisionOptions& o
   impl_->options = options;
   const auto n_vertices = static_cast<int>(world.vertices.size());
   for (std::size_t i = 0; i < world.vertices.size(); ++i) {
-    detail::requireFinite(world.vertices[i], "World vertex " + std::to_string(i));
+    real::detail::requireFinite(world.vertices[i], "World vertex " + std::to_string(i));
   }
   std::vector<fcl::Triangle> triangles;
   triangles.reserve(world.triangles.size());
   for (std::size_t i = 0; i < world.triangles.size(); ++i) {
     const Eigen::Vector3i& t = world.triangles[i];
-    detail::require((t.array() >= 0).all() && (t.array() < n_vertices).all(),
+    real::detail::require((t.array() >= 0).all() && (t.array() < n_vertices).all(),
                     "World triangle " + std::to_string(i) + " indexes a missing vertex: " +
-                        detail::toString(t));
+                        real::detail::toString(t));
     triangles.emplace_back(t(0), t(1), t(2));
   }
   if (triangles.empty()) return;
@@ -66,17 +66,17 @@ CollisionChecker& CollisionChecker::operator=(CollisionChecker&&) noexcept = def
 const CollisionOptions& CollisionChecker::options() const { return impl_->options; }
 
 bool CollisionChecker::sphereCollides(const Vec3& c_W, double radius) const {
-  detail::requireFinite(c_W, "sphereCollides c_W");
-  detail::requireNonNegative(radius, "sphereCollides radius");
+  real::detail::requireFinite(c_W, "sphereCollides c_W");
+  real::detail::requireNonNegative(radius, "sphereCollides radius");
   fcl::Transform3d T_WS = fcl::Transform3d::Identity();
   T_WS.translation() = c_W;
   return impl_->collides(fcl::Sphered(radius), T_WS);
 }
 
 bool CollisionChecker::capsuleCollides(const Vec3& a_W, const Vec3& b_W, double radius) const {
-  detail::requireFinite(a_W, "capsuleCollides a_W");
-  detail::requireFinite(b_W, "capsuleCollides b_W");
-  detail::requireNonNegative(radius, "capsuleCollides radius");
+  real::detail::requireFinite(a_W, "capsuleCollides a_W");
+  real::detail::requireFinite(b_W, "capsuleCollides b_W");
+  real::detail::requireNonNegative(radius, "capsuleCollides radius");
   const Vec3 d = b_W - a_W;
   const double length = d.norm();
   if (length == 0.0) return sphereCollides(a_W, radius);
@@ -88,7 +88,7 @@ bool CollisionChecker::capsuleCollides(const Vec3& a_W, const Vec3& b_W, double 
 }
 
 double CollisionChecker::distance(const Vec3& c_W) const {
-  detail::requireFinite(c_W, "distance c_W");
+  real::detail::requireFinite(c_W, "distance c_W");
   if (!impl_->mesh) return std::numeric_limits<double>::infinity();
   if (sphereCollides(c_W, 0.0)) return 0.0;
   fcl::Transform3d T_WS = fcl::Transform3d::Identity();
@@ -107,15 +107,15 @@ bool CollisionChecker::lineOfSight(const Vec3& a_W, const Vec3& b_W) const {
 
 PathCheckResult CollisionChecker::checkPath(const std::vector<Vec3>& path_W,
                                             const std::vector<double>& times) const {
-  detail::require(path_W.size() == times.size(),
+  real::detail::require(path_W.size() == times.size(),
                   "checkPath: path_W has " + std::to_string(path_W.size()) + " positions but times has " +
                       std::to_string(times.size()));
   for (std::size_t i = 0; i < path_W.size(); ++i) {
-    detail::requireFinite(path_W[i], "checkPath path_W[" + std::to_string(i) + "]");
-    detail::requireFinite(times[i], "checkPath times[" + std::to_string(i) + "]");
-    detail::require(i == 0 || times[i] >= times[i - 1],
-                    "checkPath times must not decrease, got " + detail::toString(times[i - (i > 0)]) +
-                        " then " + detail::toString(times[i]) + " at index " + std::to_string(i));
+    real::detail::requireFinite(path_W[i], "checkPath path_W[" + std::to_string(i) + "]");
+    real::detail::requireFinite(times[i], "checkPath times[" + std::to_string(i) + "]");
+    real::detail::require(i == 0 || times[i] >= times[i - 1],
+                    "checkPath times must not decrease, got " + real::detail::toString(times[i - (i > 0)]) +
+                        " then " + real::detail::toString(times[i]) + " at index " + std::to_string(i));
   }
   PathCheckResult result;
   if (path_W.empty()) return result;

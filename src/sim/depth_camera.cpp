@@ -52,11 +52,11 @@ void setRay(RTCRay& ray, const Vec3& origin, const Vec3& unit_dir, float tfar) {
 }  // namespace
 
 RayCaster::RayCaster(const World& world) {
-  detail::require(!world.triangles.empty(), "RayCaster: world '" + world.name + "' has no triangles");
+  real::detail::require(!world.triangles.empty(), "RayCaster: world '" + world.name + "' has no triangles");
   auto s = std::make_shared<Scene>();
   // One build thread: the machine is shared and small scenes build in milliseconds.
   s->device = rtcNewDevice("threads=1");
-  detail::require(s->device != nullptr, "RayCaster: Embree could not create a device (" +
+  real::detail::require(s->device != nullptr, "RayCaster: Embree could not create a device (" +
                                             std::to_string(static_cast<int>(rtcGetDeviceError(nullptr))) + ")");
   rtcSetDeviceErrorFunction(s->device, onEmbreeError, &s->error);
   s->scene = rtcNewScene(s->device);
@@ -73,14 +73,14 @@ RayCaster::RayCaster(const World& world) {
     throw Error("RayCaster: " + s->error);
   }
   for (std::size_t i = 0; i < world.vertices.size(); ++i) {
-    detail::requireFinite(world.vertices[i], "RayCaster: world vertex " + std::to_string(i));
+    real::detail::requireFinite(world.vertices[i], "RayCaster: world vertex " + std::to_string(i));
     for (int k = 0; k < 3; ++k) v[3 * i + k] = static_cast<float>(world.vertices[i](k));
   }
   const auto n_vertices = static_cast<int>(world.vertices.size());
   for (std::size_t i = 0; i < world.triangles.size(); ++i) {
     const Eigen::Vector3i& tri = world.triangles[i];
-    detail::require((tri.array() >= 0).all() && (tri.array() < n_vertices).all(),
-                    "RayCaster: triangle " + std::to_string(i) + " indexes " + detail::toString(tri) +
+    real::detail::require((tri.array() >= 0).all() && (tri.array() < n_vertices).all(),
+                    "RayCaster: triangle " + std::to_string(i) + " indexes " + real::detail::toString(tri) +
                         " outside the world's " + std::to_string(n_vertices) + " vertices");
     for (int k = 0; k < 3; ++k) t[3 * i + k] = static_cast<unsigned>(tri(k));
   }
@@ -88,7 +88,7 @@ RayCaster::RayCaster(const World& world) {
   rtcAttachGeometry(s->scene, geometry);
   rtcReleaseGeometry(geometry);
   rtcCommitScene(s->scene);
-  detail::require(s->error.empty(), "RayCaster: building the scene failed: " + s->error);
+  real::detail::require(s->error.empty(), "RayCaster: building the scene failed: " + s->error);
   s->triangles = world.triangles.size();
   scene_ = std::move(s);
 }
@@ -96,10 +96,10 @@ RayCaster::RayCaster(const World& world) {
 std::size_t RayCaster::triangleCount() const { return scene_->triangles; }
 
 RayHit RayCaster::raycast(const Vec3& origin_W, const Vec3& direction_W, double max_distance) const {
-  detail::requireFinite(origin_W, "RayCaster::raycast origin_W");
-  detail::requireFinite(direction_W, "RayCaster::raycast direction_W");
-  detail::require(direction_W.norm() > 0.0, "RayCaster::raycast direction_W must be non-zero");
-  detail::requireNonNegative(max_distance, "RayCaster::raycast max_distance");
+  real::detail::requireFinite(origin_W, "RayCaster::raycast origin_W");
+  real::detail::requireFinite(direction_W, "RayCaster::raycast direction_W");
+  real::detail::require(direction_W.norm() > 0.0, "RayCaster::raycast direction_W must be non-zero");
+  real::detail::requireNonNegative(max_distance, "RayCaster::raycast max_distance");
   const Vec3 d = direction_W.normalized();
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
@@ -118,8 +118,8 @@ RayHit RayCaster::raycast(const Vec3& origin_W, const Vec3& direction_W, double 
 }
 
 bool RayCaster::lineOfSight(const Vec3& a_W, const Vec3& b_W) const {
-  detail::requireFinite(a_W, "RayCaster::lineOfSight a_W");
-  detail::requireFinite(b_W, "RayCaster::lineOfSight b_W");
+  real::detail::requireFinite(a_W, "RayCaster::lineOfSight a_W");
+  real::detail::requireFinite(b_W, "RayCaster::lineOfSight b_W");
   const double length = (b_W - a_W).norm();
   if (length == 0.0) return true;
   RTCIntersectContext context;
@@ -132,8 +132,8 @@ bool RayCaster::lineOfSight(const Vec3& a_W, const Vec3& b_W) const {
 
 void DepthCameraOptions::validate() const {
   camera.validate();
-  detail::requireNonNegative(noise_sigma, "DepthCameraOptions.noise_sigma");
-  detail::requireNonNegative(noise_sigma_quadratic, "DepthCameraOptions.noise_sigma_quadratic");
+  real::detail::requireNonNegative(noise_sigma, "DepthCameraOptions.noise_sigma");
+  real::detail::requireNonNegative(noise_sigma_quadratic, "DepthCameraOptions.noise_sigma_quadratic");
 }
 
 DepthCamera::DepthCamera(const World& world, DepthCameraOptions options)
@@ -145,9 +145,9 @@ DepthCamera::DepthCamera(RayCaster caster, DepthCameraOptions options)
 }
 
 DepthImage DepthCamera::render(const Eigen::Isometry3d& T_WC) {
-  detail::requireFinite(T_WC.matrix(), "DepthCamera::render T_WC");
+  real::detail::requireFinite(T_WC.matrix(), "DepthCamera::render T_WC");
   const Eigen::Matrix3d R_WC = T_WC.linear();
-  detail::require((R_WC.transpose() * R_WC - Eigen::Matrix3d::Identity()).norm() < 1e-6,
+  real::detail::require((R_WC.transpose() * R_WC - Eigen::Matrix3d::Identity()).norm() < 1e-6,
                   "DepthCamera::render T_WC must be a rigid transform (orthonormal rotation)");
   const PinholeCamera& cam = options_.camera;
   const Vec3 o_W = T_WC.translation();

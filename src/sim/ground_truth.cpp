@@ -10,8 +10,8 @@
 namespace real::sim {
 
 void GroundTruthOptions::validate() const {
-  detail::requirePositive(resolution, "GroundTruthOptions.resolution");
-  detail::requireNonNegative(clearance, "GroundTruthOptions.clearance");
+  real::detail::requirePositive(resolution, "GroundTruthOptions.resolution");
+  real::detail::requireNonNegative(clearance, "GroundTruthOptions.clearance");
 }
 
 GroundTruth::GroundTruth(const World& world, const Aabb& bounds, const Vec3& start_W,
@@ -19,13 +19,13 @@ GroundTruth::GroundTruth(const World& world, const Aabb& bounds, const Vec3& sta
     : options_(options), bounds_(bounds) {
   options.validate();
   bounds.validate("GroundTruth bounds");
-  detail::requireFinite(start_W, "GroundTruth start_W");
+  real::detail::requireFinite(start_W, "GroundTruth start_W");
   const double res = options.resolution;
   // The same voxel range as MapView::minVoxel / maxVoxel: centres inside V.
   lo_ = ((bounds.min / res).array() - 0.5).ceil().cast<int>().matrix();
   const VoxelIndex hi = ((bounds.max / res).array() - 0.5).floor().cast<int>().matrix();
   dims_ = (hi - lo_).array() + 1;
-  detail::require((dims_.array() > 0).all(), "GroundTruth bounds hold no voxel centre");
+  real::detail::require((dims_.array() > 0).all(), "GroundTruth bounds hold no voxel centre");
   const auto inGrid = [&](const VoxelIndex& v) {
     return ((v - lo_).array() >= 0).all() && ((v - lo_).array() < dims_.array()).all();
   };
@@ -36,14 +36,14 @@ GroundTruth::GroundTruth(const World& world, const Aabb& bounds, const Vec3& sta
   const Vec3 half = Vec3::Constant(0.5);
   for (std::size_t t = 0; t < world.triangles.size(); ++t) {
     const Eigen::Vector3i& tri = world.triangles[t];
-    detail::require((tri.array() >= 0).all() && (tri.array() < n_vertices).all(),
+    real::detail::require((tri.array() >= 0).all() && (tri.array() < n_vertices).all(),
                     "World triangle " + std::to_string(t) + " indexes a missing vertex: " +
-                        detail::toString(tri));
+                        real::detail::toString(tri));
     const Vec3 a = world.vertices[tri(0)] / res, b = world.vertices[tri(1)] / res,
                c = world.vertices[tri(2)] / res;
-    detail::requireFinite(a, "World vertex " + std::to_string(tri(0)));
-    detail::requireFinite(b, "World vertex " + std::to_string(tri(1)));
-    detail::requireFinite(c, "World vertex " + std::to_string(tri(2)));
+    real::detail::requireFinite(a, "World vertex " + std::to_string(tri(0)));
+    real::detail::requireFinite(b, "World vertex " + std::to_string(tri(1)));
+    real::detail::requireFinite(c, "World vertex " + std::to_string(tri(2)));
     // Closed cubes: a triangle at x = k touches voxels k - 1 and k.
     const VoxelIndex vmin = (a.cwiseMin(b).cwiseMin(c).array().ceil() - 1.0).cast<int>().matrix().cwiseMax(lo_);
     const VoxelIndex vmax = a.cwiseMax(b).cwiseMax(c).array().floor().cast<int>().matrix().cwiseMin(
@@ -145,8 +145,8 @@ std::size_t GroundTruth::linear(const VoxelIndex& v) const {
 
 VoxelTruth GroundTruth::truth(const VoxelIndex& v) const {
   const VoxelIndex l = v - lo_;
-  detail::require((l.array() >= 0).all() && (l.array() < dims_.array()).all(),
-                  "GroundTruth::truth: voxel " + detail::toString(v) + " lies outside V");
+  real::detail::require((l.array() >= 0).all() && (l.array() < dims_.array()).all(),
+                  "GroundTruth::truth: voxel " + real::detail::toString(v) + " lies outside V");
   return cells_[linear(v)];
 }
 
@@ -156,9 +156,9 @@ double GroundTruth::explorableVolume() const {
 }
 
 Coverage GroundTruth::coverage(const MapView& map) const {
-  detail::require(map.resolution() == options_.resolution,
-                  "GroundTruth::coverage: map resolution " + detail::toString(map.resolution()) +
-                      " differs from the ground truth's " + detail::toString(options_.resolution));
+  real::detail::require(map.resolution() == options_.resolution,
+                  "GroundTruth::coverage: map resolution " + real::detail::toString(map.resolution()) +
+                      " differs from the ground truth's " + real::detail::toString(options_.resolution));
   Coverage c;
   c.total = explorableCount();
   for (const VoxelIndex& v : free_) {

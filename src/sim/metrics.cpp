@@ -8,14 +8,14 @@
 namespace real::sim {
 
 void MetricsOptions::validate() const {
-  detail::requirePositive(stuck_time, "MetricsOptions.stuck_time");
-  detail::requireNonNegative(min_progress, "MetricsOptions.min_progress");
+  real::detail::requirePositive(stuck_time, "MetricsOptions.stuck_time");
+  real::detail::requireNonNegative(min_progress, "MetricsOptions.min_progress");
 }
 
 double percentile(std::vector<double> samples, double q) {
-  detail::require(!samples.empty(), "percentile of no samples");
-  detail::require(q >= 0.0 && q <= 100.0, "percentile q must lie in [0, 100], got " + detail::toString(q));
-  for (double s : samples) detail::requireFinite(s, "percentile sample");
+  real::detail::require(!samples.empty(), "percentile of no samples");
+  real::detail::require(q >= 0.0 && q <= 100.0, "percentile q must lie in [0, 100], got " + real::detail::toString(q));
+  for (double s : samples) real::detail::requireFinite(s, "percentile sample");
   const double rank = q / 100.0 * static_cast<double>(samples.size() - 1);
   const auto lo = static_cast<std::size_t>(std::floor(rank));
   const double frac = rank - static_cast<double>(lo);
@@ -42,23 +42,23 @@ LatencyStats latencyStats(const std::vector<double>& samples_ms) {
 MetricsRecorder::MetricsRecorder(double explorable_volume_m3, double start_time, const MetricsOptions& options)
     : options_(options), explorable_volume_m3_(explorable_volume_m3), start_time_(start_time) {
   options.validate();
-  detail::requireNonNegative(explorable_volume_m3, "MetricsRecorder explorable_volume_m3");
-  detail::requireFinite(start_time, "MetricsRecorder start_time");
+  real::detail::requireNonNegative(explorable_volume_m3, "MetricsRecorder explorable_volume_m3");
+  real::detail::requireFinite(start_time, "MetricsRecorder start_time");
   last_coverage_time_ = last_pose_time_ = last_path_time_ = last_event_time_ = start_time;
   progress_time_ = start_time;
 }
 
 void MetricsRecorder::requireTime(double t, double& last, const char* what) const {
-  detail::requireFinite(t, std::string("MetricsRecorder::") + what + " t");
-  detail::require(t >= last, std::string("MetricsRecorder::") + what + " t = " + detail::toString(t) +
-                                 " lies before the previous record at " + detail::toString(last));
+  real::detail::requireFinite(t, std::string("MetricsRecorder::") + what + " t");
+  real::detail::require(t >= last, std::string("MetricsRecorder::") + what + " t = " + real::detail::toString(t) +
+                                 " lies before the previous record at " + real::detail::toString(last));
   last = t;
 }
 
 void MetricsRecorder::recordCoverage(double t, double coverage, double explored_volume_m3) {
-  detail::require(coverage >= 0.0 && coverage <= 1.0,
-                  "MetricsRecorder::recordCoverage coverage must lie in [0, 1], got " + detail::toString(coverage));
-  detail::requireNonNegative(explored_volume_m3, "MetricsRecorder::recordCoverage explored_volume_m3");
+  real::detail::require(coverage >= 0.0 && coverage <= 1.0,
+                  "MetricsRecorder::recordCoverage coverage must lie in [0, 1], got " + real::detail::toString(coverage));
+  real::detail::requireNonNegative(explored_volume_m3, "MetricsRecorder::recordCoverage explored_volume_m3");
   requireTime(t, last_coverage_time_, "recordCoverage");
   coverage_ = coverage;
   explored_volume_m3_ = explored_volume_m3;
@@ -72,21 +72,21 @@ void MetricsRecorder::recordCoverage(double t, double coverage, double explored_
 }
 
 void MetricsRecorder::recordPose(double t, const Vec3& p_true_W, const Vec3& p_est_W) {
-  detail::requireFinite(p_true_W, "MetricsRecorder::recordPose p_true_W");
-  detail::requireFinite(p_est_W, "MetricsRecorder::recordPose p_est_W");
+  real::detail::requireFinite(p_true_W, "MetricsRecorder::recordPose p_true_W");
+  real::detail::requireFinite(p_est_W, "MetricsRecorder::recordPose p_est_W");
   requireTime(t, last_pose_time_, "recordPose");
   squared_error_sum_ += (p_est_W - p_true_W).squaredNorm();
   ++pose_samples_;
 }
 
 void MetricsRecorder::recordPathLength(double t, double path_length_m) {
-  detail::requireNonNegative(path_length_m, "MetricsRecorder::recordPathLength path_length_m");
+  real::detail::requireNonNegative(path_length_m, "MetricsRecorder::recordPathLength path_length_m");
   requireTime(t, last_path_time_, "recordPathLength");
   path_length_ = path_length_m;
 }
 
 void MetricsRecorder::recordPlanning(const std::string& mode, double ms) {
-  detail::requireNonNegative(ms, "MetricsRecorder::recordPlanning ms");
+  real::detail::requireNonNegative(ms, "MetricsRecorder::recordPlanning ms");
   planning_ms_[mode].push_back(ms);
 }
 
@@ -108,10 +108,10 @@ void MetricsRecorder::recordFinished(double t) {
 bool MetricsRecorder::stuck(double t) const { return t - progress_time_ >= options_.stuck_time; }
 
 Metrics MetricsRecorder::summary(double end_time) const {
-  detail::requireFinite(end_time, "MetricsRecorder::summary end_time");
+  real::detail::requireFinite(end_time, "MetricsRecorder::summary end_time");
   const double latest = std::max({last_coverage_time_, last_pose_time_, last_path_time_, last_event_time_});
-  detail::require(end_time >= latest, "MetricsRecorder::summary end_time = " + detail::toString(end_time) +
-                                          " lies before the last record at " + detail::toString(latest));
+  real::detail::require(end_time >= latest, "MetricsRecorder::summary end_time = " + real::detail::toString(end_time) +
+                                          " lies before the last record at " + real::detail::toString(latest));
   Metrics m;
   m.exploration_time_s = finished_ ? std::optional<double>(*finished_ - start_time_) : std::nullopt;
   const auto since = [&](const std::optional<double>& t) {

@@ -18,18 +18,18 @@ constexpr double kMinSigmaYaw = 1e-5;  // [rad]
 }  // namespace
 
 void PoseEstimatorOptions::validate() const {
-  detail::requireNonNegative(position_noise_per_metre, "PoseEstimatorOptions.position_noise_per_metre");
-  detail::requireNonNegative(position_noise_per_radian, "PoseEstimatorOptions.position_noise_per_radian");
-  detail::requireNonNegative(yaw_noise_per_metre, "PoseEstimatorOptions.yaw_noise_per_metre");
-  detail::requireNonNegative(yaw_noise_per_radian, "PoseEstimatorOptions.yaw_noise_per_radian");
-  detail::requirePositive(keyframe_distance, "PoseEstimatorOptions.keyframe_distance");
-  detail::requirePositive(keyframe_yaw, "PoseEstimatorOptions.keyframe_yaw");
-  detail::requirePositive(loop_distance, "PoseEstimatorOptions.loop_distance");
-  detail::requirePositive(loop_yaw, "PoseEstimatorOptions.loop_yaw");
-  detail::requireNonNegative(loop_min_separation, "PoseEstimatorOptions.loop_min_separation");
-  detail::requireNonNegative(loop_cooldown, "PoseEstimatorOptions.loop_cooldown");
-  detail::requirePositive(loop_position_noise, "PoseEstimatorOptions.loop_position_noise");
-  detail::requirePositive(loop_yaw_noise, "PoseEstimatorOptions.loop_yaw_noise");
+  real::detail::requireNonNegative(position_noise_per_metre, "PoseEstimatorOptions.position_noise_per_metre");
+  real::detail::requireNonNegative(position_noise_per_radian, "PoseEstimatorOptions.position_noise_per_radian");
+  real::detail::requireNonNegative(yaw_noise_per_metre, "PoseEstimatorOptions.yaw_noise_per_metre");
+  real::detail::requireNonNegative(yaw_noise_per_radian, "PoseEstimatorOptions.yaw_noise_per_radian");
+  real::detail::requirePositive(keyframe_distance, "PoseEstimatorOptions.keyframe_distance");
+  real::detail::requirePositive(keyframe_yaw, "PoseEstimatorOptions.keyframe_yaw");
+  real::detail::requirePositive(loop_distance, "PoseEstimatorOptions.loop_distance");
+  real::detail::requirePositive(loop_yaw, "PoseEstimatorOptions.loop_yaw");
+  real::detail::requireNonNegative(loop_min_separation, "PoseEstimatorOptions.loop_min_separation");
+  real::detail::requireNonNegative(loop_cooldown, "PoseEstimatorOptions.loop_cooldown");
+  real::detail::requirePositive(loop_position_noise, "PoseEstimatorOptions.loop_position_noise");
+  real::detail::requirePositive(loop_yaw_noise, "PoseEstimatorOptions.loop_yaw_noise");
   graph.validate();
 }
 
@@ -38,7 +38,7 @@ PoseEstimator::PoseEstimator(const Pose4& start, double time, std::uint64_t seed
     : options_(options), line_of_sight_(std::move(line_of_sight)), rng_(seed) {
   options.validate();
   start.validate("PoseEstimator start");
-  detail::requireFinite(time, "PoseEstimator time");
+  real::detail::requireFinite(time, "PoseEstimator time");
   time_ = time;
   truth_ = Pose4{start.p_W, wrapAngle(start.yaw)};
   estimate_ = truth_;
@@ -48,9 +48,9 @@ PoseEstimator::PoseEstimator(const Pose4& start, double time, std::uint64_t seed
 
 PoseUpdate PoseEstimator::update(double time, const Pose4& truth_in) {
   truth_in.validate("PoseEstimator::update truth");
-  detail::requireFinite(time, "PoseEstimator::update time");
-  detail::require(time >= time_, "PoseEstimator::update time " + detail::toString(time) +
-                                     " lies before the previous update at " + detail::toString(time_));
+  real::detail::requireFinite(time, "PoseEstimator::update time");
+  real::detail::require(time >= time_, "PoseEstimator::update time " + real::detail::toString(time) +
+                                     " lies before the previous update at " + real::detail::toString(time_));
   const Pose4 truth{truth_in.p_W, wrapAngle(truth_in.yaw)};
   const Pose4 motion = relativePose(truth_, truth);  // true motion in the previous body frame
   const double distance = motion.p_W.norm();

@@ -57,29 +57,29 @@ Pose4 composePose(const Pose4& a, const Pose4& rel) {
 }
 
 void PoseGraphOptions::validate() const {
-  detail::require(max_iterations >= 1,
+  real::detail::require(max_iterations >= 1,
                   "PoseGraphOptions.max_iterations must be >= 1, got " + std::to_string(max_iterations));
-  detail::requirePositive(function_tolerance, "PoseGraphOptions.function_tolerance");
+  real::detail::requirePositive(function_tolerance, "PoseGraphOptions.function_tolerance");
 }
 
 PoseGraphResult optimizePoseGraph(const std::vector<Pose4>& initial,
                                   const std::vector<PoseGraphEdge>& edges, std::size_t fixed,
                                   const PoseGraphOptions& options) {
   options.validate();
-  detail::require(fixed < initial.size(), "optimizePoseGraph: fixed node " + std::to_string(fixed) +
+  real::detail::require(fixed < initial.size(), "optimizePoseGraph: fixed node " + std::to_string(fixed) +
                                               " out of range, graph has " +
                                               std::to_string(initial.size()) + " nodes");
   for (std::size_t i = 0; i < initial.size(); ++i) initial[i].validate("optimizePoseGraph node " + std::to_string(i));
   for (std::size_t e = 0; e < edges.size(); ++e) {
     const PoseGraphEdge& edge = edges[e];
     const std::string name = "optimizePoseGraph edge " + std::to_string(e);
-    detail::require(edge.from < initial.size() && edge.to < initial.size(),
+    real::detail::require(edge.from < initial.size() && edge.to < initial.size(),
                     name + " joins " + std::to_string(edge.from) + " -> " + std::to_string(edge.to) +
                         " but the graph has " + std::to_string(initial.size()) + " nodes");
-    detail::require(edge.from != edge.to, name + " joins node " + std::to_string(edge.from) + " to itself");
+    real::detail::require(edge.from != edge.to, name + " joins node " + std::to_string(edge.from) + " to itself");
     edge.T_from_to.validate(name + " T_from_to");
-    detail::requirePositive(edge.sigma_p, name + " sigma_p");
-    detail::requirePositive(edge.sigma_yaw, name + " sigma_yaw");
+    real::detail::requirePositive(edge.sigma_p, name + " sigma_p");
+    real::detail::requirePositive(edge.sigma_yaw, name + " sigma_yaw");
   }
 
   std::vector<std::array<double, 4>> x(initial.size());

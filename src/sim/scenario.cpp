@@ -78,26 +78,26 @@ class YamlReader {
 }  // namespace
 
 void Scenario::validate() const {
-  detail::require(!world.empty(), "Scenario.world must name a world file or builtin:<name>, got an empty string");
+  real::detail::require(!world.empty(), "Scenario.world must name a world file or builtin:<name>, got an empty string");
   bounds.validate("Scenario.bounds");
-  detail::requireFinite(start_p_W, "Scenario.start_p_W");
-  detail::require(bounds.contains(start_p_W), "Scenario.start_p_W " + detail::toString(start_p_W) +
-                                                  " must lie inside Scenario.bounds " + detail::toString(bounds.min) +
-                                                  " .. " + detail::toString(bounds.max));
-  detail::requireFinite(start_yaw, "Scenario.start_yaw");
-  detail::require(h_fov > 0.0 && h_fov < 3.1, "Scenario.h_fov must be in (0, 3.1) rad, got " + detail::toString(h_fov));
-  detail::require(v_fov > 0.0 && v_fov < 3.1, "Scenario.v_fov must be in (0, 3.1) rad, got " + detail::toString(v_fov));
-  detail::requirePositive(max_range, "Scenario.max_range");
-  detail::requirePositive(trajectory_length, "Scenario.trajectory_length");
-  detail::requirePositive(resolution, "Scenario.resolution");
-  detail::requirePositive(yaw_rate_max, "Scenario.yaw_rate_max");
-  detail::require(!v_max.empty(), "Scenario.v_max must hold at least one speed, got none");
-  for (std::size_t i = 0; i < v_max.size(); ++i) detail::requirePositive(v_max[i], "Scenario.v_max[" + std::to_string(i) + "]");
+  real::detail::requireFinite(start_p_W, "Scenario.start_p_W");
+  real::detail::require(bounds.contains(start_p_W), "Scenario.start_p_W " + real::detail::toString(start_p_W) +
+                                                  " must lie inside Scenario.bounds " + real::detail::toString(bounds.min) +
+                                                  " .. " + real::detail::toString(bounds.max));
+  real::detail::requireFinite(start_yaw, "Scenario.start_yaw");
+  real::detail::require(h_fov > 0.0 && h_fov < 3.1, "Scenario.h_fov must be in (0, 3.1) rad, got " + real::detail::toString(h_fov));
+  real::detail::require(v_fov > 0.0 && v_fov < 3.1, "Scenario.v_fov must be in (0, 3.1) rad, got " + real::detail::toString(v_fov));
+  real::detail::requirePositive(max_range, "Scenario.max_range");
+  real::detail::requirePositive(trajectory_length, "Scenario.trajectory_length");
+  real::detail::requirePositive(resolution, "Scenario.resolution");
+  real::detail::requirePositive(yaw_rate_max, "Scenario.yaw_rate_max");
+  real::detail::require(!v_max.empty(), "Scenario.v_max must hold at least one speed, got none");
+  for (std::size_t i = 0; i < v_max.size(); ++i) real::detail::requirePositive(v_max[i], "Scenario.v_max[" + std::to_string(i) + "]");
 }
 
 Scenario loadScenario(const std::string& yaml_path) {
   std::error_code ec;
-  detail::require(fs::is_regular_file(yaml_path, ec), "scenario '" + yaml_path + "' does not exist");
+  real::detail::require(fs::is_regular_file(yaml_path, ec), "scenario '" + yaml_path + "' does not exist");
   const fs::path file = fs::absolute(yaml_path);
   const fs::path dir = file.parent_path();
   const YamlReader r(file.string());

@@ -36,15 +36,15 @@ double seconds(std::chrono::steady_clock::time_point a, std::chrono::steady_cloc
 }  // namespace
 
 void SimulationOptions::validate() const {
-  detail::requirePositive(max_time, "SimulationOptions.max_time");
-  detail::requirePositive(sensor_rate, "SimulationOptions.sensor_rate");
-  detail::requirePositive(step, "SimulationOptions.step");
-  detail::require(step <= 0.1, "SimulationOptions.step must be <= 0.1 s, got " + detail::toString(step));
-  detail::requirePositive(timeline_period, "SimulationOptions.timeline_period");
-  detail::requirePositive(stuck_time, "SimulationOptions.stuck_time");
-  detail::requireNonNegative(stuck_progress, "SimulationOptions.stuck_progress");
-  detail::requirePositive(body_radius, "SimulationOptions.body_radius");
-  detail::requirePositive(clearance, "SimulationOptions.clearance");
+  real::detail::requirePositive(max_time, "SimulationOptions.max_time");
+  real::detail::requirePositive(sensor_rate, "SimulationOptions.sensor_rate");
+  real::detail::requirePositive(step, "SimulationOptions.step");
+  real::detail::require(step <= 0.1, "SimulationOptions.step must be <= 0.1 s, got " + real::detail::toString(step));
+  real::detail::requirePositive(timeline_period, "SimulationOptions.timeline_period");
+  real::detail::requirePositive(stuck_time, "SimulationOptions.stuck_time");
+  real::detail::requireNonNegative(stuck_progress, "SimulationOptions.stuck_progress");
+  real::detail::requirePositive(body_radius, "SimulationOptions.body_radius");
+  real::detail::requirePositive(clearance, "SimulationOptions.clearance");
   camera.validate();
   estimator.validate();
 }
@@ -71,11 +71,11 @@ SimulationOptions plannerSimulationOptions(const ExplorerOptions& planner) {
 RunRecord simulate(const SimulationTask& task, Agent& agent, const SimulationOptions& options,
                    const ProgressCallback& progress) {
   options.validate();
-  detail::require(task.world != nullptr, "SimulationTask.world must be set");
+  real::detail::require(task.world != nullptr, "SimulationTask.world must be set");
   task.bounds.validate("SimulationTask.bounds");
-  detail::requireFinite(task.start_W, "SimulationTask.start_W");
-  detail::require(task.bounds.contains(task.start_W),
-                  "SimulationTask.start_W " + detail::toString(task.start_W) + " is outside the bounds");
+  real::detail::requireFinite(task.start_W, "SimulationTask.start_W");
+  real::detail::require(task.bounds.contains(task.start_W),
+                  "SimulationTask.start_W " + real::detail::toString(task.start_W) + " is outside the bounds");
   const auto wall0 = std::chrono::steady_clock::now();
   const World& world = *task.world;
 
@@ -90,8 +90,8 @@ RunRecord simulate(const SimulationTask& task, Agent& agent, const SimulationOpt
   gt_options.resolution = task.resolution;
   gt_options.clearance = options.clearance;
   const GroundTruth truth(world, task.bounds, task.start_W, gt_options);
-  detail::require(truth.status() == GroundTruthStatus::Ok,
-                  "SimulationTask.start_W " + detail::toString(task.start_W) +
+  real::detail::require(truth.status() == GroundTruthStatus::Ok,
+                  "SimulationTask.start_W " + real::detail::toString(task.start_W) +
                       " is inside an obstacle (less than the clearance from the world or V's faces)");
   // Every metric (coverage times, the stuck rule, path length, APE, loop closures, outcome)
   // has one definition: MetricsRecorder's. The loop only feeds it.
@@ -103,8 +103,8 @@ RunRecord simulate(const SimulationTask& task, Agent& agent, const SimulationOpt
   CollisionOptions collision_options;
   collision_options.radius = options.body_radius;
   const CollisionChecker collision(world, collision_options);
-  detail::require(!collision.sphereCollides(task.start_W, options.body_radius),
-                  "SimulationTask.start_W " + detail::toString(task.start_W) + " is inside an obstacle");
+  real::detail::require(!collision.sphereCollides(task.start_W, options.body_radius),
+                  "SimulationTask.start_W " + real::detail::toString(task.start_W) + " is inside an obstacle");
 
   DepthCameraOptions camera_options = options.camera;
   camera_options.seed = options.seed;
@@ -166,11 +166,11 @@ RunRecord simulate(const SimulationTask& task, Agent& agent, const SimulationOpt
         const Trajectory& next = agent.trajectory();
         const bool joins = !next.empty() && t >= next.startTime() - 1e-9 &&
                            (next.sample(t).p_W - setpoint.p_W).norm() <= 1e-3;
-        detail::require(step.finished || joins,
+        real::detail::require(step.finished || joins,
                         "agent " + agent.name() + " did not replan from the corrected state " +
-                            detail::toString(setpoint.p_W) + " after a loop closure at t = " + detail::toString(t) +
+                            real::detail::toString(setpoint.p_W) + " after a loop closure at t = " + real::detail::toString(t) +
                             " s (its trajectory is at " +
-                            (next.empty() ? std::string("nothing") : detail::toString(next.sample(t).p_W)) +
+                            (next.empty() ? std::string("nothing") : real::detail::toString(next.sample(t).p_W)) +
                             ", mode " + step.mode + ")");
       }
       metrics.recordPlanning(step.global_call ? step.mode : std::string("local"), compute_s * 1e3);

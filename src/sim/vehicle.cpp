@@ -9,17 +9,17 @@
 namespace real::sim {
 
 void VehicleOptions::validate() const {
-  detail::requirePositive(time_constant, "VehicleOptions.time_constant");
-  detail::requirePositive(yaw_rate_max, "VehicleOptions.yaw_rate_max");
-  detail::requirePositive(step, "VehicleOptions.step");
+  real::detail::requirePositive(time_constant, "VehicleOptions.time_constant");
+  real::detail::requirePositive(yaw_rate_max, "VehicleOptions.yaw_rate_max");
+  real::detail::requirePositive(step, "VehicleOptions.step");
 }
 
 Vehicle::Vehicle(const VehicleState& start, const VehicleOptions& options)
     : options_(options), state_(start), start_time_(start.time) {
   options.validate();
-  detail::requireFinite(start.time, "Vehicle start.time");
-  detail::requireFinite(start.p_W, "Vehicle start.p_W");
-  detail::requireFinite(start.yaw, "Vehicle start.yaw");
+  real::detail::requireFinite(start.time, "Vehicle start.time");
+  real::detail::requireFinite(start.p_W, "Vehicle start.p_W");
+  real::detail::requireFinite(start.yaw, "Vehicle start.yaw");
   state_.v_W.setZero();
   state_.yaw = wrapAngle(start.yaw);
   state_.yaw_rate = 0.0;
@@ -52,7 +52,7 @@ double Vehicle::meanSpeed() const {
 
 VehicleState Vehicle::step(const VehicleState& from, double h) const {
   const FlatState r = reference_(from.time + h);
-  r.validate("Vehicle reference(t = " + detail::toString(from.time + h) + ")");
+  r.validate("Vehicle reference(t = " + real::detail::toString(from.time + h) + ")");
   VehicleState to;
   to.time = from.time + h;
   const bool lag = options_.tracking == VehicleOptions::Tracking::FirstOrderLag;
@@ -72,9 +72,9 @@ VehicleState Vehicle::step(const VehicleState& from, double h) const {
 }
 
 void Vehicle::advanceTo(double t, std::vector<VehicleState>* trace) {
-  detail::requireFinite(t, "Vehicle::advanceTo t");
-  detail::require(t >= state_.time, "Vehicle::advanceTo t = " + detail::toString(t) +
-                                        " lies before the vehicle's time " + detail::toString(state_.time));
+  real::detail::requireFinite(t, "Vehicle::advanceTo t");
+  real::detail::require(t >= state_.time, "Vehicle::advanceTo t = " + real::detail::toString(t) +
+                                        " lies before the vehicle's time " + real::detail::toString(state_.time));
   // Work on copies so that a bad reference leaves the vehicle (and the trace) as it was.
   VehicleState s = state_;
   double length = path_length_;

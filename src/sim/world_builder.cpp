@@ -10,11 +10,11 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 
 void requirePose(const Eigen::Isometry3d& T_WS, const std::string& name) {
-  detail::requireFinite(T_WS.matrix(), "shape '" + name + "' pose T_WS");
+  real::detail::requireFinite(T_WS.matrix(), "shape '" + name + "' pose T_WS");
 }
 
 void requireSegments(int segments, const std::string& name) {
-  detail::require(segments >= 3 && segments <= 1024,
+  real::detail::require(segments >= 3 && segments <= 1024,
                   "shape '" + name + "' segments must be in 3..1024, got " + std::to_string(segments));
 }
 
@@ -43,7 +43,7 @@ void quad(std::vector<Eigen::Vector3i>& tris, int a, int b, int c, int d) {
 void addBox(World& world, const std::string& name, const Eigen::Isometry3d& T_WS, const Vec3& size) {
   requirePose(T_WS, name);
   for (int i = 0; i < 3; ++i) {
-    detail::requirePositive(size(i), "box '" + name + "' size(" + std::to_string(i) + ")");
+    real::detail::requirePositive(size(i), "box '" + name + "' size(" + std::to_string(i) + ")");
   }
   const Vec3 h = 0.5 * size;
   std::vector<Vec3> v;
@@ -67,8 +67,8 @@ void addBox(World& world, const std::string& name, const Eigen::Isometry3d& T_WS
 void addCylinder(World& world, const std::string& name, const Eigen::Isometry3d& T_WS, double radius,
                  double length, int segments) {
   requirePose(T_WS, name);
-  detail::requirePositive(radius, "cylinder '" + name + "' radius");
-  detail::requirePositive(length, "cylinder '" + name + "' length");
+  real::detail::requirePositive(radius, "cylinder '" + name + "' radius");
+  real::detail::requirePositive(length, "cylinder '" + name + "' length");
   requireSegments(segments, name);
   std::vector<Vec3> v;
   const double hz = 0.5 * length;
@@ -98,7 +98,7 @@ void addCylinder(World& world, const std::string& name, const Eigen::Isometry3d&
 void addSphere(World& world, const std::string& name, const Eigen::Isometry3d& T_WS, double radius,
                int segments) {
   requirePose(T_WS, name);
-  detail::requirePositive(radius, "sphere '" + name + "' radius");
+  real::detail::requirePositive(radius, "sphere '" + name + "' radius");
   requireSegments(segments, name);
   const int rings = std::max(2, segments / 2);
   std::vector<Vec3> v;
@@ -130,8 +130,8 @@ void addSphere(World& world, const std::string& name, const Eigen::Isometry3d& T
 void addPlane(World& world, const std::string& name, const Eigen::Isometry3d& T_WS,
               const Eigen::Vector2d& size) {
   requirePose(T_WS, name);
-  detail::requirePositive(size.x(), "plane '" + name + "' size.x");
-  detail::requirePositive(size.y(), "plane '" + name + "' size.y");
+  real::detail::requirePositive(size.x(), "plane '" + name + "' size.x");
+  real::detail::requirePositive(size.y(), "plane '" + name + "' size.y");
   const double hx = 0.5 * size.x();
   const double hy = 0.5 * size.y();
   const std::vector<Vec3> v{Vec3(-hx, -hy, 0), Vec3(hx, -hy, 0), Vec3(hx, hy, 0), Vec3(-hx, hy, 0)};
@@ -147,16 +147,16 @@ void addPlane(World& world, const std::string& name, const Eigen::Isometry3d& T_
 void addMesh(World& world, const std::string& name, const Eigen::Isometry3d& T_WS,
              const std::vector<Vec3>& vertices_S, const std::vector<Eigen::Vector3i>& triangles) {
   requirePose(T_WS, name);
-  detail::require(!triangles.empty(), "mesh '" + name + "' has no triangles");
+  real::detail::require(!triangles.empty(), "mesh '" + name + "' has no triangles");
   for (std::size_t i = 0; i < vertices_S.size(); ++i) {
-    detail::requireFinite(vertices_S[i], "mesh '" + name + "' vertex " + std::to_string(i));
+    real::detail::requireFinite(vertices_S[i], "mesh '" + name + "' vertex " + std::to_string(i));
   }
   const int n = static_cast<int>(vertices_S.size());
   for (std::size_t i = 0; i < triangles.size(); ++i) {
     const Eigen::Vector3i& t = triangles[i];
-    detail::require((t.array() >= 0).all() && (t.array() < n).all(),
+    real::detail::require((t.array() >= 0).all() && (t.array() < n).all(),
                     "mesh '" + name + "' triangle " + std::to_string(i) + " indexes " +
-                        detail::toString(t) + " outside its " + std::to_string(n) + " vertices");
+                        real::detail::toString(t) + " outside its " + std::to_string(n) + " vertices");
   }
   Shape s;
   s.kind = Shape::Kind::Mesh;

@@ -263,9 +263,9 @@ class Loader {
     if (cached == meshes_.end()) cached = meshes_.emplace(file, readMesh(file, "'" + world_file_ + "': " + element)).first;
     const auto s = mesh.Scale();
     const Vec3 scale(s.X(), s.Y(), s.Z());
-    detail::require(scale.allFinite() && (scale.array() != 0.0).all(),
+    real::detail::require(scale.allFinite() && (scale.array() != 0.0).all(),
                     "loadWorld: '" + world_file_ + "': " + element + " mesh scale must be finite and non-zero, got " +
-                        detail::toString(scale));
+                        real::detail::toString(scale));
     std::vector<Vec3> vertices_S;
     vertices_S.reserve(cached->second.vertices.size());
     for (const Vec3& p : cached->second.vertices) vertices_S.push_back(p.cwiseProduct(scale));
@@ -304,10 +304,10 @@ class Loader {
 
 World loadWorld(const std::string& path, const std::vector<std::string>& model_paths) {
   std::error_code ec;
-  detail::require(fs::is_regular_file(path, ec), "loadWorld: world file '" + path + "' does not exist");
+  real::detail::require(fs::is_regular_file(path, ec), "loadWorld: world file '" + path + "' does not exist");
   std::vector<std::string> dirs;
   for (const std::string& dir : model_paths) {
-    detail::require(fs::is_directory(dir, ec), "loadWorld: model path '" + dir + "' is not a directory");
+    real::detail::require(fs::is_directory(dir, ec), "loadWorld: model path '" + dir + "' is not a directory");
     dirs.push_back(fs::absolute(dir).string());
   }
   return Loader(fs::absolute(path).string(), std::move(dirs)).run();

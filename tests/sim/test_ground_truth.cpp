@@ -12,7 +12,7 @@ using real::GridMap;
 using real::Occupancy;
 using real::Vec3;
 using real::VoxelIndex;
-using real::detail::TriangleBoxOverlap;
+using real::sim::detail::TriangleBoxOverlap;
 using real::sim::GroundTruth;
 using real::sim::GroundTruthOptions;
 using real::sim::VoxelTruth;
@@ -65,7 +65,7 @@ TEST_CASE("Triangle-box overlap agrees with polygon clipping", "[sim][ground_tru
   for (int i = 0; i < 20000; ++i) {
     const Vec3 a(u(rng), u(rng), u(rng)), b(u(rng), u(rng), u(rng)), c(u(rng), u(rng), u(rng));
     const bool expected = clippedNonEmpty({a, b, c}, center - half, center + half);
-    const auto got = real::detail::triangleBoxOverlap(a, b, c, center, half);
+    const auto got = real::sim::detail::triangleBoxOverlap(a, b, c, center, half);
     overlaps += expected;
     // Random continuous triangles touch the box with probability 0, so Touch never appears and
     // clipping (exact up to a rounding on grazing cuts) is an exact reference.
@@ -79,14 +79,14 @@ TEST_CASE("Triangle-box overlap agrees with polygon clipping", "[sim][ground_tru
   const Vec3 c2(0.25, -0.5, 0.5), h2(0.5, 0.75, 0.25);
   const double top = 0.75;
   const auto flat = [&](double z) {
-    return real::detail::triangleBoxOverlap(Vec3(-1, -1, z), Vec3(1, -1, z), Vec3(0, 1, z), c2, h2);
+    return real::sim::detail::triangleBoxOverlap(Vec3(-1, -1, z), Vec3(1, -1, z), Vec3(0, 1, z), c2, h2);
   };
   CHECK(flat(top) == TriangleBoxOverlap::Touch);
   CHECK(flat(top - 1e-12) == TriangleBoxOverlap::Interior);
   CHECK(flat(top + 1e-12) == TriangleBoxOverlap::None);
   // Touching the box along an edge only (triangle in the plane x + y = const through an edge).
   const Vec3 e = c2 + Vec3(h2.x(), h2.y(), 0.0);
-  CHECK(real::detail::triangleBoxOverlap(e + Vec3(1, -1, -2), e + Vec3(-1, 1, -2), e + Vec3(0, 0, 2), c2, h2) ==
+  CHECK(real::sim::detail::triangleBoxOverlap(e + Vec3(1, -1, -2), e + Vec3(-1, 1, -2), e + Vec3(0, 0, 2), c2, h2) ==
         TriangleBoxOverlap::Touch);
 }
 

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <filesystem>
 
+#include "shared_worlds.hpp"
+
 #include "real/sim/builtin_worlds.hpp"
 #include "real/sim/collision.hpp"
 #include "real/sim/ground_truth.hpp"
@@ -78,12 +80,8 @@ TEST_CASE("Every cell of the built-in maze is explorable and the voxels agree wi
 }
 
 TEST_CASE("Small maze ground truth agrees with FCL distances", "[sim][ground_truth]") {
-  const std::string yaml = std::string(REAL_SHARED_DIR) + "/worlds/small_maze/scenario.yaml";
-  if (!std::filesystem::exists(yaml)) {
-    WARN("skipped: " << yaml << " not found (../shared absent)");
-    return;
-  }
-  const Scenario s = loadScenario(yaml);
+  if (!real::sim::test::haveWorld("small_maze", {"scenario.yaml", "small_maze.world", "models"})) return;
+  const Scenario s = loadScenario((real::sim::test::sharedWorlds() / "small_maze" / "scenario.yaml").string());
   const World world = loadScenarioWorld(s);
   GroundTruthOptions o;
   o.resolution = s.resolution;

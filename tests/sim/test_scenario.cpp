@@ -10,6 +10,7 @@
 #include <real/sim/scenario.hpp>
 
 #include "free_space.hpp"
+#include "shared_worlds.hpp"
 
 namespace fs = std::filesystem;
 using real::Vec3;
@@ -17,14 +18,9 @@ using real::sim::Scenario;
 
 namespace {
 
-const fs::path kWorlds = fs::path(REAL_SHARED_DIR) / "worlds";
+const fs::path kWorlds = real::sim::test::sharedWorlds();
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
 
-bool haveShared() {
-  if (fs::exists(kWorlds / "small_maze" / "scenario.yaml")) return true;
-  WARN("skipped: " << kWorlds.string() << " is absent");
-  return false;
-}
 
 /// Writes `yaml` as scenario.yaml in a fresh temporary folder that also holds an empty world
 /// file w.world and a models/ folder; returns the yaml's path.
@@ -123,8 +119,8 @@ TEST_CASE("A scenario names a built-in world and its seed", "[sim][scenario]") {
   REQUIRE_THROWS_WITH(real::sim::loadScenarioWorld(unknown), Catch::Contains("unknown world 'castle'"));
 }
 
-TEST_CASE("The shared scenarios load with their worlds and free starts", "[sim][scenario]") {
-  if (!haveShared()) return;
+TEST_CASE("The shared small_maze scenario loads with its world and a free start", "[sim][scenario]") {
+  if (!real::sim::test::haveWorld("small_maze", {"scenario.yaml", "small_maze.world", "models"})) return;
   const Scenario maze = real::sim::loadScenario((kWorlds / "small_maze" / "scenario.yaml").string());
   CHECK(maze.name == "small_maze");
   CHECK(maze.bounds.max == Vec3(24, 28, 3));
@@ -137,7 +133,13 @@ TEST_CASE("The shared scenarios load with their worlds and free starts", "[sim][
   const real::sim::World maze_world = real::sim::loadScenarioWorld(maze);
   CHECK(maze_world.shapes.size() == 38);
   CHECK(real::sim::test::clearance(maze_world, maze.start_p_W) > 0.4);  // exact box distances
+}
 
+TEST_CASE("The shared pittsburgh_mine scenario loads with its mesh and a free start", "[sim][scenario]") {
+  if (!real::sim::test::haveWorld("pittsburgh_mine",
+                                  {"scenario.yaml", "pittsburgh_mine.world", "models/pittsburgh_mine/pittsburgh_mine.dae"})) {
+    return;
+  }
   const Scenario mine = real::sim::loadScenario((kWorlds / "pittsburgh_mine" / "scenario.yaml").string());
   CHECK(mine.bounds.min == Vec3(-12, -35, 0));
   CHECK(mine.bounds.max == Vec3(138, 35, 2.75));

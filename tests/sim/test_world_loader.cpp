@@ -6,18 +6,20 @@
 
 #include <real/sim/world_loader.hpp>
 
+#include "shared_worlds.hpp"
+
 namespace fs = std::filesystem;
 using real::Vec3;
 using real::sim::Shape;
 
 namespace {
 
-const fs::path kWorlds = fs::path(REAL_SHARED_DIR) / "worlds";
+const fs::path kWorlds = real::sim::test::sharedWorlds();
 
-bool haveShared() {
-  if (fs::exists(kWorlds / "small_maze" / "small_maze.world")) return true;
-  WARN("skipped: " << kWorlds.string() << " is absent");
-  return false;
+bool haveSmallMaze() { return real::sim::test::haveWorld("small_maze", {"small_maze.world", "models"}); }
+bool havePittsburghMine() {
+  return real::sim::test::haveWorld("pittsburgh_mine",
+                                    {"pittsburgh_mine.world", "models/pittsburgh_mine/pittsburgh_mine.dae"});
 }
 
 /// A fresh temporary folder for files written by a test.
@@ -54,7 +56,7 @@ const Shape& shapeNamed(const real::sim::World& world, const std::string& name) 
 }  // namespace
 
 TEST_CASE("small_maze loads to the ground box and 37 walls with composed poses", "[sim][world]") {
-  if (!haveShared()) return;
+  if (!haveSmallMaze()) return;
   const real::sim::World world =
       real::sim::loadWorld((kWorlds / "small_maze" / "small_maze.world").string(), {(kWorlds / "small_maze" / "models").string()});
   REQUIRE(world.shapes.size() == 38);
@@ -93,7 +95,7 @@ TEST_CASE("small_maze loads to the ground box and 37 walls with composed poses",
 }
 
 TEST_CASE("pittsburgh_mine loads its Collada mesh Z-up at the model pose", "[sim][world]") {
-  if (!haveShared()) return;
+  if (!havePittsburghMine()) return;
   const fs::path dir = kWorlds / "pittsburgh_mine";
   const real::sim::World world = real::sim::loadWorld((dir / "pittsburgh_mine.world").string(), {(dir / "models").string()});
   REQUIRE(world.shapes.size() == 1);

@@ -17,8 +17,8 @@ struct Pose4 {
 
   /// Throws real::Error naming `what` on a non-finite field.
   void validate(const std::string& what = "Pose4") const {
-    detail::requireFinite(p_W, what + ".p_W");
-    detail::requireFinite(yaw, what + ".yaw");
+    real::detail::requireFinite(p_W, what + ".p_W");
+    real::detail::requireFinite(yaw, what + ".yaw");
   }
 };
 

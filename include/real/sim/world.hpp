@@ -35,7 +35,7 @@ struct World {
 
   /// Bounding box of all vertices (throws real::Error on an empty world).
   Aabb boundingBox() const {
-    detail::require(!vertices.empty(), "World '" + name + "' has no geometry");
+    real::detail::require(!vertices.empty(), "World '" + name + "' has no geometry");
     Aabb b{vertices.front(), vertices.front()};
     for (const Vec3& v : vertices) {
       b.min = b.min.cwiseMin(v);

@@ -51,9 +51,9 @@ void addMesh(World& world, const std::string& name, const Eigen::Isometry3d& T_W
 /// Throws real::Error on a non-finite centre or yaw, or a size that is not > 0 on every axis.
 inline void addBox(World& world, const Vec3& center_W, const Vec3& size, double yaw = 0.0,
                    const std::string& name = "") {
-  detail::requireFinite(center_W, "addBox center_W");
-  detail::requireFinite(yaw, "addBox yaw");
-  for (int i = 0; i < 3; ++i) detail::requirePositive(size(i), "addBox size(" + std::to_string(i) + ")");
+  real::detail::requireFinite(center_W, "addBox center_W");
+  real::detail::requireFinite(yaw, "addBox yaw");
+  for (int i = 0; i < 3; ++i) real::detail::requirePositive(size(i), "addBox size(" + std::to_string(i) + ")");
   Eigen::Isometry3d T_WS = Eigen::Isometry3d::Identity();
   T_WS.translation() = center_W;
   T_WS.linear() = Eigen::AngleAxisd(yaw, Vec3::UnitZ()).toRotationMatrix();
@@ -65,7 +65,7 @@ inline void addBox(World& world, const Vec3& center_W, const Vec3& size, double 
 inline void addClosedRoom(World& world, const Aabb& interior, double thickness,
                           const std::string& name = "room") {
   interior.validate("addClosedRoom interior");
-  detail::requirePositive(thickness, "addClosedRoom thickness");
+  real::detail::requirePositive(thickness, "addClosedRoom thickness");
   const Vec3 c = 0.5 * (interior.min + interior.max);
   const Vec3 outer = interior.size().array() + 2.0 * thickness;
   for (int axis = 0; axis < 3; ++axis) {

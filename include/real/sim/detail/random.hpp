@@ -4,7 +4,7 @@
 #include <cstdint>
 #include <random>
 
-namespace real::detail {
+namespace real::sim::detail {
 
 /// Seeded random numbers whose sequence is fixed by the C++ standard: std::mt19937_64's output
 /// is specified bit for bit, while std::normal_distribution is not (libstdc++ and libc++ differ),
@@ -36,4 +36,4 @@ class Rng {
   bool has_spare_ = false;
 };
 
-}  // namespace real::detail
+}  // namespace real::sim::detail

@@ -8,7 +8,7 @@
 
 #include "real/core/types.hpp"
 
-namespace real::detail {
+namespace real::sim::detail {
 
 /// How a closed triangle meets an axis-aligned box.
 enum class TriangleBoxOverlap {
@@ -48,4 +48,4 @@ inline TriangleBoxOverlap triangleBoxOverlap(const Vec3& a, const Vec3& b, const
   return touching ? TriangleBoxOverlap::Touch : TriangleBoxOverlap::Interior;
 }
 
-}  // namespace real::detail
+}  // namespace real::sim::detail
