@@ -3,11 +3,14 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <optional>
+#include <vector>
 
 #include "real/explorer/explorer_options.hpp"
 #include "real/map/depth_image.hpp"
 #include "real/sim/ground_truth.hpp"
 #include "real/sim/metrics.hpp"
+#include "real/sim/vehicle.hpp"
 
 namespace real::sim {
 
@@ -33,6 +36,12 @@ double seconds(std::chrono::steady_clock::time_point a, std::chrono::steady_cloc
   return std::chrono::duration<double>(b - a).count();
 }
 
+/// The true pose at one instant of a simulation step.
+struct FlownPose {
+  double t = 0.0;
+  Pose4 pose;
+};
+
 }  // namespace
 
 void SimulationOptions::validate() const {
@@ -45,6 +54,13 @@ void SimulationOptions::validate() const {
   real::detail::requireNonNegative(stuck_progress, "SimulationOptions.stuck_progress");
   real::detail::requirePositive(body_radius, "SimulationOptions.body_radius");
   real::detail::requirePositive(clearance, "SimulationOptions.clearance");
+  if (vehicle) {
+    try {
+      vehicle->validate();
+    } catch (const Error& e) {
+      throw Error(std::string("SimulationOptions.vehicle: ") + e.what());
+    }
+  }
   camera.validate();
   estimator.validate();
 }
@@ -125,6 +141,23 @@ RunRecord simulate(const SimulationTask& task, Agent& agent, const SimulationOpt
   Pose4 E{};  // planner = E o truth
   bool replan_after_correction = false;
 
+  // The reference the vehicle flies at time s, in P.
+  const auto reference = [&](double s) { return agent.trajectory().sample(s); };
+  // With options.vehicle, the true vehicle is a Vehicle flying the reference. Its controller
+  // sees the estimated pose, so every step starts the Vehicle at the pose in P that the
+  // estimate gives the true vehicle (E o truth): the body never jumps, and the estimator's step
+  // noise and loop corrections show up as a reference offset that the lag then flies out.
+  std::optional<Vehicle> vehicle;
+  std::vector<VehicleState> vehicle_trace;
+  if (options.vehicle) {
+    VehicleState start;
+    start.p_W = task.start_W;
+    start.yaw = task.start_yaw;
+    vehicle.emplace(start, *options.vehicle);
+    vehicle->follow(reference);
+  }
+  std::vector<FlownPose> flown;  // the true poses of one step, after its start
+
   const double frame_period = 1.0 / options.sensor_rate;
   double t = 0.0, next_frame = 0.0, next_plan = 0.0, next_sample = 0.0;
   std::string mode = "startup";
@@ -197,22 +230,46 @@ RunRecord simulate(const SimulationTask& task, Agent& agent, const SimulationOpt
       break;
     }
 
-    // Advance: the vehicle tracks the setpoint in the planner frame exactly.
+    // Advance: the vehicle tracks the reference in the planner frame, exactly (true = E^-1 o
+    // setpoint) or through the Vehicle model from where the estimate puts it.
     const double t_next = t + options.step;
-    setpoint = agent.trajectory().sample(t_next);
-    const Pose4 next_true = composePose(inverse(E), poseOf(setpoint));
-    const double swept = (next_true.p_W - true_pose.p_W).norm();
-    if (collision.capsuleCollides(true_pose.p_W, next_true.p_W, options.body_radius)) {
-      metrics.recordCollision(t_next);
-      rec.events.push_back(RunEvent{t_next, "collision", "", next_true.p_W});
-      true_pose = next_true;
-      t = t_next;
+    setpoint = reference(t_next);
+    const Pose4 E_inv = inverse(E);
+    flown.clear();
+    if (vehicle) {
+      const Pose4 seen = composePose(E, true_pose);
+      vehicle->relocate(seen.p_W, seen.yaw);
+      vehicle_trace.clear();
+      vehicle->advanceTo(t_next, &vehicle_trace);
+      for (const VehicleState& v : vehicle_trace) flown.push_back(FlownPose{v.time, composePose(E_inv, Pose4{v.p_W, v.yaw})});
+    } else {
+      flown.push_back(FlownPose{t_next, composePose(E_inv, poseOf(setpoint))});
+    }
+    // Ground-truth collision of the flown path: the body sphere swept along each piece; the
+    // run ends at the first contact.
+    std::optional<FlownPose> contact;
+    double t_from = t;
+    for (const FlownPose& f : flown) {
+      if (collision.capsuleCollides(true_pose.p_W, f.pose.p_W, options.body_radius)) {
+        // Where on this piece it first touches (the capsule test and the bisection agree but
+        // for rounding at exact contact, when the piece's end is taken).
+        const PathCheckResult hit = collision.checkPath({true_pose.p_W, f.pose.p_W}, {t_from, f.t});
+        contact = hit.status == CollisionStatus::Collision ? FlownPose{hit.time, Pose4{hit.p_W, f.pose.yaw}} : f;
+        path_length += (contact->pose.p_W - true_pose.p_W).norm();
+        true_pose = contact->pose;
+        break;
+      }
+      path_length += (f.pose.p_W - true_pose.p_W).norm();
+      true_pose = f.pose;
+      t_from = f.t;
+    }
+    t = contact ? contact->t : t_next;
+    metrics.recordPathLength(t, path_length);
+    if (contact) {
+      metrics.recordCollision(t);
+      rec.events.push_back(RunEvent{t, "collision", "", true_pose.p_W});
       break;
     }
-    path_length += swept;
-    true_pose = next_true;
-    t = t_next;
-    metrics.recordPathLength(t, path_length);
     const PoseUpdate update = estimator.update(t, true_pose);
     if (update.loop) {
       C = composePose(update.current_correction, C);

@@ -45,6 +45,13 @@ void Vehicle::hover() {
   };
 }
 
+void Vehicle::relocate(const Vec3& p_W, double yaw) {
+  real::detail::requireFinite(p_W, "Vehicle::relocate p_W");
+  real::detail::requireFinite(yaw, "Vehicle::relocate yaw");
+  state_.p_W = p_W;
+  state_.yaw = wrapAngle(yaw);
+}
+
 double Vehicle::meanSpeed() const {
   const double elapsed = state_.time - start_time_;
   return elapsed > 0.0 ? path_length_ / elapsed : 0.0;

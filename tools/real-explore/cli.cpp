@@ -109,7 +109,7 @@ std::string requirePlanner(const std::string& flag, const std::string& name) {
 
 /// Options of the world and vehicle, shared by run and bench; strings until validated.
 struct WorldFlags {
-  std::string scenario, world, bounds, start, max_time, config;
+  std::string scenario, world, bounds, start, max_time, config, tracking_lag;
   std::vector<std::string> model_paths;
   bool perfect_odometry = false;
   bool odometry_frame = false;
@@ -119,6 +119,7 @@ struct WorldFlags {
   CLI::Option* start_opt = nullptr;
   CLI::Option* max_time_opt = nullptr;
   CLI::Option* config_opt = nullptr;
+  CLI::Option* tracking_lag_opt = nullptr;
 
   void add(CLI::App& app) {
     scenario_opt = app.add_option("--scenario", scenario, "scenario.yaml: world, bounds, start, sensor");
@@ -132,6 +133,9 @@ struct WorldFlags {
     app.add_flag("--perfect-odometry", perfect_odometry, "estimated pose = true pose (no drift)");
     app.add_flag("--odometry-frame", odometry_frame,
                  "plan in the odometry frame, which loop closures never move (default: the corrected estimate)");
+    tracking_lag_opt = app.add_option("--tracking-lag", tracking_lag,
+                                      "fly the setpoints through a first-order lag of this time constant [s], yaw "
+                                      "rate limited (default: exactly)");
   }
 
   void apply(RunRequest& r) const {
@@ -166,6 +170,7 @@ struct WorldFlags {
     if (config_opt->count()) r.config_path = requireFile("--config", config);
     r.perfect_odometry = perfect_odometry;
     r.odometry_frame = odometry_frame;
+    if (tracking_lag_opt->count()) r.tracking_lag_s = parsePositive("--tracking-lag", tracking_lag);
   }
 };
 
@@ -332,6 +337,7 @@ std::vector<std::string> toRunArguments(const RunRequest& r) {
   if (r.config_path) add("--config", *r.config_path);
   if (r.perfect_odometry) a.push_back("--perfect-odometry");
   if (r.odometry_frame) a.push_back("--odometry-frame");
+  if (r.tracking_lag_s) add("--tracking-lag", exact(*r.tracking_lag_s));
   add("--out", r.out_dir);
   if (r.quiet) a.push_back("--quiet");
   return a;

@@ -35,6 +35,10 @@ struct RunRequest {
   /// --odometry-frame: the planner flies in the estimator's odometry frame, which loop
   /// closures never move (sim::PlannerFrame::Odometry); default: the loop-corrected estimate.
   bool odometry_frame = false;
+  /// [s] --tracking-lag TAU: the vehicle follows the setpoints through a first-order lag of
+  /// time constant TAU, yaw limited to the planner's yaw rate (sim::SimulationOptions::vehicle);
+  /// default: exactly.
+  std::optional<double> tracking_lag_s;
   std::string out_dir;                       ///< --out, or defaultRunDir() when absent
   bool quiet = false;                        ///< --quiet: nothing but errors
 

@@ -69,6 +69,13 @@ sim::RunRecord runOne(const RunRequest& request, const ProgressCallback& progres
   sim_options.seed = request.seed;
   sim_options.estimator.perfect_odometry = request.perfect_odometry;
   if (request.odometry_frame) sim_options.planner_frame = sim::PlannerFrame::Odometry;
+  if (request.tracking_lag_s) {
+    sim::VehicleOptions vehicle;
+    vehicle.tracking = sim::VehicleOptions::Tracking::FirstOrderLag;
+    vehicle.time_constant = *request.tracking_lag_s;
+    vehicle.yaw_rate_max = options.yaw_rate_max;
+    sim_options.vehicle = vehicle;
+  }
   const sim::SimulationTask task = sim::scenarioTask(scenario, world, options.v_max);
 
   const sim::ProgressCallback forward = [&progress](const sim::Progress& p) {

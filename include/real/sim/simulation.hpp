@@ -2,6 +2,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 
 #include "real/sim/agent.hpp"
@@ -10,6 +11,7 @@
 #include "real/sim/pose_estimator.hpp"
 #include "real/sim/run_record.hpp"
 #include "real/sim/scenario.hpp"
+#include "real/sim/vehicle.hpp"
 #include "real/sim/world.hpp"
 
 namespace real {
@@ -40,16 +42,22 @@ enum class PlannerFrame {
   Odometry,
 };
 
-/// Options of one simulated exploration.
+/// Options of one simulated exploration (docs/simulation.md, "Simulation options").
 struct SimulationOptions {
   double max_time = 1200.0;       ///< [s] simulated; the run ends as "timeout" after it
   double sensor_rate = 10.0;      ///< [Hz] depth frames
   double step = 0.02;             ///< [s] vehicle, estimator and collision step
   double timeline_period = 1.0;   ///< [s] coverage / pose-error sampling
   double stuck_time = 300.0;      ///< [s] no coverage progress for this long = stuck (paper IV.B)
-  double stuck_progress = 0.002;  ///< [-] coverage gain that counts as progress
+  /// [-] coverage gain that counts as progress; it replaces MetricsOptions.min_progress (1e-3)
+  double stuck_progress = 0.002;
   TimeMode time_mode = TimeMode::Deterministic;
   PlannerFrame planner_frame = PlannerFrame::Estimate;
+  /// How the true vehicle follows the agent's setpoints. Empty (default): exactly, position
+  /// and yaw, at every `step`. Set: a Vehicle with these options (tracking lag, yaw-rate
+  /// limit, its own integration step) flies them, and the flown path is what the camera,
+  /// the estimator, the metrics and the collision check see.
+  std::optional<VehicleOptions> vehicle;
   double body_radius = 0.3;       ///< [m] physical body sphere for ground-truth collision
   double clearance = 0.4;         ///< [m] planner clearance: defines the explorable volume
   std::uint64_t seed = 1;         ///< seeds the estimator drift and the depth noise
@@ -92,12 +100,13 @@ using ProgressCallback = std::function<void(const Progress&)>;
 /// Runs one exploration of `task` by `agent` and records everything real-explore writes.
 ///
 /// The planner's world frame P is the estimator's (options.planner_frame): frames are
-/// integrated at the estimated camera pose, the setpoints the agent hands out are tracked
-/// exactly *in P*, and the true vehicle is where the drift puts it. With
+/// integrated at the estimated camera pose, the setpoints the agent hands out are tracked *in
+/// P* (exactly, or by options.vehicle from the estimated pose), and the true vehicle is where
+/// the drift puts it. With
 /// PlannerFrame::Estimate a loop closure moves P (and the current setpoint) by the
 /// estimator's correction and hands the correction to Agent::correctPoses(); the agent must
 /// then replan from the corrected setpoint (real::Error otherwise). Ground-truth collision of
-/// the true vehicle ends the run as "collision".
+/// the true (flown) path ends the run as "collision" at the time of first contact.
 RunRecord simulate(const SimulationTask& task, Agent& agent, const SimulationOptions& options,
                    const ProgressCallback& progress = {});
 

@@ -51,6 +51,10 @@ class Vehicle {
   void follow(Reference reference);
   /// Holds the current position and yaw.
   void hover();
+  /// The vehicle's pose in its frame is now (p_W, yaw) without it having moved: the frame it
+  /// is expressed in moved (a new pose estimate, a loop correction). Time, velocity, reference
+  /// and pathLength() are kept. Throws real::Error on a non-finite pose.
+  void relocate(const Vec3& p_W, double yaw);
 
   /// Integrates to time `t` (>= time()) in steps of options().step (the last one shorter)
   /// and appends the state after each step to `trace` when given. Throws real::Error when t
