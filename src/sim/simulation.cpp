@@ -36,6 +36,39 @@ double seconds(std::chrono::steady_clock::time_point a, std::chrono::steady_cloc
   return std::chrono::duration<double>(b - a).count();
 }
 
+/// What the vehicle flies while a plan is being computed under TimeMode::ChargeCompute: the
+/// trajectory it was on when plan() was called (a hover at that setpoint when there was none),
+/// moved rigidly by the loop corrections made since, until `until`.
+struct HeldReference {
+  std::optional<Trajectory> trajectory;  ///< none: hover at `hold`
+  FlatState hold;
+  std::optional<Pose4> correction;  ///< the planner-frame jumps since plan() was called
+  double until = 0.0;               ///< [s] the agent's new trajectory is flown from here on
+  /// A loop correction asked for an immediate replan: the vehicle stays on this reference
+  /// through that plan() (which charges its own compute time from then on).
+  bool through_replan = false;
+
+  FlatState sample(double t) const {
+    FlatState r = hold;
+    if (trajectory) {
+      r = trajectory->sample(t);
+    } else {
+      r.time = t;
+    }
+    return correction ? corrected(*correction, r) : r;
+  }
+};
+
+/// The reference the vehicle is on now, held: `trajectory`, or a hover at `setpoint` before
+/// the agent's first trajectory.
+HeldReference holdCurrent(const Trajectory& trajectory, const FlatState& setpoint) {
+  HeldReference held;
+  if (!trajectory.empty()) held.trajectory = trajectory;
+  held.hold.p_W = setpoint.p_W;
+  held.hold.yaw = setpoint.yaw;
+  return held;
+}
+
 /// The true pose at one instant of a simulation step.
 struct FlownPose {
   double t = 0.0;
@@ -141,8 +174,13 @@ RunRecord simulate(const SimulationTask& task, Agent& agent, const SimulationOpt
   Pose4 E{};  // planner = E o truth
   bool replan_after_correction = false;
 
-  // The reference the vehicle flies at time s, in P.
-  const auto reference = [&](double s) { return agent.trajectory().sample(s); };
+  // The reference the vehicle flies at time s, in P: the agent's trajectory, or while a plan is
+  // being computed (ChargeCompute) the one it was on before.
+  const bool charge_compute = options.time_mode == TimeMode::ChargeCompute;
+  std::optional<HeldReference> held;
+  const auto reference = [&](double s) {
+    return held && s < held->until ? held->sample(s) : agent.trajectory().sample(s);
+  };
   // With options.vehicle, the true vehicle is a Vehicle flying the reference. Its controller
   // sees the estimated pose, so every step starts the Vehicle at the pose in P that the
   // estimate gives the true vehicle (E o truth): the body never jumps, and the estimator's step
@@ -190,9 +228,22 @@ RunRecord simulate(const SimulationTask& task, Agent& agent, const SimulationOpt
     if (t >= next_plan - 1e-9) {
       FlatState state = setpoint;
       state.time = t;
+      if (charge_compute && !(held && (t < held->until || held->through_replan))) {
+        held = holdCurrent(agent.trajectory(), setpoint);
+      }
       const auto c0 = std::chrono::steady_clock::now();
       const AgentStep step = agent.plan(state);
-      const double compute_s = seconds(c0, std::chrono::steady_clock::now());
+      double compute_s = seconds(c0, std::chrono::steady_clock::now());
+      if (options.compute_time) {
+        compute_s = options.compute_time(step, compute_s);
+        real::detail::require(std::isfinite(compute_s) && compute_s >= 0.0,
+                              "SimulationOptions.compute_time must return a finite time >= 0, got " +
+                                  real::detail::toString(compute_s) + " at t = " + real::detail::toString(t));
+      }
+      if (charge_compute) {
+        held->until = t + compute_s;
+        held->through_replan = false;
+      }
       if (replan_after_correction) {
         // The vehicle must fly on from where it is, not jump back to the uncorrected plan.
         replan_after_correction = false;
@@ -222,7 +273,7 @@ RunRecord simulate(const SimulationTask& task, Agent& agent, const SimulationOpt
         break;
       }
       next_plan = std::max(step.next_plan_time, t + options.step);
-      if (options.time_mode == TimeMode::ChargeCompute) next_plan = std::max(next_plan, t + compute_s);
+      if (charge_compute) next_plan = std::max(next_plan, t + compute_s);
     }
     if (t >= options.max_time) break;
     if (metrics.stuck(t)) {
@@ -276,6 +327,14 @@ RunRecord simulate(const SimulationTask& task, Agent& agent, const SimulationOpt
       if (estimate_frame) {
         // The planner frame jumps with the estimate: so do the setpoint and the agent's past
         // poses, and the agent replans from there before the vehicle moves on.
+        if (charge_compute) {
+          // The reference being flown jumps with the frame too, and stays the reference until
+          // the replan below has been computed.
+          if (!(held && t < held->until)) held = holdCurrent(agent.trajectory(), setpoint);
+          held->correction = composePose(update.current_correction, held->correction.value_or(Pose4{}));
+          held->until = t;
+          held->through_replan = true;
+        }
         setpoint = corrected(update.current_correction, setpoint);
         agent.correctPoses(update);
         next_plan = t;

@@ -3,6 +3,7 @@
 // and the errors a bad task gives.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -152,4 +153,32 @@ TEST_CASE("A bad task is refused with a message naming it", "[sim][simulation]")
   SimulationOptions bad = sim;
   bad.max_time = 0.0;
   REQUIRE_THROWS_WITH(simulate(taskFor(maze), *agent, bad), Catch::Contains("SimulationOptions.max_time"));
+}
+
+TEST_CASE("REAL under ChargeCompute joins each new trajectory without a jump", "[sim][simulation]") {
+  const BuiltinWorld& maze = smallMaze();
+  const real::ExplorerOptions options = explorerOptions(maze.scenario);
+  const auto agent = makeExplorerAgent(options);
+  SimulationOptions sim = plannerSimulationOptions(options);
+  sim.max_time = 40.0;
+  sim.time_mode = TimeMode::ChargeCompute;
+  sim.compute_time = [](const AgentStep&, double) { return 0.05; };  // reproducible latency
+  sim.sensor_rate = 50.0;                                            // a true pose every step
+  sim.estimator.perfect_odometry = true;  // no estimator noise in the true track
+  const RunRecord r = simulate(taskFor(maze), *agent, sim);
+  INFO("outcome " << toString(r.outcome) << ", coverage " << r.coverage);
+  REQUIRE(r.collisions == 0);
+  REQUIRE(r.coverage > 0.2);
+  for (double ms : r.local_planning_ms) REQUIRE(ms == Approx(50.0));
+  // The vehicle flies the old trajectory for 0.05 s after every plan, then the new one, which
+  // started from the state at plan time: the switch is within O(c^4) of the old path, so no
+  // step of the true track is longer than v_max per step (10 % margin for the planner's own
+  // speed bound, tests/explorer). A new trajectory that did not start from the plan-time state
+  // would jump by ~v c = 7.5 cm, over twice a step's 3 cm.
+  double longest = 0.0;
+  for (std::size_t k = 1; k < r.trajectory_gt.size(); ++k) {
+    const double dt = r.trajectory_gt[k].t - r.trajectory_gt[k - 1].t;
+    longest = std::max(longest, (r.trajectory_gt[k].p_W - r.trajectory_gt[k - 1].p_W).norm() / dt);
+  }
+  CHECK(longest <= 1.5 * 1.1);
 }

@@ -1,6 +1,7 @@
-// How a simulated run ends, end to end through simulate() with scripted agents: a crash stops
-// the loop at the moment of contact, and the stuck rule ends a run that makes no coverage
-// progress.
+// How a simulated run ends and how it spends simulated time, end to end through simulate()
+// with scripted agents: a crash stops the loop at the moment of contact, the stuck rule ends a
+// run that makes no coverage progress, and TimeMode::ChargeCompute keeps the vehicle on its old
+// trajectory for the charged compute time.
 #include <catch2/catch.hpp>
 
 #include <algorithm>
@@ -86,4 +87,78 @@ TEST_CASE("No coverage progress for the stuck time ends the run as stuck", "[sim
   CHECK(r.sim_time_s >= mapped_at + options.stuck_time - 1e-9);
   CHECK(r.sim_time_s < mapped_at + options.stuck_time + options.step + 1e-9);
   CHECK(r.events.back().t == r.sim_time_s);
+}
+
+TEST_CASE("ChargeCompute keeps the vehicle on the old trajectory for the charged compute time", "[sim][simulation]") {
+  const real::Aabb interior{Vec3(0, 0, 0), Vec3(12, 8, 3)};
+  const World world = room(interior);
+  const Vec3 start(1.5, 1.5, 1.5);
+  // Plan 1 (t = 0): fly +x at 1 m/s, replan at 2 s. Plan 2: fly +y at 1 m/s from the state
+  // handed in, and ask again at once. Plan 3: keep flying.
+  const double replan_at = 2.0, compute = 0.3;
+  const auto script = [&](const FlatState& s, Trajectory& t) {
+    if (s.time < replan_at - 1e-6) {
+      t = polynomialFlight(s.time, 5.0, s.p_W, Vec3(1, 0, 0));
+      return flyOn(replan_at);
+    }
+    if (t.sample(s.time).v_W.x() > 0.5) {
+      t = polynomialFlight(s.time, 4.0, s.p_W, Vec3(0, 1, 0));
+      return flyOn(s.time + 0.05);
+    }
+    return flyOn();
+  };
+  const auto run = [&](TimeMode mode, ScriptedAgent& agent) {
+    SimulationOptions options = scriptedOptions(4.0);
+    options.time_mode = mode;
+    options.sensor_rate = 50.0;  // a recorded pose every 0.02 s step
+    options.compute_time = [compute](const AgentStep&, double) { return compute; };
+    return simulate(roomTask(world, interior, start), agent, options);
+  };
+  const Trajectory old_W = polynomialFlight(0.0, 5.0, start, Vec3(1, 0, 0));
+
+  SECTION("charged: old trajectory until plan time + compute, then the new one") {
+    ScriptedAgent agent(interior, 0.3, script);
+    const RunRecord r = run(TimeMode::ChargeCompute, agent);
+    REQUIRE(agent.plan_states.size() == 3);
+    const double t2 = agent.plan_states[1].time, t3 = agent.plan_states[2].time;
+    CHECK(t2 == Approx(replan_at).margin(1e-9));
+    // The second plan asked to be called again 0.05 s later; the next call waits for the switch.
+    CHECK(t3 >= t2 + compute - 1e-9);
+    CHECK(t3 < t2 + compute + 0.02 + 1e-9);
+    // The charged time is what the latency records hold.
+    REQUIRE(r.local_planning_ms.size() == 3);
+    for (double ms : r.local_planning_ms) CHECK(ms == Approx(compute * 1e3));
+    const Trajectory& new_W = agent.trajectory();
+    int on_old = 0, on_new = 0, hovering = 0;
+    for (const auto& p : r.trajectory_gt) {
+      INFO("t = " << p.t);
+      if (p.t > 1e-9 && p.t < compute - 1e-6) {
+        // Before the first trajectory is ready the vehicle holds its start.
+        REQUIRE((p.p_W - start).norm() < 1e-12);
+        ++hovering;
+      } else if (p.t > compute + 1e-6 && p.t < t2 + compute - 1e-6) {
+        REQUIRE((p.p_W - old_W.sample(p.t).p_W).norm() < 1e-12);
+        if (p.t >= t2 + 0.2 - 1e-6) ++on_old;  // 0.2 s after the plan: still the old one
+      } else if (p.t > t2 + compute + 1e-6) {
+        REQUIRE((p.p_W - new_W.sample(p.t).p_W).norm() < 1e-12);
+        ++on_new;
+      }
+    }
+    CHECK(hovering >= 10);
+    CHECK(on_old >= 4);
+    CHECK(on_new >= 50);
+  }
+  SECTION("deterministic: the new trajectory is flown from the plan on") {
+    ScriptedAgent agent(interior, 0.3, script);
+    const RunRecord r = run(TimeMode::Deterministic, agent);
+    const double t2 = agent.plan_states.at(1).time;
+    int on_new = 0;
+    for (const auto& p : r.trajectory_gt) {
+      if (p.t <= t2 + 1e-6) continue;
+      INFO("t = " << p.t);
+      REQUIRE((p.p_W - agent.trajectory().sample(p.t).p_W).norm() < 1e-12);
+      ++on_new;
+    }
+    CHECK(on_new >= 50);
+  }
 }

@@ -186,7 +186,7 @@ TEST_CASE("Collisions are checked on the flown path, not the planned one", "[sim
   }
 }
 
-TEST_CASE("Bad vehicle options are refused naming the field and value", "[sim][simulation][vehicle]") {
+TEST_CASE("Bad vehicle options and compute times are refused naming the field and value", "[sim][simulation][vehicle]") {
   SimulationOptions o;
   o.vehicle = lag(-0.1);
   REQUIRE_THROWS_WITH(o.validate(), "SimulationOptions.vehicle: VehicleOptions.time_constant must be > 0, got -0.1");
@@ -197,4 +197,12 @@ TEST_CASE("Bad vehicle options are refused naming the field and value", "[sim][s
   o.vehicle->time_constant = 0.2;
   o.vehicle->step = 0.0;
   REQUIRE_THROWS_WITH(o.validate(), "SimulationOptions.vehicle: VehicleOptions.step must be > 0, got 0");
+
+  const real::Aabb interior{Vec3(0, 0, 0), Vec3(6, 6, 3)};
+  const World world = room(interior);
+  auto agent = flying(interior, [](const FlatState& s) { return polynomialFlight(s.time, 5.0, s.p_W, Vec3::Zero()); });
+  SimulationOptions negative = scriptedOptions(2.0);
+  negative.compute_time = [](const AgentStep&, double) { return -0.5; };
+  REQUIRE_THROWS_WITH(simulate(roomTask(world, interior, Vec3(3, 3, 1.5)), agent, negative),
+                      "SimulationOptions.compute_time must return a finite time >= 0, got -0.5 at t = 0");
 }

@@ -25,8 +25,11 @@ enum class TimeMode {
   /// Planning costs no simulated time: runs are deterministic (bit-identical metrics apart
   /// from the wall-clock fields wall_time_s and planning_ms).
   Deterministic,
-  /// The measured compute time of every plan() is charged to simulated time: the vehicle keeps
-  /// flying the old trajectory until the new one is ready, as on a real vehicle.
+  /// The compute time of every plan() (measured, or SimulationOptions::compute_time) is
+  /// charged to simulated time: the vehicle keeps flying the trajectory it was on for that
+  /// long, then switches to the new one, as on a real vehicle. The new trajectory starts from
+  /// the state at plan time, so the switch is continuous up to jerk (the two differ by
+  /// O(compute^4)). The next plan() comes no earlier than the switch.
   ChargeCompute,
 };
 
@@ -42,6 +45,11 @@ enum class PlannerFrame {
   Odometry,
 };
 
+/// [s] The compute time a plan() call is charged, given what it decided and its measured wall
+/// time `measured_s`: a latency model that makes TimeMode::ChargeCompute runs reproducible.
+/// Must return a finite value >= 0.
+using ComputeTime = std::function<double(const AgentStep& step, double measured_s)>;
+
 /// Options of one simulated exploration (docs/simulation.md, "Simulation options").
 struct SimulationOptions {
   double max_time = 1200.0;       ///< [s] simulated; the run ends as "timeout" after it
@@ -52,6 +60,9 @@ struct SimulationOptions {
   /// [-] coverage gain that counts as progress; it replaces MetricsOptions.min_progress (1e-3)
   double stuck_progress = 0.002;
   TimeMode time_mode = TimeMode::Deterministic;
+  /// The compute time recorded as planning latency and, under TimeMode::ChargeCompute, charged
+  /// to simulated time; empty: the measured wall time of each plan() call.
+  ComputeTime compute_time;
   PlannerFrame planner_frame = PlannerFrame::Estimate;
   /// How the true vehicle follows the agent's setpoints. Empty (default): exactly, position
   /// and yaw, at every `step`. Set: a Vehicle with these options (tracking lag, yaw-rate
