@@ -4,6 +4,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 #include <Eigen/Core>
 
@@ -38,29 +39,31 @@ std::string toString(const T& value) {
   return os.str();
 }
 
-/// Requires `value` to be finite; the message names `what` and the bad value.
+/// Requires `value` to be finite; the message names `what` and the bad value. `what` is a
+/// string_view so that a literal costs no allocation unless the check fails (these checks sit
+/// in every polynomial solve).
 template <typename T>
-void requireFinite(const T& value, const std::string& what) {
+void requireFinite(const T& value, std::string_view what) {
   bool finite = true;
   if constexpr (std::is_base_of_v<Eigen::DenseBase<T>, T>) {
     finite = value.allFinite();
   } else {
     finite = std::isfinite(value);
   }
-  if (!finite) throw Error(what + " must be finite, got " + toString(value));
+  if (!finite) throw Error(std::string(what) + " must be finite, got " + toString(value));
 }
 
 /// Requires `value > 0` (and finite); the message names `what` and the bad value.
-inline void requirePositive(double value, const std::string& what) {
+inline void requirePositive(double value, std::string_view what) {
   if (!(value > 0.0) || !std::isfinite(value)) {
-    throw Error(what + " must be > 0, got " + toString(value));
+    throw Error(std::string(what) + " must be > 0, got " + toString(value));
   }
 }
 
 /// Requires `value >= 0` (and finite); the message names `what` and the bad value.
-inline void requireNonNegative(double value, const std::string& what) {
+inline void requireNonNegative(double value, std::string_view what) {
   if (!(value >= 0.0) || !std::isfinite(value)) {
-    throw Error(what + " must be >= 0, got " + toString(value));
+    throw Error(std::string(what) + " must be >= 0, got " + toString(value));
   }
 }
 

@@ -48,9 +48,11 @@ class PolynomialSegment {
   /// The `derivative`-th time derivative (0 = value, ..., 4 = snap, up to 7) at local time t.
   /// t is not clamped: outside [0, T] this is the polynomial's extrapolation.
   Point evaluate(double t, int derivative = 0) const {
-    detail::require(derivative >= 0 && derivative <= kOrder,
-                    "PolynomialSegment derivative must be in [0, 7], got " +
-                        std::to_string(derivative));
+    // The message is built only on failure: evaluate() is on every hot path (sampling,
+    // bounds, validation), and building it per call was a heap allocation each time.
+    if (derivative < 0 || derivative > kOrder) {
+      throw Error("PolynomialSegment derivative must be in [0, 7], got " + std::to_string(derivative));
+    }
     // Horner on the differentiated coefficients d_k = c_k k! / (k - derivative)!.
     Point value = Point::Zero();
     for (int k = kOrder; k >= derivative; --k) {
