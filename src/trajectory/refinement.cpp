@@ -124,6 +124,10 @@ std::vector<PolynomialSegment<3>> solveMinimumSnap(const BoundaryState<3>& start
 void RefinementOptions::validate() const {
   detail::requirePositive(v_max, "RefinementOptions.v_max");
   detail::requirePositive(sample_spacing, "RefinementOptions.sample_spacing");
+  if (!(sample_spacing <= 0.3)) {  // as PeacockOptions: no voxel of Table I may fit between samples
+    throw Error("RefinementOptions.sample_spacing must be <= 0.3 (the 0.3 m voxel edge of Table I), got " +
+                detail::toString(sample_spacing));
+  }
   if (max_repair_iterations < 0) {
     throw Error("RefinementOptions.max_repair_iterations must be >= 0, got " +
                 std::to_string(max_repair_iterations));
@@ -206,8 +210,12 @@ RefinementResult refineTrajectory(const FlatState& start, const std::vector<Vec3
         continue;
       }
       const std::size_t first = samples.points_W.size();
-      samples.max_gap = std::max(samples.max_gap, detail::appendSegmentSamples(segments[i], options.sample_spacing,
-                                                                               i == 0, samples.points_W));
+      const double gap = detail::appendSegmentSamples(segments[i], options.sample_spacing, i == 0, samples.points_W);
+      samples.max_gap = std::max(samples.max_gap, gap);
+      // The sampler meets sample_spacing unless it hit its ceiling (detail::kMaxSampleIntervals):
+      // such a segment is refused like an unsampled one, so an Ok result always has
+      // max_gap <= sample_spacing, the spacing callers size their predicate from.
+      violates[i] = !(gap <= options.sample_spacing);
       for (std::size_t k = first; k < samples.points_W.size() && !violates[i]; ++k) {
         violates[i] = !is_clear(samples.points_W[k]);
       }

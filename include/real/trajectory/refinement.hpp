@@ -36,7 +36,9 @@ struct RefinementOptions {
   /// segment runs from its end speeds instead of overshooting v_max. Interior segments keep
   /// eq. 10 exactly; false applies eq. 10 everywhere.
   bool ease_ends = true;
-  double sample_spacing = 0.1;    ///< [m] bound on the arc length between checked samples
+  /// [m] bound on the arc length between checked samples, in (0, 0.3] (the 0.3 m voxel of
+  /// Table I, as PeacockOptions); an Ok result always has samples.max_gap <= sample_spacing.
+  double sample_spacing = 0.1;
   int max_repair_iterations = 6;  ///< rounds of midpoint insertion before RepairFailed
 
   /// Throws real::Error naming the field and value.
@@ -48,7 +50,8 @@ struct RefinementOptions {
 /// | Ok            | trajectory passes every waypoint and every sample is clear        |
 /// | AlreadyThere  | every waypoint is within 1 mm of the start: nothing to fly        |
 /// | PathBlocked   | the straight path itself is not clear (bad corridor): no repair   |
-/// | RepairFailed  | still leaves the corridor after max_repair_iterations             |
+/// | RepairFailed  | still leaves the corridor (or a segment cannot be sampled within   |
+/// |               | sample_spacing, e.g. kilometres of arc) after max_repair_iterations |
 enum class RefinementStatus { Ok, AlreadyThere, PathBlocked, RepairFailed };
 
 struct RefinementResult {
