@@ -14,12 +14,30 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
+/// `count` angles evenly over [-spread, spread], exactly antisymmetric (a[count - 1 - k] =
+/// -a[k], the middle one 0): the bank solves one half of each fan and mirrors the other.
 std::vector<double> spreadAngles(int count, double spread) {
   std::vector<double> a(static_cast<std::size_t>(count), 0.0);
   if (count == 1) return a;
-  for (int k = 0; k < count; ++k) a[k] = -spread + 2.0 * spread * k / (count - 1);
+  for (int k = 0; 2 * k < count - 1; ++k) {
+    a[k] = -spread + 2.0 * spread * k / (count - 1);
+    a[count - 1 - k] = -a[k];
+  }
   return a;
 }
+
+/// The image of a segment under y -> flip_y y, z -> flip_z z (each +-1): a reflection through
+/// the x-z and / or x-y plane of B. Exact: only signs change, so every norm, bound and sample
+/// of the image is bit for bit that of the original.
+PolynomialSegment<3> mirrored(const PolynomialSegment<3>& segment, double flip_y, double flip_z) {
+  PolynomialSegment<3>::Coefficients c = segment.coefficients();
+  c.col(1) *= flip_y;
+  c.col(2) *= flip_z;
+  return PolynomialSegment<3>(c, segment.duration());
+}
+
+/// The lower index of the mirror pair (k, count - 1 - k) of an antisymmetric grid.
+int lowerOfPair(int k, int count) { return std::min(k, count - 1 - k); }
 
 Eigen::Matrix3d yawRotation(double yaw) {
   Eigen::Matrix3d R;
@@ -196,31 +214,91 @@ PeacockBank::PeacockBank(const PeacockOptions& options) : options_(options) {
   const MinSnapBoundaryInverse inverse(o.stepDuration());
   const double l = o.trajectory_length;
   const BoundaryState<3> start = movingBoundary(Vec3::Zero(), o.v_max * Vec3::UnitX());
-  first_B_.reserve(pitches_.size() * yaws_.size());
-  first_peak_speed_.reserve(first_B_.capacity());
-  second_B_.reserve(first_B_.capacity() * second_yaws_.size());
-  for (double theta : pitches_) {
-    for (double psi : yaws_) {
+  const int P = o.pitch_samples, Y = o.yaw_samples, B = o.second_yaw_samples;
+  first_B_.resize(pitches_.size() * yaws_.size());
+  first_peak_speed_.resize(first_B_.size());
+  second_B_.resize(first_B_.size() * second_yaws_.size());
+  // Mirror symmetry. The start (v_max along +x, a = j = 0) is unchanged by y -> -y and by
+  // z -> -z, and the angle grids are exactly antisymmetric (spreadAngles), so first step
+  // (P-1-i, j) is the image of (i, j) under z -> -z, (i, Y-1-j) its image under y -> -y, and
+  // second step (i, Y-1-j, B-1-b) the y-image of (i, j, b). Only the lower entry of every pair
+  // is solved and sampled (i <= P-1-i, j <= Y-1-j, and in the centre yaw column b <= B-1-b:
+  // 12 of 35 first and 54 of 175 second steps at the defaults); each other entry is the exact
+  // image of one built before it in index order. This is the bank eq. 4 defines, the same as
+  // solving every entry up to rounding in the last digit. (Nothing in eq. 4 breaks the
+  // symmetry: the steps are kinematic, without gravity; placeFrom's start state does, and it
+  // re-solves every entry.)
+  std::vector<PolynomialSegment<3>> solved_first, solved_second;  // in index order
+  std::vector<int> solved_first_at;                               // their firstIndex
+  for (int i = 0; i < P; ++i) {
+    const double theta = pitches_[i];
+    const int ci = lowerOfPair(i, P);
+    const double flip_z = i == ci ? 1.0 : -1.0;
+    for (int j = 0; j < Y; ++j) {
+      const int cj = lowerOfPair(j, Y);
+      const int at = firstIndex(i, j);
+      if (ci != i || cj != j) {  // an image of (ci, cj) and of its second steps
+        const double flip_y = j == cj ? 1.0 : -1.0;
+        first_B_[at] = mirrored(first_B_[firstIndex(ci, cj)], flip_y, flip_z);
+        first_peak_speed_[at] = first_peak_speed_[firstIndex(ci, cj)];
+        for (int b = 0; b < B; ++b) {
+          const int cb = j == cj ? b : B - 1 - b;
+          second_B_[secondIndex(i, j, b)] = mirrored(second_B_[secondIndex(ci, cj, cb)], flip_y, flip_z);
+        }
+        continue;
+      }
+      const double psi = yaws_[j];
       const Vec3 d = direction(theta, psi);
       const double heading = o.end_yaw_ratio * psi;  // end velocity yaw in B
       const BoundaryState<3> end = movingBoundary(l * d, o.v_max * direction(theta, heading));
       BoundedStep step = speedBoundedStep(start, end, o.stepDuration(), o.max_speed_ratio * o.v_max, o);
-      first_B_.push_back(std::move(step.segment));
-      first_peak_speed_.push_back(step.peak_speed);
-      for (double psi_bar : second_yaws_) {  // eq. 4, second line: turned by psi_bar about z
+      first_peak_speed_[at] = step.peak_speed;
+      first_B_[at] = std::move(step.segment);
+      solved_first.push_back(first_B_[at]);
+      solved_first_at.push_back(at);
+      const bool centre = j == Y - 1 - j;  // its second steps pair up among themselves
+      for (int b = 0; b < B; ++b) {  // eq. 4, second line: turned by psi_bar_b about z
+        if (centre && b > B - 1 - b) {
+          second_B_[secondIndex(i, j, b)] = mirrored(second_B_[secondIndex(i, j, B - 1 - b)], -1.0, 1.0);
+          continue;
+        }
+        const double psi_bar = second_yaws_[b];
         const Vec3 d2 = direction(theta, heading + psi_bar);
         const Vec3 e2 = direction(theta, heading + o.end_yaw_ratio * psi_bar);
-        second_B_.push_back(inverse.solve<3>(end, movingBoundary(l * d + l * d2, o.v_max * e2)));
+        second_B_[secondIndex(i, j, b)] = inverse.solve<3>(end, movingBoundary(l * d + l * d2, o.v_max * e2));
+        solved_second.push_back(second_B_[secondIndex(i, j, b)]);
       }
     }
   }
-  const double first_gap =
-      detail::sampleUniform(first_B_, o.sample_spacing, &first_samples_B_, first_intervals_);
+  // Sampled on the solved entries only: an image's samples are the mirrored samples, and its
+  // arc-length bound is bit for bit the original's, so the common interval count is the same.
+  Eigen::Matrix3Xd solved_samples;
+  const double first_gap = detail::sampleUniform(solved_first, o.sample_spacing, &solved_samples, first_intervals_);
+  const Eigen::Index cols = firstSampleCount();
+  first_samples_B_.resize(3, static_cast<Eigen::Index>(first_B_.size()) * cols);
+  for (std::size_t k = 0; k < solved_first_at.size(); ++k) {
+    first_samples_B_.middleCols(static_cast<Eigen::Index>(solved_first_at[k]) * cols, cols) =
+        solved_samples.middleCols(static_cast<Eigen::Index>(k) * cols, cols);
+  }
+  for (int i = 0; i < P; ++i) {
+    for (int j = 0; j < Y; ++j) {
+      const int ci = lowerOfPair(i, P), cj = lowerOfPair(j, Y);
+      if (ci == i && cj == j) continue;
+      auto image = first_samples_B_.middleCols(static_cast<Eigen::Index>(firstIndex(i, j)) * cols, cols);
+      image = first_samples_B_.middleCols(static_cast<Eigen::Index>(firstIndex(ci, cj)) * cols, cols);
+      if (cj != j) image.row(1) = -image.row(1);
+      if (ci != i) image.row(2) = -image.row(2);
+    }
+  }
   // Second-step samples are not stored: most are never asked for (their first step is blocked),
   // and evaluating them on access costs about what transforming stored points would.
-  second_gap_ = detail::sampleUniform(second_B_, o.sample_spacing, nullptr, second_intervals_,
-                                      &second_basis_);
+  second_gap_ = detail::sampleUniform(solved_second, o.sample_spacing, nullptr, second_intervals_, &second_basis_);
   max_gap_ = std::max(first_gap, second_gap_);
+  if (!(max_gap_ <= o.sample_spacing)) {
+    throw Error("PeacockOptions.sample_spacing " + detail::toString(o.sample_spacing) +
+                " m would need more than " + std::to_string(detail::kMaxSampleIntervals) +
+                " samples per step of trajectory_length " + detail::toString(l) + " m");
+  }
 }
 
 PlacedPeacockBank PeacockBank::place(const Vec3& p_W, double yaw) const {

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <tuple>
 
 #include <Eigen/Geometry>
 
@@ -254,6 +255,7 @@ TEST_CASE("Peacock and braking options and inputs are rejected by name", "[traj]
   bad.a_W.z() = std::numeric_limits<double>::infinity();
   REQUIRE_THROWS_WITH(bank.placeFrom(bad), Catch::Contains("placeFrom start.a_W must be finite"));
   REQUIRE_THROWS_WITH(bank.place(Vec3(0, std::nan(""), 0), 0.0), Catch::Contains("place p_W must be finite"));
+  REQUIRE_THROWS_WITH(bank.place(Vec3::Zero(), std::nan("")), "PeacockBank::place yaw must be finite, got nan");
   REQUIRE_THROWS_WITH(real::planBraking(bad, 1.0), Catch::Contains("planBraking start.a_W must be finite"));
   REQUIRE_THROWS_WITH(real::planBraking(real::FlatState{}, -1.0),
                       Catch::Contains("planBraking max_distance must be >= 0, got -1"));
@@ -322,4 +324,53 @@ TEST_CASE("Peacock options: end_yaw_ratio outside [1, 2] is rejected", "[traj][p
   REQUIRE_THROWS_WITH(o.validate(), Catch::Contains("PeacockOptions.end_yaw_ratio"));
   o.end_yaw_ratio = 2.5;
   REQUIRE_THROWS_WITH(o.validate(), Catch::Contains("PeacockOptions.end_yaw_ratio"));
+}
+
+TEST_CASE("Peacock bank built from half its yaw fan equals solving every entry, odd and even fans",
+          "[traj][peacock]") {
+  // The bank solves the columns j <= Y-1-j and mirrors the rest (y -> -y). Every entry, mirrored
+  // or not, must be the minimum-snap step of eq. 4 to its own grid direction: checked against
+  // an independent closed-form solve over the entry's duration, for odd and even counts and a
+  // non-chord end heading (end_yaw_ratio 1.5 turns the end velocity off the chord).
+  for (const auto& [yaws, second_yaws, ratio] : {std::tuple{7, 5, 1.0}, std::tuple{6, 4, 1.5}, std::tuple{1, 2, 1.0}}) {
+    real::PeacockOptions o;
+    o.yaw_samples = yaws;
+    o.second_yaw_samples = second_yaws;
+    o.end_yaw_ratio = ratio;
+    o.yaw_spread = 0.2;  // keeps the 1.5 end heading within yaw_rate_max
+    const real::PeacockBank bank(o);
+    const double l = o.trajectory_length;
+    const BoundaryState<3> start = state(Vec3::Zero(), o.v_max * Vec3::UnitX());
+    for (int i = 0; i < bank.pitchCount(); ++i) {
+      const double theta = gridAngle(i, o.pitch_samples, o.pitch_spread);
+      for (int j = 0; j < bank.yawCount(); ++j) {
+        const double psi = gridAngle(j, o.yaw_samples, o.yaw_spread);
+        const BoundaryState<3> end = state(l * dir(theta, psi), o.v_max * dir(theta, ratio * psi));
+        const auto& seg = bank.firstStep_B(i, j);
+        const auto ref = real::minSnapSegment<3>(start, end, seg.duration());
+        // 1e-12 relative: the same closed form, the grid angles differ in the last digit.
+        CHECK((seg.coefficients() - ref.coefficients()).norm() <= 1e-12 * ref.coefficients().norm());
+        // Mirror partners share the duration and the speed bound (the stretch is per entry).
+        const int jm = bank.yawCount() - 1 - j;
+        CHECK(bank.firstStep_B(i, jm).duration() == seg.duration());
+        CHECK(bank.firstStepPeakSpeed(i, jm) == bank.firstStepPeakSpeed(i, j));
+        CHECK(bank.firstSamples_B(i, j).cols() == bank.firstSampleCount());
+        for (int k = 0; k < bank.firstSampleCount(); ++k) {
+          const double t = seg.duration() * k / (bank.firstSampleCount() - 1);
+          CHECK((bank.firstSamples_B(i, j).col(k) - ref.evaluate(t)).norm() <= 1e-12 * l);
+        }
+        for (int b = 0; b < bank.secondYawCount(); ++b) {
+          const double psi_bar = gridAngle(b, o.second_yaw_samples, o.second_yaw_spread);
+          const double h = ratio * psi;
+          const BoundaryState<3> end2 =
+              state(l * dir(theta, psi) + l * dir(theta, h + psi_bar), o.v_max * dir(theta, h + ratio * psi_bar));
+          const auto ref2 = real::minSnapSegment<3>(end, end2, o.stepDuration());
+          const auto& second = bank.secondStep_B(i, j, b);
+          CHECK(second.duration() == o.stepDuration());
+          CHECK((second.coefficients() - ref2.coefficients()).norm() <= 1e-12 * ref2.coefficients().norm());
+        }
+      }
+    }
+    CHECK(bank.maxGap() <= o.sample_spacing);
+  }
 }

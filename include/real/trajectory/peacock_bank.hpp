@@ -99,11 +99,16 @@ class PlacedPeacockBank;
 /// The Peacock trajectory bank (eq. 4), computed once in the body frame B: origin at the
 /// vehicle, x along its heading, z up (B is the yaw-only frame; roll and pitch of the airframe
 /// play no part). First step (i, j): from the origin at v_max along +x with zero
-/// acceleration and jerk, to l_traj d(theta_i, psi_j) at v_max d(theta_i, psi_j), zero a and j,
-/// where d(theta, psi) = (cos theta cos psi, cos theta sin psi, sin theta). Second step
-/// (i, j, b): from that end state to l_traj further along d(theta_i, psi_j + psi_bar_b) (same
-/// pitch, yaw turned by psi_bar_b about z), again at v_max; used for checks only, never flown.
+/// acceleration and jerk, to l_traj d(theta_i, psi_j) at v_max d(theta_i, h_j), zero a and j,
+/// where d(theta, psi) = (cos theta cos psi, cos theta sin psi, sin theta) and h_j =
+/// end_yaw_ratio psi_j is the end heading (= psi_j, along the chord, at the default ratio 1).
+/// Second step (i, j, b): from that end state to l_traj further along d(theta_i, h_j + psi_bar_b)
+/// (same pitch, yaw turned by psi_bar_b about the end heading), ending at v_max
+/// d(theta_i, h_j + end_yaw_ratio psi_bar_b); used for checks only, never flown.
 /// First step (i, j) lasts T or longer (PeacockOptions, speed bound); second steps last T.
+/// The fan is mirror symmetric in yaw (entry (i, Y-1-j) is (i, j) with y -> -y) and in pitch
+/// ((P-1-i, j) is (i, j) with z -> -z): the constructor solves and samples the lower entry of
+/// each pair and mirrors the rest exactly (12 of the 35 first steps at the defaults).
 class PeacockBank {
  public:
   /// Builds the bank; throws real::Error from options.validate().
@@ -155,7 +160,9 @@ class PeacockBank {
   /// the unchanged end states, so they are the rigidly placed ones. Yaw follows the velocity
   /// when the start already does (see PeacockOptions.follow_heading_*); otherwise it is the
   /// smooth profile from (start.yaw, start.yaw_rate) to the end heading (smoothYaw), whose peak
-  /// rate 35/16 |psi_j| / T' is within yaw_rate_max when start.yaw_rate = 0.
+  /// rate with start.yaw_rate = 0 is 35/16 end_yaw_ratio |psi_j| / T' (T' >= its unstretched
+  /// value): at most 0.39 rad/s at the defaults, within yaw_rate_max; validate() does not check
+  /// it, and a wide fan at end_yaw_ratio 2 can exceed yaw_rate_max from a fast start.
   /// Throws real::Error naming the field when start is not finite.
   PlacedPeacockBank placeFrom(const FlatState& start) const;
 
@@ -211,7 +218,8 @@ class PlacedPeacockBank {
     return first_samples_W_.middleCols(bank_->firstIndex(i, j) * firstSampleCount(), firstSampleCount());
   }
   Vec3 endPoint_W(int i, int j) const { return p_W_ + R_WB_ * bank_->firstSamples_B(i, j).rightCols<1>(); }
-  /// [rad] world yaw of the end velocity of first step (i, j): heading() + psi_j.
+  /// [rad] world yaw of the end velocity of first step (i, j): heading() + end_yaw_ratio psi_j
+  /// (heading() + psi_j at the default ratio 1).
   double endHeading(int i, int j) const {
     const PolynomialSegment<3>& seg = firstStep_W(i, j);
     const Vec3 v = seg.evaluate(seg.duration(), 1);
