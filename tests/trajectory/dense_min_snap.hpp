@@ -3,7 +3,10 @@
 // its KKT system with Eigen. Deliberately independent of the library's solvers: polynomials of
 // any degree in normalised time tau = t / T_i per segment, constraints written row by row.
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
+#include <random>
 #include <vector>
 
 #include <Eigen/Dense>
@@ -17,7 +20,27 @@ struct DenseMinSnap {
   std::vector<double> durations;
   Eigen::VectorXd coefficients;  ///< per axis, per segment, degree + 1 normalised coefficients
   Eigen::MatrixXd null_space;    ///< directions that keep every constraint
+  Eigen::MatrixXd constraints;   ///< A: every boundary, waypoint and continuity condition, A x = b
+  Eigen::VectorXd values;        ///< b
   double cost = 0.0;
+
+  /// Library segments (one per duration, degree 7) in this parametrisation: coefficient k of
+  /// t^k becomes c_k T_i^k (normalised time), zero beyond degree 7. The reference's checks
+  /// (constraints, cost, null space) then apply to OUR solution, not to the reference's own.
+  Eigen::VectorXd layoutOf(const std::vector<PolynomialSegment<3>>& segments) const {
+    const int m = degree + 1;
+    const int count = static_cast<int>(durations.size());
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(3 * count * m);
+    for (int axis = 0; axis < 3; ++axis) {
+      for (int i = 0; i < count; ++i) {
+        double power = 1.0;
+        for (int k = 0; k <= PolynomialSegment<3>::kOrder && k < m; ++k, power *= segments[i].duration()) {
+          x((axis * count + i) * m + k) = segments[i].coefficients()(k, axis) * power;
+        }
+      }
+    }
+    return x;
+  }
 
   /// Snap cost of any coefficient vector in this parametrisation.
   double costAt(const Eigen::VectorXd& x) const {
@@ -115,6 +138,8 @@ inline DenseMinSnap denseMultiSegment(const BoundaryState<3>& start, const std::
   r.tail(c) = b;
   out.coefficients = kkt.partialPivLu().solve(r).head(n);
   out.null_space = A.fullPivLu().kernel();
+  out.constraints = A;
+  out.values = b;
   out.cost = out.costAt(out.coefficients);
   return out;
 }
@@ -122,6 +147,34 @@ inline DenseMinSnap denseMultiSegment(const BoundaryState<3>& start, const std::
 inline DenseMinSnap denseSingleSegment(const BoundaryState<3>& b0, const BoundaryState<3>& b1, double T,
                                        int degree) {
   return denseMultiSegment(b0, {b0.row(0).transpose(), b1.row(0).transpose()}, b1, {T}, degree);
+}
+
+/// How far `x` (a solution in the reference's layout, e.g. layoutOf ours) is from meeting the
+/// reference's constraints: max |A x - b| relative to 1 + max |b|.
+inline double constraintResidual(const DenseMinSnap& ref, const Eigen::VectorXd& x) {
+  return (ref.constraints * x - ref.values).lpNorm<Eigen::Infinity>() /
+         (1.0 + ref.values.lpNorm<Eigen::Infinity>());
+}
+
+/// The smallest relative cost change (costAt(x + s) - costAt(x)) / costAt(x) over `directions`
+/// random null-space directions, each tried with both signs: s = +-step |x| u / |u|, u a
+/// Gaussian combination of the null-space basis. Along the null space the cost is the
+/// parabola costAt(x) + 2 g.s + s' H s, so at a constrained minimum (g.s = 0) every change is
+/// s' H s > 0, while at a feasible point that is not the minimum one of the two signs lowers
+/// the cost once |g.s| outweighs s' H s, which a small `step` ensures.
+inline double smallestCostRise(const DenseMinSnap& ref, const Eigen::VectorXd& x, std::mt19937& rng,
+                               int directions, double step) {
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  const double base = ref.costAt(x);
+  double smallest = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < directions; ++k) {
+    Eigen::VectorXd weights(ref.null_space.cols());
+    for (Eigen::Index i = 0; i < weights.size(); ++i) weights(i) = gauss(rng);
+    const Eigen::VectorXd u = ref.null_space * weights;
+    const Eigen::VectorXd s = step * x.norm() / u.norm() * u;
+    for (double sign : {1.0, -1.0}) smallest = std::min(smallest, (ref.costAt(x + sign * s) - base) / base);
+  }
+  return smallest;
 }
 
 /// Snap cost by 4-point Gauss-Legendre quadrature, exact for the degree-6 integrand s^2.

@@ -86,14 +86,19 @@ TEST_CASE("Minimum-snap segment is optimal against a dense degree-11 constrained
     CHECK(seg.snapCost() <= ref.cost * (1 + 1e-7) + 1e-9);
     CHECK(seg.snapCost() == Approx(ref.cost).epsilon(1e-7));
     CHECK(seg.snapCost() == Approx(real::test::quadratureSnapCost(seg)).epsilon(1e-9));
-    // Moving along the constraint null space (free directions) only raises the cost.
-    std::normal_distribution<double> n(0.0, 1.0);
-    for (int k = 0; k < 5; ++k) {
-      Eigen::VectorXd dir(ref.null_space.cols());
-      for (Eigen::Index i = 0; i < dir.size(); ++i) dir(i) = n(rng);
-      const Eigen::VectorXd step = ref.null_space * dir * 1e-2;
-      CHECK(ref.costAt(ref.coefficients + step) > ref.cost);
-    }
+    // OUR coefficients in the reference's layout (degree 11, the top 4 zero) meet its
+    // constraints: 1e-9 relative, the solve's rounding is ~1e-13 (|b| T^d / T^d cancellation).
+    const Eigen::VectorXd x = ref.layoutOf({seg});
+    CHECK(real::test::constraintResidual(ref, x) <= 1e-9);
+    CHECK(ref.costAt(x) == Approx(seg.snapCost()).epsilon(1e-9));
+    // Moving OUR solution along the constraint null space (the 12 free directions of the
+    // degree-11 space: 8 conditions per axis on 12 coefficients) only raises the cost, both
+    // signs. Steps of 1e-4 |x|: at 1e-6 the rise of these degree-11 directions drowns in the
+    // rounding of costAt (one trial gave -0), at 1e-4 it is well above it, and our point
+    // moved off the optimum along the null space by 1e-4 |x| (feasible, not optimal; tried by
+    // hand) fails here in all 50 trials. (In degree 7 a single segment has no free coefficient: this checks
+    // that the closed form is the optimum of the larger space, as eq. 3 says.)
+    CHECK(real::test::smallestCostRise(ref, x, rng, 5, 1e-4) > 0.0);
   }
 }
 

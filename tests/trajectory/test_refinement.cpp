@@ -56,13 +56,18 @@ TEST_CASE("Multi-segment minimum snap is optimal against a dense constrained lea
       const real::test::DenseMinSnap ref = real::test::denseMultiSegment(p.start, p.points, p.end, p.durations, 7);
       CHECK(cost <= ref.cost * (1 + 1e-7));
       CHECK(cost == Approx(ref.cost).epsilon(1e-7));
-      // Free directions (none for one segment: 8 conditions fix its 8 coefficients).
-      std::normal_distribution<double> n(0.0, 1.0);
-      for (int k = 0; k < 5 && segments > 1; ++k) {
-        Eigen::VectorXd dir(ref.null_space.cols());
-        for (Eigen::Index i = 0; i < dir.size(); ++i) dir(i) = n(rng);
-        CHECK(ref.costAt(ref.coefficients + ref.null_space * dir * 1e-2) > ref.cost);
-      }
+      // OUR segments in the reference's layout meet its constraints (boundary states, every
+      // waypoint, continuity of v, a, j): 1e-9 relative, the block solve rounds at ~1e-12.
+      const Eigen::VectorXd x = ref.layoutOf(ours);
+      CHECK(real::test::constraintResidual(ref, x) <= 1e-9);
+      CHECK(ref.costAt(x) == Approx(cost).epsilon(1e-9));
+      // Moving OUR solution along the null space (3 (3M - 3) free directions; none for one
+      // segment, whose 8 conditions fix its 8 coefficients) only raises the cost, both signs.
+      // Steps of 1e-6 |x|: the rise s'Hs is then ~1e-12 relative, still above the rounding of
+      // costAt, and small enough that a gradient along the null space shows: with the
+      // solver's interior v, a, j scaled by 1 + 1e-5 (feasible, not optimal; tried by hand)
+      // all 20 multi-segment trials fail here, and only 1 fails the cost comparison above.
+      if (segments > 1) CHECK(real::test::smallestCostRise(ref, x, rng, 5, 1e-6) > 0.0);
     }
   }
 }
@@ -79,6 +84,7 @@ TEST_CASE("Refined trajectory is continuous to snap at interior waypoints and ti
     start.p_W = Vec3(u(rng), u(rng), u(rng));
     start.v_W = Vec3(0.4, -0.3, 0.1);
     start.a_W = Vec3(0.2, 0.1, -0.1);
+    start.j_W = Vec3(-0.3, 0.25, 0.15);  // non-zero: the refinement must start with it too
     start.time = 4.0;
     std::vector<Vec3> waypoints;
     for (int i = 0; i < 6; ++i) waypoints.emplace_back(u(rng), u(rng), u(rng));
@@ -110,9 +116,11 @@ TEST_CASE("Refined trajectory is continuous to snap at interior waypoints and ti
     const real::FlatState s0 = r.trajectory.sample(4.0), s1 = r.trajectory.sample(r.trajectory.endTime());
     CHECK((s0.v_W - start.v_W).norm() < 1e-9);
     CHECK((s0.a_W - start.a_W).norm() < 1e-9);
+    CHECK((s0.j_W - start.j_W).norm() < 1e-9);
     CHECK((s1.p_W - waypoints.back()).norm() < 1e-9);
     CHECK((s1.v_W - v_end).norm() < 1e-9);
     CHECK(s1.a_W.norm() < 1e-9);
+    CHECK(s1.j_W.norm() < 1e-9);
   }
 }
 
@@ -160,6 +168,16 @@ TEST_CASE("Refinement options and non-finite inputs are rejected by name", "[tra
   o.max_repair_iterations = -1;
   REQUIRE_THROWS_WITH(o.validate(), "RefinementOptions.max_repair_iterations must be >= 0, got -1");
   o = {};
+  o.sample_spacing = 0.0;
+  REQUIRE_THROWS_WITH(o.validate(), "RefinementOptions.sample_spacing must be > 0, got 0");
+  o.sample_spacing = -0.1;
+  REQUIRE_THROWS_WITH(o.validate(), "RefinementOptions.sample_spacing must be > 0, got -0.1");
+  o.sample_spacing = 0.5;  // a 0.3 m voxel could sit between two samples
+  REQUIRE_THROWS_WITH(real::refineTrajectory(start, {Vec3(1, 0, 0)}, std::nullopt, always, o),
+                      "RefinementOptions.sample_spacing must be <= 0.3 (the 0.3 m voxel edge of Table I), got 0.5");
+  o.sample_spacing = 0.3;
+  CHECK_NOTHROW(o.validate());
+  o = {};
   REQUIRE_THROWS_WITH(real::refineTrajectory(start, {Vec3(1, 0, 0), Vec3(1, std::nan(""), 0)}, std::nullopt, always),
                       Catch::Contains("refineTrajectory waypoints_W[1] must be finite"));
   REQUIRE_THROWS_WITH(real::refineTrajectory(start, {}, std::nullopt, always),
@@ -173,6 +191,11 @@ TEST_CASE("Refinement options and non-finite inputs are rejected by name", "[tra
   BoundaryState<3> b = BoundaryState<3>::Zero();
   REQUIRE_THROWS_WITH(real::solveMinimumSnap(b, {Vec3::Zero(), Vec3::UnitX()}, b, {-1.0}),
                       Catch::Contains("solveMinimumSnap durations[0] must be > 0, got -1"));
+  REQUIRE_THROWS_WITH(real::solveMinimumSnap(b, {Vec3::Zero(), Vec3(0, 0, std::nan(""))}, b, {1.0}),
+                      "solveMinimumSnap points_W[1] must be finite, got (0, 0, nan)");
+  REQUIRE_THROWS_WITH(real::solveMinimumSnap(b, {Vec3(std::nan(""), 0, 0), Vec3::UnitX(), Vec3::UnitY()}, b,
+                                             {1.0, 1.0}),
+                      "solveMinimumSnap points_W[0] must be finite, got (nan, 0, 0)");
   REQUIRE_THROWS_WITH(real::solveMinimumSnap(b, {Vec3::Zero()}, b, {1.0}),
                       Catch::Contains("needs durations.size() + 1 = 2 points_W, got 1"));
 }
