@@ -33,6 +33,10 @@ void BaselineVehicle::validate(const std::string& what) const {
   detail::requirePositive(sample_spacing, what + ".sample_spacing");
   detail::require(sample_spacing <= vehicle_radius,
                   what + ".sample_spacing must be <= vehicle_radius, got " + detail::toString(sample_spacing));
+  // Passed on to RefinementOptions (refineThrough), whose cap it must meet; named here so the
+  // message names the field the user set.
+  detail::require(sample_spacing <= 0.3, what + ".sample_spacing must be <= 0.3 (RefinementOptions' cap, the 0.3 m voxel of Table I), got " +
+                                             detail::toString(sample_spacing));
   mapOptions().validate();
 }
 

@@ -183,6 +183,9 @@ TEST_CASE("NearestFrontierOptions rejects bad values by name", "[baselines]") {
   bad = o;
   bad.vehicle.sample_spacing = 0.5;
   REQUIRE_THROWS_WITH(bad.validate(), "NearestFrontierOptions.vehicle.sample_spacing must be <= vehicle_radius, got 0.5");
+  bad.vehicle.vehicle_radius = 0.6;  // within the radius but above the refinement's 0.3 m cap
+  bad.vehicle.sample_spacing = 0.35;
+  REQUIRE_THROWS_WITH(bad.validate(), Catch::StartsWith("NearestFrontierOptions.vehicle.sample_spacing must be <= 0.3"));
   REQUIRE_THROWS_WITH(real::searchNearestFrontier(GridMap(o.vehicle.bounds, 0.3), Vec3(std::nan(""), 0, 0),
                                                   {Vec3(1, 1, 1)}, o),
                       Catch::StartsWith("searchNearestFrontier start_W"));
