@@ -43,6 +43,12 @@ constexpr double kLookAhead = 0.3;
 inline bool samplesFree(SphereChecker& spheres, const PointBlock& points, Eigen::Index from,
                         double R) {
   const Eigen::Index n = points.cols();
+  // The far end first: a step that is blocked is most often blocked there (a wall ahead, the
+  // unknown beyond the sensor range), and one test then decides it. Same answer either way.
+  if (n - from >= 2 && !spheres.covered(points.col(n - 1), R) &&
+      !spheres.isFree(points.col(n - 1), R)) {
+    return false;
+  }
   const double near2 = kLookAhead * kLookAhead;
   Eigen::Index k = from;
   while (k < n) {
