@@ -83,14 +83,83 @@ Trajectory::Trajectory(const PolynomialSegment<3>& position_W, const YawPlan& ya
   append(position_W, yaw);
 }
 
+namespace {
+
+/// The rate ramp of a hover turn: the yaw rate follows w S(t / tau) with S the quintic
+/// smoothstep (S' peaks at 15/8), so |yaw acceleration| <= 15/8 w / tau. The cruise below is
+/// reached when the ramps leave room for it; otherwise both ramps peak at a lower rate.
+struct HoverTurnPlan {
+  double delta = 0.0;   ///< [rad] signed turn, the short way round
+  double rate = 0.0;    ///< [rad/s] peak |yaw rate|
+  double ramp = 0.0;    ///< [s] each ramp's duration
+  double cruise = 0.0;  ///< [s] time at the peak rate (0: no cruise piece)
+};
+
+/// `caller` names the public function in error messages.
+HoverTurnPlan planHoverTurn(double yaw_from, double yaw_to, double yaw_rate_max,
+                            const char* caller) {
+  detail::requireFinite(yaw_from, std::string(caller) + " yaw_from");
+  detail::requireFinite(yaw_to, std::string(caller) + " yaw_to");
+  detail::requirePositive(yaw_rate_max, std::string(caller) + " yaw_rate_max");
+  constexpr double kPeakOverMean = 15.0 / 8.0;  // the smoothstep's peak slope
+  constexpr double kMinCruise = 1e-6;           // [s] shorter cruises are folded into the ramps
+  HoverTurnPlan plan;
+  plan.delta = wrapAngle(yaw_to - yaw_from);
+  const double turn = std::abs(plan.delta);
+  if (turn == 0.0) return plan;
+  // Two ramps at `rate` turn by rate * ramp = kPeakOverMean rate^2 / a_max together.
+  const double full_ramp = kPeakOverMean * yaw_rate_max / kHoverYawAccelerationMax;
+  if (turn >= yaw_rate_max * (full_ramp + kMinCruise)) {
+    plan.rate = yaw_rate_max;
+    plan.ramp = full_ramp;
+    plan.cruise = (turn - yaw_rate_max * full_ramp) / yaw_rate_max;
+  } else {
+    // rate * ramp = turn with ramp = kPeakOverMean rate / a_max; min() keeps rounding (and
+    // a turn just short of a cruise) at or below the limit.
+    plan.rate = std::min(yaw_rate_max, std::sqrt(turn * kHoverYawAccelerationMax / kPeakOverMean));
+    plan.ramp = turn / plan.rate;
+  }
+  return plan;
+}
+
+/// The 1-D minimum-snap segment from (yaw, rate) to (yaw_end, rate_end), both at zero
+/// acceleration and jerk: the rate ramps above are exactly these (a degree-6 polynomial meets
+/// the eight conditions, and the degree-7 interpolant is unique), the cruise is linear.
+PolynomialSegment<1> yawPiece(double yaw, double rate, double yaw_end, double rate_end, double T) {
+  BoundaryState<1> start = BoundaryState<1>::Zero(), end = BoundaryState<1>::Zero();
+  start(0, 0) = yaw;
+  start(1, 0) = rate;
+  end(0, 0) = yaw_end;
+  end(1, 0) = rate_end;
+  return minSnapSegment<1>(start, end, T);
+}
+
+}  // namespace
+
+double hoverTurnDuration(double yaw_from, double yaw_to, double yaw_rate_max) {
+  const HoverTurnPlan plan = planHoverTurn(yaw_from, yaw_to, yaw_rate_max, "hoverTurnDuration");
+  return 2.0 * plan.ramp + plan.cruise;
+}
+
 Trajectory Trajectory::hoverTurn(const Vec3& p_W, double yaw_from, double yaw_to,
                                  double yaw_rate_max, double start_time) {
   detail::requireFinite(p_W, "Trajectory::hoverTurn p_W");
+  const HoverTurnPlan plan = planHoverTurn(yaw_from, yaw_to, yaw_rate_max, "Trajectory::hoverTurn");
   Trajectory out(start_time);
-  const double T = smoothYawDuration(yaw_from, yaw_to, yaw_rate_max);
-  if (T <= 0.0) return out;
-  out.append(PolynomialSegment<3>::constant(p_W, T),
-             YawPlan::fromProfile(smoothYaw(yaw_from, yaw_to, T)));
+  if (plan.ramp <= 0.0) return out;
+  const double sign = plan.delta > 0.0 ? 1.0 : -1.0;
+  const double w = sign * plan.rate;
+  const double ramp_turn = 0.5 * w * plan.ramp;  // each ramp's share of the turn
+  const double yaw_end = yaw_from + plan.delta;  // unwrapped, exact at the end
+  const double cruise_end = yaw_end - ramp_turn;
+  auto hover = [&](double T, const PolynomialSegment<1>& yaw) {
+    out.append(PolynomialSegment<3>::constant(p_W, T), YawPlan::fromProfile(yaw));
+  };
+  hover(plan.ramp, yawPiece(yaw_from, 0.0, yaw_from + ramp_turn, w, plan.ramp));
+  if (plan.cruise > 0.0) {
+    hover(plan.cruise, yawPiece(yaw_from + ramp_turn, w, cruise_end, w, plan.cruise));
+  }
+  hover(plan.ramp, yawPiece(cruise_end, w, yaw_end, 0.0, plan.ramp));
   return out;
 }
 

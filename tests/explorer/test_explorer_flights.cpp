@@ -76,12 +76,14 @@ TEST_CASE("Global flights round a corner are refined, clear and join the flight 
   // arm A, and the way back to the frontier behind its start turns the corner. Whether a graph
   // path turns the corner, or cuts it on a diagonal the 1 m node spacing offers, depends on the
   // whole course of the run (a change in the last digits of one polynomial changes it), so the
-  // counts are taken over three arm widths and every flight of every run is checked.
+  // counts are taken over seven arm widths and every flight of every run is checked (three
+  // were enough until turns in place got faster: the same three runs then offered 2 gentle
+  // interior nodes instead of 9).
   int global_flights = 0, corner_flights = 0, refined_corner_flights = 0, interior_nodes = 0, fast_nodes = 0;
   double worst_jump = 0.0, fastest = 0.0, min_clearance = std::numeric_limits<double>::infinity();
   real::ExplorerOptions o = optionsFor(real::Aabb{Vec3(0, 0, 0), Vec3(14, 14, 3)});
   o.startup.spin_angle = 0.0;
-  for (const double width : {3.2, 3.5, 3.8}) {
+  for (const double width : {3.2, 3.3, 3.4, 3.5, 3.6, 3.7, 3.8}) {
     const ToyWorld world{o.bounds, {Box{Vec3(0, width, 0), Vec3(14 - width, 14, 3)}}};
     real::Explorer explorer(o);
     ToyHost host{world, explorer};
@@ -131,9 +133,10 @@ TEST_CASE("Global flights round a corner are refined, clear and join the flight 
   CHECK(refined_corner_flights >= 1);
   CHECK(interior_nodes >= 1);
   // Not every one need be: a flight whose corners needed 5 rounds of repair midpoints slowed
-  // to 0.06 m/s at one gentle node in an earlier version of this run (known limitation,
-  // docs/architecture.md; now 9 of 9 are passed fast). The stop-and-go stand-in would pass
-  // none of them above 0.3 v_max.
+  // to 0.06 m/s at one gentle node in an earlier version of this run, and a flight refined
+  // from rest after a brake passes a 54 degree node 3.8 m before its end at 0.18 m/s (known
+  // limitations, docs/architecture.md; 4 of 5 are passed fast). The stop-and-go stand-in
+  // would pass none of them above 0.3 v_max.
   INFO("gentle interior nodes " << interior_nodes << ", passed fast " << fast_nodes);
   CHECK(fast_nodes >= 0.8 * interior_nodes);
   CHECK(worst_jump < 1e-6);

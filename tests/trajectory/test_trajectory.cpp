@@ -103,24 +103,86 @@ TEST_CASE("Trajectory rejects discontinuous pieces and non-finite input by name"
   REQUIRE_THROWS_WITH(traj.appendYawTurn(1.0, 1.0), Catch::Contains("end at rest"));
 }
 
-TEST_CASE("A hover turn reaches its yaw the short way within the yaw-rate limit", "[traj][trajectory]") {
-  // From 3.0 to -3.0 rad the short way is +0.283 rad through pi, not -6 rad.
-  const real::Trajectory turn = real::Trajectory::hoverTurn(Vec3(1, 2, 3), 3.0, -3.0, 0.5, 7.0);
-  REQUIRE_FALSE(turn.empty());
-  const double delta = 2 * M_PI - 6.0;
-  CHECK(turn.duration() == Approx(35.0 / 16.0 * delta / 0.5));
-  double peak = 0.0;
-  for (double t = 7.0; t <= turn.endTime(); t += turn.duration() / 400) {
-    const real::FlatState s = turn.sample(t);
-    CHECK((s.p_W - Vec3(1, 2, 3)).norm() == 0.0);
+namespace {
+
+/// Samples a hover turn on a fine grid: the peak |yaw rate| and the peak |yaw acceleration| as
+/// finite differences of the rate (a difference is a mean over its step, never above the true
+/// peak), checking on the way that the vehicle stays put and turns one way only.
+struct TurnPeaks {
+  double rate = 0.0, acceleration = 0.0;
+};
+TurnPeaks sampleTurn(const real::Trajectory& turn, const Vec3& p_W, double sign, int steps) {
+  TurnPeaks peaks;
+  const double dt = turn.duration() / steps;
+  double previous_rate = 0.0;
+  for (int k = 0; k <= steps; ++k) {
+    const real::FlatState s = turn.sample(turn.startTime() + k * dt);
+    CHECK((s.p_W - p_W).norm() == 0.0);
     CHECK(s.v_W.norm() == 0.0);
-    peak = std::max(peak, std::abs(s.yaw_rate));
-    CHECK(s.yaw_rate >= -1e-12);  // monotone: never turns back
+    CHECK(sign * s.yaw_rate >= -1e-12);  // monotone: never turns back
+    peaks.rate = std::max(peaks.rate, std::abs(s.yaw_rate));
+    if (k > 0) peaks.acceleration = std::max(peaks.acceleration, std::abs(s.yaw_rate - previous_rate) / dt);
+    previous_rate = s.yaw_rate;
   }
-  // The peak sits at mid-time; the grid hits it to within rounding, so 1e-9 relative.
-  CHECK(peak <= 0.5 * (1 + 1e-9));
-  CHECK(peak == Approx(0.5).epsilon(1e-3));
-  CHECK(turn.sample(turn.endTime()).yaw == Approx(-3.0).margin(1e-12));
+  return peaks;
+}
+
+}  // namespace
+
+TEST_CASE("A hover turn reaches its yaw the short way within the yaw-rate and acceleration limits",
+          "[traj][trajectory]") {
+  // From 3.0 to -3.0 rad the short way is +0.283 rad through pi, not -6 rad. At 0.5 rad/s the
+  // ramps take 15/8 * 0.5 / 3.75 = 0.25 s each and turn 0.0625 rad each; the rest is cruise.
+  const Vec3 p_W(1, 2, 3);
+  const real::Trajectory turn = real::Trajectory::hoverTurn(p_W, 3.0, -3.0, 0.5, 7.0);
+  REQUIRE_FALSE(turn.empty());
+  CHECK(turn.pieceCount() == 3);
+  const double delta = 2 * M_PI - 6.0;
+  const double ramp = 15.0 / 8.0 * 0.5 / real::kHoverYawAccelerationMax;
+  CHECK(turn.duration() == Approx(delta / 0.5 + ramp).epsilon(1e-12));
+  CHECK(real::hoverTurnDuration(3.0, -3.0, 0.5) == Approx(turn.duration()).epsilon(1e-12));
+  // Shorter than the single rest-to-rest profile it replaces (35/16 delta / rate = 1.24 s).
+  CHECK(turn.duration() < 0.7 * real::smoothYawDuration(3.0, -3.0, 0.5));
+  const TurnPeaks peaks = sampleTurn(turn, p_W, +1.0, 4000);
+  // The cruise holds the rate exactly (to rounding of its linear polynomial).
+  CHECK(peaks.rate <= 0.5 * (1 + 1e-9));
+  CHECK(peaks.rate == Approx(0.5).epsilon(1e-9));
+  // Finite differences over dt = 0.2 ms read the smoothstep's peak slope to ~1e-6 relative.
+  CHECK(peaks.acceleration <= real::kHoverYawAccelerationMax * (1 + 1e-9));
+  CHECK(peaks.acceleration == Approx(real::kHoverYawAccelerationMax).epsilon(1e-4));
+  CHECK(turn.sample(turn.endTime()).yaw == Approx(-3.0).margin(1e-12));  // wrapped
+  CHECK(turn.sample(turn.endTime()).yaw_rate == Approx(0.0).margin(1e-12));
+  // Continuous rate across the pieces' joints.
+  for (std::size_t i = 1; i < turn.pieceCount(); ++i) {
+    const double t = turn.piece(i).start_time;
+    CHECK(turn.sample(t - 1e-9).yaw_rate == Approx(turn.sample(t + 1e-9).yaw_rate).margin(1e-7));
+    CHECK(turn.sample(t - 1e-9).yaw == Approx(turn.sample(t + 1e-9).yaw).margin(1e-8));
+  }
+}
+
+TEST_CASE("A short hover turn ramps to a lower peak rate and keeps the acceleration limit",
+          "[traj][trajectory]") {
+  // 0.2 rad at 1 rad/s: a full ramp pair would turn 15/8 / 3.75 = 0.5 rad, so the peak rate is
+  // sqrt(0.2 * 3.75 / (15/8)) = 0.632 rad/s and the two ramps last 0.2 / 0.632 s together.
+  const Vec3 p_W(0, 0, 1);
+  const real::Trajectory turn = real::Trajectory::hoverTurn(p_W, 0.5, 0.3, 1.0, 0.0);
+  CHECK(turn.pieceCount() == 2);
+  const double rate = std::sqrt(0.2 * real::kHoverYawAccelerationMax / (15.0 / 8.0));
+  CHECK(turn.duration() == Approx(2 * 0.2 / rate).epsilon(1e-12));
+  const TurnPeaks peaks = sampleTurn(turn, p_W, -1.0, 4000);
+  // The peak sits at the joint of the two ramps, where the grid samples it.
+  CHECK(peaks.rate == Approx(rate).epsilon(1e-9));
+  CHECK(peaks.acceleration <= real::kHoverYawAccelerationMax * (1 + 1e-9));
+  CHECK(peaks.acceleration == Approx(real::kHoverYawAccelerationMax).epsilon(1e-4));
+  CHECK(turn.sample(turn.endTime()).yaw == Approx(0.3).margin(1e-12));
+  // A half turn at 1 rad/s takes pi + 0.5 s instead of 35/16 pi.
+  CHECK(real::hoverTurnDuration(0.0, M_PI, 1.0) == Approx(M_PI + 0.5).epsilon(1e-12));
+  CHECK(real::hoverTurnDuration(1.0, 1.0, 1.0) == 0.0);
+  CHECK(real::Trajectory::hoverTurn(p_W, 1.0, 1.0, 1.0, 0.0).empty());
+  REQUIRE_THROWS_WITH(real::hoverTurnDuration(std::nan(""), 1.0, 1.0),
+                      Catch::Contains("hoverTurnDuration yaw_from must be finite"));
+  REQUIRE_THROWS_WITH(real::Trajectory::hoverTurn(p_W, 0.0, 1.0, -1.0, 0.0),
+                      Catch::Contains("Trajectory::hoverTurn yaw_rate_max must be > 0"));
 }
 
 TEST_CASE("endState is the last piece's exact end, so a continuation planned from it can be appended",

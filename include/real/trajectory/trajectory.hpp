@@ -51,6 +51,19 @@ PolynomialSegment<1> smoothYaw(double yaw_from, double yaw_to, double duration,
 /// yaw_rate_max: the rest-to-rest profile peaks at 35/16 |delta| / T at mid-time.
 double smoothYawDuration(double yaw_from, double yaw_to, double yaw_rate_max);
 
+/// [rad/s^2] Peak yaw acceleration of a turn in place (Trajectory::hoverTurn). 3.75 rad/s^2
+/// lets the rate reach the paper's 1 rad/s (Table I) in 0.5 s; a rest-to-rest smoothYaw of a
+/// 0.42 rad turn at that rate peaks at the same acceleration.
+inline constexpr double kHoverYawAccelerationMax = 3.75;
+
+/// [s] The duration of Trajectory::hoverTurn from `yaw_from` to `yaw_to` (the short way round):
+/// the yaw rate rises along a quintic smoothstep to yaw_rate_max, holds it, and falls back to
+/// zero, each ramp keeping |yaw acceleration| <= kHoverYawAccelerationMax (peak 15/8 of the
+/// ramp's mean). |delta| / yaw_rate_max + 15/8 yaw_rate_max / kHoverYawAccelerationMax for a
+/// turn long enough to reach the rate (3.64 s for pi at 1 rad/s, where smoothYawDuration is
+/// 6.87 s); two ramps to a lower peak rate for a shorter one.
+double hoverTurnDuration(double yaw_from, double yaw_to, double yaw_rate_max);
+
 /// One piece: a 3-D position polynomial in the world frame that starts at absolute time
 /// `start_time`, with its yaw plan.
 struct TrajectoryPiece {
@@ -95,7 +108,10 @@ class Trajectory {
   Trajectory(const PolynomialSegment<3>& position_W, const YawPlan& yaw, double start_time);
 
   /// A hover at p_W turning from `yaw_from` to `yaw_to` the short way round, as fast as
-  /// |yaw rate| <= yaw_rate_max allows (smoothYawDuration). Zero duration when they are equal.
+  /// |yaw rate| <= yaw_rate_max and |yaw acceleration| <= kHoverYawAccelerationMax allow
+  /// (hoverTurnDuration): up to three pieces (rate ramp up, constant rate, ramp down), the yaw
+  /// continuous with its rate, acceleration and jerk, all zero at both ends. Empty when the
+  /// yaws are equal.
   static Trajectory hoverTurn(const Vec3& p_W, double yaw_from, double yaw_to, double yaw_rate_max,
                               double start_time);
 
