@@ -40,7 +40,8 @@ enum class Trigger {
   CollisionAhead,      ///< (b): no new frontier and no clear Peacock entry
   Blocked,             ///< new frontier seen but no clear Peacock entry
   NewFrontier,         ///< a global flight was aborted: new frontier in view (III.F)
-  PathBlocked,         ///< the remaining global path is no longer clear: replanned
+  PathBlocked,         ///< the rest of the global path, or of a local step, turn or brake
+                       ///< before its replanning time, is no longer clear: replanned
   LoopCandidate,       ///< a loop-closing node was selected (eq. 9)
   GoalReached,         ///< a global / loop-closing / home flight arrived
   NoReachableFrontier, ///< the global planner found no reachable cluster

@@ -803,11 +803,12 @@ struct Explorer::Impl {
         if (node && options.loop_closing) lc = tryLoopClosing(s, *node);
         if (lc) {
           r = *lc;
-        } else if (s.time < next_plan_time - 1e-9 && restClear(s.time)) {
+        } else if (s.time < next_plan_time - 1e-9) {
           // Called before the plan is due (a host on its own clock): the step, turn or brake
           // handed out goes on while it stays clear. Replanning here cut turns in place short
           // (a 30 Hz host replaced each one 33 ms later) and spent a full scoring per call.
-          r = result(PlanStatus::Unchanged, Trigger::None);
+          // What is no longer clear is replaced at once, and says why.
+          r = restClear(s.time) ? result(PlanStatus::Unchanged, Trigger::None) : planLocal(s, Trigger::PathBlocked);
         } else {
           r = planLocal(s, Trigger::None);
         }

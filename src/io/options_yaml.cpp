@@ -66,6 +66,7 @@ void visitFields(ExplorerOptions& o, CameraFields& cam, F&& f) {
   // The graph flights (global, loop-closing, home) share global.flight; one dot per key.
   f("flight.speed_factor", o.global.flight.speed_factor);
   f("flight.max_time_stretches", o.global.flight.max_time_stretches);
+  f("flight.turn_on_approach", o.global.flight.turn_on_approach);
   f("flight.sample_spacing", o.global.flight.refinement.sample_spacing);
   f("flight.max_repair_iterations", o.global.flight.refinement.max_repair_iterations);
   f("loop.tau_slope", o.loop.tau_slope);

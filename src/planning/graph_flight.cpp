@@ -77,7 +77,11 @@ RefinementResult refineFrom(const MapView& map, const FlatState& start, const st
     r.trajectory = Trajectory(start.time);
     return r;
   }
-  t.appendYawTurn(final_yaw, o.yaw_rate_max);
+  if (o.turn_on_approach) {
+    t.appendYawTurnOnApproach(final_yaw, o.yaw_rate_max);
+  } else {
+    t.appendYawTurn(final_yaw, o.yaw_rate_max);
+  }
   r.trajectory = std::move(t);
   return r;
 }

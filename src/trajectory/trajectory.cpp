@@ -206,13 +206,117 @@ void Trajectory::concatenate(const Trajectory& next) {
   }
 }
 
+double Trajectory::motionAtEnd() const {
+  const FlatState end = sample(endTime());
+  return std::max({end.v_W.norm(), end.a_W.norm(), end.j_W.norm()});
+}
+
 void Trajectory::appendYawTurn(double yaw_to, double yaw_rate_max) {
   detail::require(!empty(), "Trajectory::appendYawTurn on an empty trajectory");
   const FlatState end = sample(endTime());
-  const double motion = std::max({end.v_W.norm(), end.a_W.norm(), end.j_W.norm()});
+  const double motion = motionAtEnd();
   detail::require(motion <= 1e-6, "Trajectory::appendYawTurn needs the trajectory to end at rest, "
                                   "got |v|, |a| or |j| = " + detail::toString(motion));
   concatenate(hoverTurn(end.p_W, end.yaw, yaw_to, yaw_rate_max, endTime()));
+}
+
+namespace {
+
+/// (psi, psi', psi'', psi''') of psi = atan2(v_y, v_x) at local time t of `p`, from the
+/// velocity, acceleration, jerk and snap: with N = v_x a_y - v_y a_x and D = v_x^2 + v_y^2,
+/// psi' = N / D, psi'' = (N' D - N D') / D^2, psi''' = ((N'' D - N D'') D - 2 D' (N' D - N D')) / D^3.
+BoundaryState<1> headingDerivatives(const PolynomialSegment<3>& p, double t) {
+  const Vec3 v = p.evaluate(t, 1), a = p.evaluate(t, 2), j = p.evaluate(t, 3), s = p.evaluate(t, 4);
+  const double N = v.x() * a.y() - v.y() * a.x();
+  const double N1 = v.x() * j.y() - v.y() * j.x();
+  const double N2 = a.x() * j.y() - a.y() * j.x() + v.x() * s.y() - v.y() * s.x();
+  const double D = v.x() * v.x() + v.y() * v.y();
+  const double D1 = 2.0 * (v.x() * a.x() + v.y() * a.y());
+  const double D2 = 2.0 * (a.x() * a.x() + a.y() * a.y() + v.x() * j.x() + v.y() * j.y());
+  BoundaryState<1> out;
+  out(0, 0) = std::atan2(v.y(), v.x());
+  out(1, 0) = N / D;
+  out(2, 0) = (N1 * D - N * D1) / (D * D);
+  out(3, 0) = ((N2 * D - N * D2) * D - 2.0 * D1 * (N1 * D - N * D1)) / (D * D * D);
+  return out;
+}
+
+/// [rad/s] The largest |rate| of `yaw` at 1,024 uniform instants (both ends included).
+double sampledPeakRate(const PolynomialSegment<1>& yaw) {
+  constexpr int kInstants = 1024;
+  double peak = 0.0;
+  for (int k = 0; k <= kInstants; ++k) {
+    peak = std::max(peak, std::abs(yaw.evaluate(yaw.duration() * k / kInstants, 1)(0)));
+  }
+  return peak;
+}
+
+}  // namespace
+
+void Trajectory::appendYawTurnOnApproach(double yaw_to, double yaw_rate_max) {
+  detail::requireFinite(yaw_to, "Trajectory::appendYawTurnOnApproach yaw_to");
+  detail::requirePositive(yaw_rate_max, "Trajectory::appendYawTurnOnApproach yaw_rate_max");
+  detail::require(!empty(), "Trajectory::appendYawTurnOnApproach on an empty trajectory");
+  detail::require(motionAtEnd() <= 1e-6, "Trajectory::appendYawTurnOnApproach needs the trajectory "
+                                         "to end at rest, got |v|, |a| or |j| = " +
+                                             detail::toString(motionAtEnd()));
+  constexpr double kMinApproachSpeed = 0.2;  // [m/s] slower, the heading's derivatives blow up
+  constexpr double kRateMargin = 0.99;       // sampled peak vs the true one (see the header)
+  // The last piece that moves; the pieces after it must be FollowVelocity stops.
+  std::size_t i = pieces_.size();
+  while (i > 0) {
+    const TrajectoryPiece& p = pieces_[i - 1];
+    if (p.yaw.mode != YawMode::FollowVelocity) break;
+    const Vec3 v = p.position_W.evaluate(0.0, 1);
+    if (std::hypot(v.x(), v.y()) >= kMinApproachSpeed) break;
+    --i;
+  }
+  if (i == 0 || pieces_[i - 1].yaw.mode != YawMode::FollowVelocity) {
+    appendYawTurn(yaw_to, yaw_rate_max);
+    return;
+  }
+  TrajectoryPiece& approach = pieces_[i - 1];
+  const BoundaryState<1> start = headingDerivatives(approach.position_W, 0.0);
+  const double T = approach.position_W.duration();
+  const double delta = wrapAngle(yaw_to - start(0, 0));
+  auto profile = [&](double fraction) {
+    BoundaryState<1> end = BoundaryState<1>::Zero();
+    end(0, 0) = start(0, 0) + fraction * delta;
+    return minSnapSegment<1>(start, end, T);
+  };
+  // The rate is affine in the fraction of the turn, so its peak is convex in it and the
+  // fractions within the limit form an interval: bisect for its upper end from 0.
+  const double limit = kRateMargin * yaw_rate_max;
+  double lo = 0.0, hi = 1.0;
+  if (!std::isfinite(sampledPeakRate(profile(0.0))) || sampledPeakRate(profile(0.0)) > limit) {
+    appendYawTurn(yaw_to, yaw_rate_max);
+    return;
+  }
+  if (sampledPeakRate(profile(1.0)) <= limit) {
+    lo = 1.0;
+  } else {
+    for (int k = 0; k < 30; ++k) {
+      const double mid = 0.5 * (lo + hi);
+      (sampledPeakRate(profile(mid)) <= limit ? lo : hi) = mid;
+    }
+  }
+  const double reached = start(0, 0) + lo * delta;
+  // Only when it leaves less to turn in place than the velocity heading would.
+  const double heading_end = sample(endTime()).yaw;
+  if (std::abs(wrapAngle(yaw_to - reached)) >= std::abs(wrapAngle(yaw_to - heading_end))) {
+    appendYawTurn(yaw_to, yaw_rate_max);
+    return;
+  }
+  approach.yaw = YawPlan::fromProfile(profile(lo));
+  approach.rest_yaw_begin = start(0, 0);
+  approach.rest_yaw_end = reached;
+  for (std::size_t k = i; k < pieces_.size(); ++k) {
+    TrajectoryPiece& stop = pieces_[k];
+    stop.yaw = YawPlan::fromProfile(
+        PolynomialSegment<1>::constant(PolynomialSegment<1>::Point::Constant(reached), stop.position_W.duration()));
+    stop.rest_yaw_begin = stop.rest_yaw_end = reached;
+  }
+  concatenate(hoverTurn(endState().p_W, reached, yaw_to, yaw_rate_max, endTime()));
 }
 
 Trajectory Trajectory::slice(double t_begin, double t_end) const {

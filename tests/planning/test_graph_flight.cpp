@@ -157,6 +157,37 @@ double denseSpeed(const real::Trajectory& t) {
 
 }  // namespace
 
+TEST_CASE("With turn_on_approach the flight turns on its last segment, same path, yaw-rate bound",
+          "[planning][flight]") {
+  LCorridor c(Occupancy::Occupied);
+  const real::FlatState s = moving(Vec3(2.7, 1.9, 1.5), Vec3(1.2, 0.05, 0), Vec3(0.3, -0.1, 0.05),
+                                   Vec3(-0.2, 0.1, 0), 10.0);
+  const std::size_t goal = c.graph.size() - 1;
+  const real::GraphPath path = real::findPathFrom(c.graph, s.p_W, c.graph.connectPosition(c.map, s.p_W), goal);
+  REQUIRE(path.status == real::PathStatus::Found);
+  real::GraphFlightOptions o = flightOptions();
+  // Arriving up leg B (heading +y), then facing -y: half a turn.
+  const real::GraphFlight in_place = real::planGraphFlight(c.map, c.graph, s, path, -M_PI / 2, o);
+  o.turn_on_approach = true;
+  const real::GraphFlight approach = real::planGraphFlight(c.map, c.graph, s, path, -M_PI / 2, o);
+  REQUIRE(in_place.status == GraphFlightStatus::Refined);
+  REQUIRE(approach.status == GraphFlightStatus::Refined);
+  const real::Trajectory& a = approach.trajectory;
+  const real::Trajectory& b = in_place.trajectory;
+  // The same positions (only the yaw plan changed), so the clearance checks still hold.
+  for (double t = a.startTime(); t <= std::min(a.endTime(), b.endTime()); t += 0.01) {
+    CHECK((a.sample(t).p_W - b.sample(t).p_W).norm() < 1e-9);
+  }
+  requireDenseClear(c.map, a, o.vehicle_radius);
+  // Part of the half turn is flown: the turn in place on arrival is shorter.
+  CHECK(a.endTime() < b.endTime() - 0.3);
+  double peak = 0.0;
+  for (double t = a.startTime(); t <= a.endTime(); t += 1e-3) peak = std::max(peak, std::abs(a.sample(t).yaw_rate));
+  CHECK(peak <= o.yaw_rate_max * (1 + 1e-9));
+  CHECK(std::abs(real::wrapAngle(a.sample(a.endTime()).yaw + M_PI / 2)) < 1e-6);
+  requireJoins(a, s);
+}
+
 TEST_CASE("The speed bound planGraphFlight keeps is rigorous and close to the dense maximum",
           "[planning][flight]") {
   // Against the speed sampled every 1 ms, detail::speedBound must never be below it, wherever

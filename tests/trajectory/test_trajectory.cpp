@@ -9,6 +9,7 @@
 
 using real::BoundaryState;
 using real::Vec3;
+using real::wrapAngle;
 
 namespace {
 
@@ -183,6 +184,76 @@ TEST_CASE("A short hover turn ramps to a lower peak rate and keeps the accelerat
                       Catch::Contains("hoverTurnDuration yaw_from must be finite"));
   REQUIRE_THROWS_WITH(real::Trajectory::hoverTurn(p_W, 0.0, 1.0, -1.0, 0.0),
                       Catch::Contains("Trajectory::hoverTurn yaw_rate_max must be > 0"));
+}
+
+namespace {
+
+/// Two FollowVelocity pieces: from rest at (-4, -1, 1) to a curving approach that passes (0, 0, 1)
+/// at (1.5, 0.5, 0) m/s and ends at rest at (4, 2, 1.2), plus a 0.1 s hover.
+real::Trajectory curvingApproach() {
+  BoundaryState<3> rest_a = BoundaryState<3>::Zero(), pass = BoundaryState<3>::Zero(),
+                   rest_b = BoundaryState<3>::Zero();
+  rest_a.row(0) << -4, -1, 1;
+  pass.row(0) << 0, 0, 1;
+  pass.row(1) << 1.5, 0.5, 0;
+  pass.row(2) << 0, 0.3, 0;
+  pass.row(3) << 0.2, -0.4, 0;
+  rest_b.row(0) << 4, 2, 1.2;
+  real::Trajectory t(2.0);
+  t.append(real::minSnapSegment<3>(rest_a, pass, 3.0), real::YawPlan::followVelocity(0.0));
+  t.append(real::minSnapSegment<3>(pass, rest_b, 4.0), real::YawPlan::followVelocity(0.0));
+  t.append(real::PolynomialSegment<3>::constant(Vec3(4, 2, 1.2), 0.1), real::YawPlan::followVelocity(0.0));
+  return t;
+}
+
+}  // namespace
+
+TEST_CASE("A turn on approach leaves the heading smoothly, keeps the rate limit and the path",
+          "[traj][trajectory]") {
+  const real::Trajectory flown = curvingApproach();
+  const double heading_end = flown.sample(flown.endTime()).yaw;
+  const double target = wrapAngle(heading_end + 1.5);
+  real::Trajectory in_place = flown, approach = flown;
+  in_place.appendYawTurn(target, 1.0);
+  approach.appendYawTurnOnApproach(target, 1.0);
+  // Same positions wherever both are defined; the approach's hover turn is shorter.
+  CHECK(approach.endTime() < in_place.endTime() - 0.5);
+  for (double t = flown.startTime(); t <= approach.endTime(); t += 0.01) {
+    CHECK((approach.sample(t).p_W - in_place.sample(std::min(t, in_place.endTime())).p_W).norm() <=
+          (t <= flown.endTime() ? 1e-12 : 1e-9));
+  }
+  // Within the rate limit everywhere (1 ms grid), and at the target in the end.
+  double peak = 0.0;
+  for (double t = flown.startTime(); t <= approach.endTime(); t += 1e-3) {
+    peak = std::max(peak, std::abs(approach.sample(t).yaw_rate));
+  }
+  CHECK(peak <= 1.0 + 1e-9);
+  CHECK(std::abs(wrapAngle(approach.sample(approach.endTime()).yaw - target)) < 1e-9);
+  // The profile starts with the heading's yaw, rate, acceleration and jerk (here 0.32 rad,
+  // 0.18 rad/s, -0.30 rad/s^2, 1.10 rad/s^3), so it departs from the velocity heading only at
+  // fourth order: 1.6e-13 rad 1 ms in, 1.6e-9 rad 10 ms in (ratio 1e4). A jerk off by d would
+  // add d * 1.7e-10 rad at 1 ms (with the jerk term dropped: 7.7e-12 rad), an acceleration off
+  // by d would add d * 5e-7 rad.
+  const double t_joint = approach.piece(1).start_time;
+  CHECK(std::abs(wrapAngle(approach.sample(t_joint + 1e-3).yaw - flown.sample(t_joint + 1e-3).yaw)) < 1e-12);
+  CHECK(std::abs(wrapAngle(approach.sample(t_joint + 1e-2).yaw - flown.sample(t_joint + 1e-2).yaw)) < 1e-8);
+  CHECK(approach.sample(t_joint - 1e-9).yaw_rate == Approx(approach.sample(t_joint + 1e-9).yaw_rate).margin(1e-6));
+  // The turn has started before the vehicle stops: part of it is done by the hover's start.
+  const double at_stop = approach.sample(flown.endTime()).yaw;
+  CHECK(std::abs(wrapAngle(target - at_stop)) < std::abs(wrapAngle(target - heading_end)) - 0.3);
+}
+
+TEST_CASE("A turn on approach falls back to turning in place when nothing moves", "[traj][trajectory]") {
+  real::Trajectory hover(real::PolynomialSegment<3>::constant(Vec3(1, 1, 1), 1.0), real::YawPlan::followVelocity(0.2), 0.0);
+  real::Trajectory expected = hover;
+  hover.appendYawTurnOnApproach(2.0, 1.0);
+  expected.appendYawTurn(2.0, 1.0);
+  CHECK(hover.endTime() == Approx(expected.endTime()).epsilon(1e-15));
+  CHECK(hover.sample(hover.endTime()).yaw == Approx(2.0).margin(1e-12));
+  real::Trajectory moving = curvingApproach().slice(2.0, 6.0);  // ends at (0, 0, 1), moving
+  REQUIRE_THROWS_WITH(moving.appendYawTurnOnApproach(1.0, 1.0), Catch::Contains("needs the trajectory to end at rest"));
+  REQUIRE_THROWS_WITH(hover.appendYawTurnOnApproach(std::nan(""), 1.0),
+                      Catch::Contains("appendYawTurnOnApproach yaw_to must be finite"));
 }
 
 TEST_CASE("endState is the last piece's exact end, so a continuation planned from it can be appended",

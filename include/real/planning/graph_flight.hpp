@@ -32,6 +32,12 @@ struct GraphFlightOptions {
   double speed_factor = 1.02;
   int max_time_stretches = 3;         ///< [-] re-solves allowed for the speed bound
   BrakingOptions braking;             ///< the fallback stop
+  /// Start the turn to the target yaw on the refined flight's last segment, within
+  /// yaw_rate_max (Trajectory::appendYawTurnOnApproach; III.G matches the node's yaw while
+  /// flying), and turn in place only for what is left. false (default): the whole turn is in
+  /// place on arrival. Off because it measured neutral: small_maze 1.5 m/s seeds 1-12 gave
+  /// 12/12 complete at 725 +- 86 s with it, 11/12 at 715 +- 75 s without (2026-12-18).
+  bool turn_on_approach = false;
 
   /// Throws real::Error naming the field and value.
   void validate() const;

@@ -128,6 +128,17 @@ class Trajectory {
   /// rest (|v|, |a|, |j| <= 1e-6) so that hovering is continuous.
   void appendYawTurn(double yaw_to, double yaw_rate_max);
 
+  /// Like appendYawTurn, but the turn starts on the approach: the yaw of the last piece that
+  /// moves (FollowVelocity, at least 0.2 m/s horizontally where it begins; the pieces after it
+  /// may only be FollowVelocity stops) is replaced by a profile that leaves the velocity heading
+  /// with the same yaw, rate, acceleration and jerk and turns towards `yaw_to`, as far as
+  /// |yaw rate| <= 0.99 yaw_rate_max allows (sampled at 1,024 instants; the 1 % covers the
+  /// peak between them); a hover turn then does the rest. The paper's loop-closing flight
+  /// matches the node's yaw while it flies (III.G). Position is unchanged, so every clearance
+  /// check made on it still holds. Falls back to appendYawTurn when no piece qualifies or when
+  /// the approach would not leave less to turn in place. Same precondition as appendYawTurn.
+  void appendYawTurnOnApproach(double yaw_to, double yaw_rate_max);
+
   /// The part on [t_begin, t_end] (absolute times, clamped to the trajectory's span).
   Trajectory slice(double t_begin, double t_end) const;
   /// The part from absolute time t on.
@@ -156,6 +167,7 @@ class Trajectory {
 
  private:
   void appendPiece(TrajectoryPiece piece);
+  double motionAtEnd() const;  ///< max(|v|, |a|, |j|) at endTime()
   double yawAt(const TrajectoryPiece& piece, double t_local, double* yaw_rate) const;
 
   double start_time_;
