@@ -808,7 +808,8 @@ struct Explorer::Impl {
           // handed out goes on while it stays clear. Replanning here cut turns in place short
           // (a 30 Hz host replaced each one 33 ms later) and spent a full scoring per call.
           // What is no longer clear is replaced at once, and says why.
-          r = restClear(s.time) ? result(PlanStatus::Unchanged, Trigger::None) : planLocal(s, Trigger::PathBlocked);
+          r = restClear(s.time) ? result(PlanStatus::Unchanged, Trigger::None)
+                                : planLocal(s, Trigger::PathBlocked);
         } else {
           r = planLocal(s, Trigger::None);
         }

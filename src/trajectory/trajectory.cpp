@@ -54,17 +54,25 @@ void requireContinuous(const PolynomialSegment<3>& before, const PolynomialSegme
   }
 }
 
+/// The 1-D minimum-snap segment from (yaw, rate) to (yaw_end, rate_end), both at zero
+/// acceleration and jerk: smoothYaw, and the rate ramps of a hover turn (a degree-6 polynomial
+/// meets those eight conditions, and the degree-7 interpolant is unique), whose cruise is linear.
+PolynomialSegment<1> yawPiece(double yaw, double rate, double yaw_end, double rate_end, double T) {
+  BoundaryState<1> start = BoundaryState<1>::Zero(), end = BoundaryState<1>::Zero();
+  start(0, 0) = yaw;
+  start(1, 0) = rate;
+  end(0, 0) = yaw_end;
+  end(1, 0) = rate_end;
+  return minSnapSegment<1>(start, end, T);
+}
+
 }  // namespace
 
 PolynomialSegment<1> smoothYaw(double yaw_from, double yaw_to, double duration, double yaw_rate_from) {
   detail::requireFinite(yaw_from, "smoothYaw yaw_from");
   detail::requireFinite(yaw_to, "smoothYaw yaw_to");
   detail::requireFinite(yaw_rate_from, "smoothYaw yaw_rate_from");
-  BoundaryState<1> start = BoundaryState<1>::Zero(), end = BoundaryState<1>::Zero();
-  start(0, 0) = yaw_from;
-  start(1, 0) = yaw_rate_from;
-  end(0, 0) = yaw_from + wrapAngle(yaw_to - yaw_from);
-  return minSnapSegment<1>(start, end, duration);
+  return yawPiece(yaw_from, yaw_rate_from, yaw_from + wrapAngle(yaw_to - yaw_from), 0.0, duration);
 }
 
 double smoothYawDuration(double yaw_from, double yaw_to, double yaw_rate_max) {
@@ -95,12 +103,17 @@ struct HoverTurnPlan {
   double cruise = 0.0;  ///< [s] time at the peak rate (0: no cruise piece)
 };
 
-/// `caller` names the public function in error messages.
+/// The argument names the public caller's error messages use (literals: no allocation unless
+/// a check fails).
+struct HoverTurnNames {
+  std::string_view yaw_from, yaw_to, yaw_rate_max;
+};
+
 HoverTurnPlan planHoverTurn(double yaw_from, double yaw_to, double yaw_rate_max,
-                            const char* caller) {
-  detail::requireFinite(yaw_from, std::string(caller) + " yaw_from");
-  detail::requireFinite(yaw_to, std::string(caller) + " yaw_to");
-  detail::requirePositive(yaw_rate_max, std::string(caller) + " yaw_rate_max");
+                            const HoverTurnNames& names) {
+  detail::requireFinite(yaw_from, names.yaw_from);
+  detail::requireFinite(yaw_to, names.yaw_to);
+  detail::requirePositive(yaw_rate_max, names.yaw_rate_max);
   constexpr double kPeakOverMean = 15.0 / 8.0;  // the smoothstep's peak slope
   constexpr double kMinCruise = 1e-6;           // [s] shorter cruises are folded into the ramps
   HoverTurnPlan plan;
@@ -122,29 +135,21 @@ HoverTurnPlan planHoverTurn(double yaw_from, double yaw_to, double yaw_rate_max,
   return plan;
 }
 
-/// The 1-D minimum-snap segment from (yaw, rate) to (yaw_end, rate_end), both at zero
-/// acceleration and jerk: the rate ramps above are exactly these (a degree-6 polynomial meets
-/// the eight conditions, and the degree-7 interpolant is unique), the cruise is linear.
-PolynomialSegment<1> yawPiece(double yaw, double rate, double yaw_end, double rate_end, double T) {
-  BoundaryState<1> start = BoundaryState<1>::Zero(), end = BoundaryState<1>::Zero();
-  start(0, 0) = yaw;
-  start(1, 0) = rate;
-  end(0, 0) = yaw_end;
-  end(1, 0) = rate_end;
-  return minSnapSegment<1>(start, end, T);
-}
-
 }  // namespace
 
 double hoverTurnDuration(double yaw_from, double yaw_to, double yaw_rate_max) {
-  const HoverTurnPlan plan = planHoverTurn(yaw_from, yaw_to, yaw_rate_max, "hoverTurnDuration");
+  const HoverTurnPlan plan = planHoverTurn(
+      yaw_from, yaw_to, yaw_rate_max,
+      {"hoverTurnDuration yaw_from", "hoverTurnDuration yaw_to", "hoverTurnDuration yaw_rate_max"});
   return 2.0 * plan.ramp + plan.cruise;
 }
 
 Trajectory Trajectory::hoverTurn(const Vec3& p_W, double yaw_from, double yaw_to,
                                  double yaw_rate_max, double start_time) {
   detail::requireFinite(p_W, "Trajectory::hoverTurn p_W");
-  const HoverTurnPlan plan = planHoverTurn(yaw_from, yaw_to, yaw_rate_max, "Trajectory::hoverTurn");
+  const HoverTurnPlan plan = planHoverTurn(
+      yaw_from, yaw_to, yaw_rate_max,
+      {"Trajectory::hoverTurn yaw_from", "Trajectory::hoverTurn yaw_to", "Trajectory::hoverTurn yaw_rate_max"});
   Trajectory out(start_time);
   if (plan.ramp <= 0.0) return out;
   const double sign = plan.delta > 0.0 ? 1.0 : -1.0;
@@ -206,17 +211,19 @@ void Trajectory::concatenate(const Trajectory& next) {
   }
 }
 
-double Trajectory::motionAtEnd() const {
+FlatState Trajectory::restingEnd(std::string_view caller) const {
+  if (empty()) throw Error(std::string(caller) + " on an empty trajectory");
   const FlatState end = sample(endTime());
-  return std::max({end.v_W.norm(), end.a_W.norm(), end.j_W.norm()});
+  const double motion = std::max({end.v_W.norm(), end.a_W.norm(), end.j_W.norm()});
+  if (!(motion <= 1e-6)) {
+    throw Error(std::string(caller) + " needs the trajectory to end at rest, got |v|, |a| or |j| = " +
+                detail::toString(motion));
+  }
+  return end;
 }
 
 void Trajectory::appendYawTurn(double yaw_to, double yaw_rate_max) {
-  detail::require(!empty(), "Trajectory::appendYawTurn on an empty trajectory");
-  const FlatState end = sample(endTime());
-  const double motion = motionAtEnd();
-  detail::require(motion <= 1e-6, "Trajectory::appendYawTurn needs the trajectory to end at rest, "
-                                  "got |v|, |a| or |j| = " + detail::toString(motion));
+  const FlatState end = restingEnd("Trajectory::appendYawTurn");
   concatenate(hoverTurn(end.p_W, end.yaw, yaw_to, yaw_rate_max, endTime()));
 }
 
@@ -256,10 +263,7 @@ double sampledPeakRate(const PolynomialSegment<1>& yaw) {
 void Trajectory::appendYawTurnOnApproach(double yaw_to, double yaw_rate_max) {
   detail::requireFinite(yaw_to, "Trajectory::appendYawTurnOnApproach yaw_to");
   detail::requirePositive(yaw_rate_max, "Trajectory::appendYawTurnOnApproach yaw_rate_max");
-  detail::require(!empty(), "Trajectory::appendYawTurnOnApproach on an empty trajectory");
-  detail::require(motionAtEnd() <= 1e-6, "Trajectory::appendYawTurnOnApproach needs the trajectory "
-                                         "to end at rest, got |v|, |a| or |j| = " +
-                                             detail::toString(motionAtEnd()));
+  const FlatState end = restingEnd("Trajectory::appendYawTurnOnApproach");
   constexpr double kMinApproachSpeed = 0.2;  // [m/s] slower, the heading's derivatives blow up
   constexpr double kRateMargin = 0.99;       // sampled peak vs the true one (see the header)
   // The last piece that moves; the pieces after it must be FollowVelocity stops.
@@ -288,7 +292,7 @@ void Trajectory::appendYawTurnOnApproach(double yaw_to, double yaw_rate_max) {
   // fractions within the limit form an interval: bisect for its upper end from 0.
   const double limit = kRateMargin * yaw_rate_max;
   double lo = 0.0, hi = 1.0;
-  if (!std::isfinite(sampledPeakRate(profile(0.0))) || sampledPeakRate(profile(0.0)) > limit) {
+  if (!(sampledPeakRate(profile(0.0)) <= limit)) {  // also when not finite
     appendYawTurn(yaw_to, yaw_rate_max);
     return;
   }
@@ -302,7 +306,7 @@ void Trajectory::appendYawTurnOnApproach(double yaw_to, double yaw_rate_max) {
   }
   const double reached = start(0, 0) + lo * delta;
   // Only when it leaves less to turn in place than the velocity heading would.
-  const double heading_end = sample(endTime()).yaw;
+  const double heading_end = end.yaw;
   if (std::abs(wrapAngle(yaw_to - reached)) >= std::abs(wrapAngle(yaw_to - heading_end))) {
     appendYawTurn(yaw_to, yaw_rate_max);
     return;

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstddef>
+#include <string_view>
 #include <vector>
 
 #include "real/core/types.hpp"
@@ -167,7 +168,9 @@ class Trajectory {
 
  private:
   void appendPiece(TrajectoryPiece piece);
-  double motionAtEnd() const;  ///< max(|v|, |a|, |j|) at endTime()
+  /// The state at endTime(); throws real::Error naming `caller` when the trajectory is empty
+  /// or does not end at rest (|v|, |a|, |j| <= 1e-6), as a hover turn that follows needs.
+  FlatState restingEnd(std::string_view caller) const;
   double yawAt(const TrajectoryPiece& piece, double t_local, double* yaw_rate) const;
 
   double start_time_;
