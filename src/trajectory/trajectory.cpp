@@ -213,7 +213,10 @@ void Trajectory::concatenate(const Trajectory& next) {
 
 FlatState Trajectory::restingEnd(std::string_view caller) const {
   if (empty()) throw Error(std::string(caller) + " on an empty trajectory");
-  const FlatState end = sample(endTime());
+  // The last piece's own end, which concatenate() compares the turn with: sample(endTime())
+  // evaluates at (t0 + T) - t0, and on a piece of a few milliseconds with a large snap that
+  // rounding alone read |j| = 1.4e-6 at a rest the piece ends at to 1e-9 (small_maze seed 5).
+  const FlatState end = endState();
   const double motion = std::max({end.v_W.norm(), end.a_W.norm(), end.j_W.norm()});
   if (!(motion <= 1e-6)) {
     throw Error(std::string(caller) + " needs the trajectory to end at rest, got |v|, |a| or |j| = " +

@@ -1,5 +1,6 @@
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -291,4 +292,24 @@ TEST_CASE("endState is the last piece's exact end, so a continuation planned fro
   }
   CHECK(sample_off > 0);
   REQUIRE_THROWS_WITH(real::Trajectory(1.0).endState(), Catch::Contains("endState on an empty trajectory"));
+}
+
+TEST_CASE("A turn in place follows a short braking piece late in a run, whose end rounds off rest",
+          "[traj][trajectory]") {
+  // A 2 ms piece from a slow, jerky state to rest at t = 262.72 s (small_maze seed 5 met a
+  // 13 ms one): its own end is at rest to rounding, but endTime() - start rounds by ~6e-14 s,
+  // and with the snap such a short stop needs, sampling there read |j| = 1.2e-4 (1.4e-6 in the
+  // run), above appendYawTurn's 1e-6. The turn must start from the piece's own end state.
+  BoundaryState<3> from = BoundaryState<3>::Zero(), to = BoundaryState<3>::Zero();
+  from.row(0) << 3.1, 7.9, 1.2;
+  from.row(1) << 0.01, -0.004, 0.0;
+  from.row(2) << -0.9, 0.3, 0.1;
+  from.row(3) << 40.0, -24.0, 4.0;
+  to.row(0) << 3.1001, 7.9, 1.2;
+  real::Trajectory t(real::minSnapSegment<3>(from, to, 0.0020600000000000002), real::YawPlan::followVelocity(0.0),
+                     262.72000000000003);
+  const real::FlatState e = t.endState();
+  REQUIRE(std::max({e.v_W.norm(), e.a_W.norm(), e.j_W.norm()}) <= 1e-6);
+  REQUIRE_NOTHROW(t.appendYawTurn(1.0, 1.0));
+  CHECK(std::abs(t.endState().yaw - 1.0) < 1e-9);
 }
