@@ -4,6 +4,7 @@
 #include <random>
 #include <vector>
 
+#include <real/trajectory/heading_limit.hpp>
 #include <real/trajectory/peacock_bank.hpp>
 #include <real/trajectory/refinement.hpp>
 
@@ -51,18 +52,25 @@ BENCHMARK(BM_PeacockBankPlaceFrom);
 
 namespace {
 
-// The multi-segment solve of eq. 10 alone (coefficients of every segment), through
-// state.range(0) segments of a fixed random zig-zag, from a moving start to rest.
-void BM_MinSnapRefine(benchmark::State& state) {
-  const int segments = static_cast<int>(state.range(0));
+// A fixed random zig-zag of `segments` segments, 2 m forward each, timed at 1.5 m/s (eq. 10).
+void zigZag(int segments, std::vector<real::Vec3>& points, std::vector<double>& durations) {
   std::mt19937 rng(1);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
-  std::vector<real::Vec3> points{real::Vec3::Zero()};
-  std::vector<double> durations;
+  points.assign(1, real::Vec3::Zero());
+  durations.clear();
   for (int i = 0; i < segments; ++i) {
     points.push_back(points.back() + real::Vec3(2.0, 2.0 * u(rng), 0.5 * u(rng)));
     durations.push_back((points.back() - points[points.size() - 2]).norm() / 1.5);
   }
+}
+
+// The multi-segment solve of eq. 10 alone (coefficients of every segment), through
+// state.range(0) segments of a fixed random zig-zag, from a moving start to rest.
+void BM_MinSnapRefine(benchmark::State& state) {
+  const int segments = static_cast<int>(state.range(0));
+  std::vector<real::Vec3> points;
+  std::vector<double> durations;
+  zigZag(segments, points, durations);
   real::BoundaryState<3> start = real::BoundaryState<3>::Zero(), end = real::BoundaryState<3>::Zero();
   start.row(1) << 1.5, 0.0, 0.0;
   end.row(0) = points.back().transpose();
@@ -72,5 +80,32 @@ void BM_MinSnapRefine(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_MinSnapRefine)->Arg(2)->Arg(10)->Arg(100);
+
+// The heading limit on a refined flight (what every global, loop-closing and home flight
+// gets): the zig-zag of BM_MinSnapRefine from rest to rest, state.range(0) segments, whose
+// heading turns faster than 1 rad/s at every point, so the profile is built and checked.
+// Compare with BM_MinSnapRefine of the same size, measured in the same run.
+void BM_LimitHeadingRate(benchmark::State& state) {
+  const int segments = static_cast<int>(state.range(0));
+  std::vector<real::Vec3> points;
+  std::vector<double> durations;
+  zigZag(segments, points, durations);
+  real::BoundaryState<3> start = real::BoundaryState<3>::Zero(), end = real::BoundaryState<3>::Zero();
+  start.row(0) = points.front().transpose();
+  end.row(0) = points.back().transpose();
+  real::Trajectory flight(0.0);
+  for (const auto& s : real::solveMinimumSnap(start, points, end, durations)) {
+    flight.append(s, real::YawPlan::followVelocity(0.0));
+  }
+  const double yaw0 = flight.sample(0.0).yaw;
+  bool changed = true;
+  for (auto _ : state) {
+    real::HeadingLimitResult r = real::limitHeadingRate(flight, 1.0, yaw0, 0.0);
+    changed = changed && r.changed;
+    benchmark::DoNotOptimize(r.peak_yaw_rate);
+  }
+  if (!changed) state.SkipWithError("the heading kept the limit: nothing was measured");
+}
+BENCHMARK(BM_LimitHeadingRate)->Arg(10);
 
 }  // namespace

@@ -27,6 +27,7 @@
 #include "real/planning/pose_graph.hpp"
 #include "real/planning/trajectory_check.hpp"
 #include "real/trajectory/braking.hpp"
+#include "real/trajectory/heading_limit.hpp"
 #include "real/trajectory/min_snap_segment.hpp"
 #include "real/trajectory/peacock_bank.hpp"
 #include "real/trajectory/polynomial.hpp"

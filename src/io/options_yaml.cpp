@@ -67,6 +67,7 @@ void visitFields(ExplorerOptions& o, CameraFields& cam, F&& f) {
   f("flight.speed_factor", o.global.flight.speed_factor);
   f("flight.max_time_stretches", o.global.flight.max_time_stretches);
   f("flight.turn_on_approach", o.global.flight.turn_on_approach);
+  f("flight.turn_before_departure", o.global.flight.turn_before_departure);
   f("flight.sample_spacing", o.global.flight.refinement.sample_spacing);
   f("flight.max_repair_iterations", o.global.flight.refinement.max_repair_iterations);
   f("loop.tau_slope", o.loop.tau_slope);

@@ -5,6 +5,7 @@
 
 #include "real/planning/trajectory_check.hpp"
 #include "real/trajectory/detail/derivative_bound.hpp"
+#include "real/trajectory/heading_limit.hpp"
 #include "real/trajectory/min_snap_segment.hpp"
 
 namespace real {
@@ -40,8 +41,9 @@ bool settle(Trajectory& t) {
 }
 
 /// The refinement of `waypoints_W` from `start`, turned on arrival to final_yaw. From rest the
-/// vehicle first turns in place to the heading the refined curve leaves in (its yaw follows
-/// the velocity), so the yaw never jumps.
+/// vehicle first turns in place to the heading the refined curve leaves in (turn_before_departure),
+/// and the yaw follows the velocity heading as far as yaw_rate_max allows (limitHeadingRate),
+/// so it never jumps.
 RefinementResult refineFrom(const MapView& map, const FlatState& start, const std::vector<Vec3>& waypoints_W,
                             double final_yaw, const GraphFlightOptions& o, bool* too_fast) {
   const PointPredicate clear = clearancePredicate(map, o.vehicle_radius, o.refinement.sample_spacing);
@@ -66,16 +68,22 @@ RefinementResult refineFrom(const MapView& map, const FlatState& start, const st
   }
   if (r.status != RefinementStatus::Ok) return r;
   Trajectory t = std::move(r.trajectory);
-  const double leave_yaw = t.sample(t.startTime()).yaw;
-  if (exactlyAtRest(start) && std::abs(wrapAngle(leave_yaw - start.yaw)) > 1e-6) {
-    Trajectory turned = Trajectory::hoverTurn(start.p_W, start.yaw, leave_yaw, o.yaw_rate_max, start.time);
-    turned.concatenate(t);
-    t = std::move(turned);
-  }
   if (!settle(t)) {
     r.status = RefinementStatus::RepairFailed;
     r.trajectory = Trajectory(start.time);
     return r;
+  }
+  // The yaw keeps psi_dot_max: from rest it leaves along the curve's first heading (turned to
+  // in place below, unless turn_before_departure is off); from a moving start it continues
+  // the vehicle's yaw and yaw rate.
+  const bool at_rest = exactlyAtRest(start);
+  const bool turn_first = at_rest && o.turn_before_departure;
+  const double leave_yaw = turn_first ? t.sample(t.startTime()).yaw : start.yaw;
+  t = limitHeadingRate(t, o.yaw_rate_max, leave_yaw, at_rest ? 0.0 : start.yaw_rate).trajectory;
+  if (turn_first && std::abs(wrapAngle(leave_yaw - start.yaw)) > 1e-6) {
+    Trajectory turned = Trajectory::hoverTurn(start.p_W, start.yaw, leave_yaw, o.yaw_rate_max, start.time);
+    turned.concatenate(t);
+    t = std::move(turned);
   }
   if (o.turn_on_approach) {
     t.appendYawTurnOnApproach(final_yaw, o.yaw_rate_max);

@@ -269,21 +269,30 @@ void Trajectory::appendYawTurnOnApproach(double yaw_to, double yaw_rate_max) {
   const FlatState end = restingEnd("Trajectory::appendYawTurnOnApproach");
   constexpr double kMinApproachSpeed = 0.2;  // [m/s] slower, the heading's derivatives blow up
   constexpr double kRateMargin = 0.99;       // sampled peak vs the true one (see the header)
-  // The last piece that moves; the pieces after it must be FollowVelocity stops.
+  // The last piece that moves; the pieces after it are stops, and a hover (a piece whose
+  // position is constant, e.g. a turn in place) ends the search: its yaw is kept.
   std::size_t i = pieces_.size();
+  bool hover = false;
   while (i > 0) {
     const TrajectoryPiece& p = pieces_[i - 1];
-    if (p.yaw.mode != YawMode::FollowVelocity) break;
+    hover = p.yaw.mode == YawMode::Profile && p.position_W.coefficients().bottomRows<7>().isZero(0.0);
+    if (hover) break;
     const Vec3 v = p.position_W.evaluate(0.0, 1);
     if (std::hypot(v.x(), v.y()) >= kMinApproachSpeed) break;
     --i;
   }
-  if (i == 0 || pieces_[i - 1].yaw.mode != YawMode::FollowVelocity) {
+  if (i == 0 || hover) {
     appendYawTurn(yaw_to, yaw_rate_max);
     return;
   }
   TrajectoryPiece& approach = pieces_[i - 1];
-  const BoundaryState<1> start = headingDerivatives(approach.position_W, 0.0);
+  // Leave the yaw it has: the velocity heading, or a profile (limitHeadingRate's).
+  BoundaryState<1> start;
+  if (approach.yaw.mode == YawMode::FollowVelocity) {
+    start = headingDerivatives(approach.position_W, 0.0);
+  } else {
+    for (int d = 0; d < 4; ++d) start(d, 0) = approach.yaw.profile.evaluate(0.0, d)(0);
+  }
   const double T = approach.position_W.duration();
   const double delta = wrapAngle(yaw_to - start(0, 0));
   auto profile = [&](double fraction) {

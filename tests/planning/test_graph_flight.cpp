@@ -359,3 +359,77 @@ TEST_CASE("Stop-and-go skips a leg shorter than a millimetre instead of a degene
     CHECK(peak >= 1.0);
   }
 }
+
+namespace {
+
+/// [rad/s] The largest yaw rate at instants 1 ms apart, as reported and as the wrapped yaw's
+/// difference quotient (a jump of the heading near rest shows as a huge one).
+double denseYawRate(const real::Trajectory& t) {
+  double peak = 0.0, previous = t.sample(t.startTime()).yaw;
+  const int n = static_cast<int>(std::ceil(t.duration() / 1e-3));
+  for (int i = 1; i <= n; ++i) {
+    const real::FlatState s = t.sample(t.startTime() + t.duration() * i / n);
+    peak = std::max({peak, std::abs(s.yaw_rate), std::abs(real::wrapAngle(s.yaw - previous)) / (t.duration() / n)});
+    previous = s.yaw;
+  }
+  return peak;
+}
+
+/// [rad/s] The same for the velocity heading of the flight's moving part (>= 0.1 m/s), which
+/// is what the yaw followed before limitHeadingRate.
+double denseHeadingRate(const real::Trajectory& t) {
+  double peak = 0.0;
+  for (double time = t.startTime(); time <= t.endTime(); time += 1e-3) {
+    const real::FlatState s = t.sample(time);
+    const double d = s.v_W.x() * s.v_W.x() + s.v_W.y() * s.v_W.y();
+    if (d >= 0.01) peak = std::max(peak, std::abs(s.v_W.x() * s.a_W.y() - s.v_W.y() * s.a_W.x()) / d);
+  }
+  return peak;
+}
+
+}  // namespace
+
+TEST_CASE("Every graph flight keeps the yaw rate limit, also where its heading turns faster",
+          "[planning][flight][heading]") {
+  // Refined flights round the L's corner from rest and from a moving start, in corridors from
+  // wide to narrow (a narrow one pulls the curve tighter round the corner), and a braked one.
+  int violating_headings = 0, flights = 0;
+  for (const double half_width : {1.2, 0.9, 0.7}) {
+    LCorridor c(Occupancy::Occupied, half_width);
+    const std::size_t goal = c.graph.size() - 1;
+    real::FlatState rest;
+    rest.p_W = Vec3(5.2, 1.8, 1.5);
+    rest.time = 1.0;
+    const real::FlatState fast = moving(Vec3(6.7, 1.8, 1.5), Vec3(1.5, 0, 0), Vec3::Zero(), Vec3::Zero(), 2.0);
+    real::FlatState sideways = rest;  // from rest facing away from the flight
+    sideways.yaw = 2.5;
+    for (const real::FlatState& s : {rest, fast, sideways}) {
+      for (const bool turn_first : {true, false}) {
+      INFO("half width " << half_width << ", start speed " << s.v_W.norm() << ", yaw " << s.yaw
+                         << ", turn before departure " << turn_first);
+      const real::GraphPath path = real::findPathFrom(c.graph, s.p_W, c.graph.connectPosition(c.map, s.p_W), goal);
+      REQUIRE(path.status == real::PathStatus::Found);
+      real::GraphFlightOptions o = flightOptions();
+      o.turn_before_departure = turn_first;
+      const real::GraphFlight f = real::planGraphFlight(c.map, c.graph, s, path, 0.0, o);
+      REQUIRE(f.status != GraphFlightStatus::NoClearTrajectory);
+      ++flights;
+      violating_headings += denseHeadingRate(f.trajectory) > o.yaw_rate_max ? 1 : 0;
+      // Within psi_dot_max at every millisecond (the sampled check keeps 0.99 of it).
+      INFO(real::describe(f));
+      CHECK(denseYawRate(f.trajectory) <= o.yaw_rate_max * (1 + 1e-9));
+      CHECK(std::abs(real::wrapAngle(f.trajectory.sample(s.time).yaw - s.yaw)) < 1e-6);
+      requireJoins(f.trajectory, s);
+      requireDenseClear(c.map, f.trajectory, o.vehicle_radius);
+      // Without the turn before departure a flight from rest starts moving at once (the
+      // hover turn, when there is one, keeps the position constant for its whole length).
+      const double moving_after = f.trajectory.sample(s.time + 0.05).v_W.norm();
+      if (s.v_W.norm() == 0.0 && std::abs(real::wrapAngle(s.yaw)) > 0.5) {
+        CHECK((moving_after > 0.0) == !turn_first);
+      }
+      }
+    }
+  }
+  INFO(violating_headings << " of " << flights << " flights turn their heading faster than the limit");
+  CHECK(violating_headings >= 6);  // the case is a real test of the limit
+}

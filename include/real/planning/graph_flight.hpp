@@ -19,7 +19,9 @@ struct GraphFlightOptions {
   /// [m] clearance kept by every sample: a ball of vehicle_radius + sample_spacing / 2 (plus
   /// margin, clearanceRadius in trajectory_check.hpp) must be known free.
   double vehicle_radius = 0.4;
-  double yaw_rate_max = 1.0;          ///< [rad/s] the turn to the target yaw on arrival
+  /// [rad/s] psi_dot_max: the turns in place, and the yaw of every flight (its heading is
+  /// held to it by limitHeadingRate, the yaw lagging the velocity in sharp corners)
+  double yaw_rate_max = 1.0;
   double max_braking_distance = 2.5;  ///< [m] longest fallback stop (the Peacock step l_traj)
   RefinementOptions refinement;       ///< v_max of eq. 10, sample spacing, repair rounds
   /// [-] eq. 10 sets every interior segment's MEAN speed to v_max; the minimum-snap curve
@@ -38,6 +40,14 @@ struct GraphFlightOptions {
   /// place on arrival. Off because it measured neutral: small_maze 1.5 m/s seeds 1-12 gave
   /// 12/12 complete at 725 +- 86 s with it, 11/12 at 715 +- 75 s without (2026-12-18).
   bool turn_on_approach = false;
+  /// From rest, turn in place to the heading the refined curve leaves in before flying
+  /// (default). false: leave at once with the current yaw, which then turns towards the
+  /// heading in flight within yaw_rate_max (limitHeadingRate); the vehicle flies sideways
+  /// until it has, through the known free space the flight was checked in. On by default
+  /// because leaving at once measured slower: small_maze 1.5 m/s seeds 1-12, 843 s mean T_exp
+  /// without the turn against 791 s with it (2026-12-18; a camera that faces the flight maps
+  /// more on the way).
+  bool turn_before_departure = true;
 
   /// Throws real::Error naming the field and value.
   void validate() const;

@@ -130,9 +130,10 @@ class Trajectory {
   void appendYawTurn(double yaw_to, double yaw_rate_max);
 
   /// Like appendYawTurn, but the turn starts on the approach: the yaw of the last piece that
-  /// moves (FollowVelocity, at least 0.2 m/s horizontally where it begins; the pieces after it
-  /// may only be FollowVelocity stops) is replaced by a profile that leaves the velocity heading
-  /// with the same yaw, rate, acceleration and jerk and turns towards `yaw_to`, as far as
+  /// moves (at least 0.2 m/s horizontally where it begins; the pieces after it may only be
+  /// stops, not hovers) is replaced by a profile that leaves its yaw (the velocity heading, or
+  /// the profile limitHeadingRate gave it) with the same value, rate, acceleration and jerk and
+  /// turns towards `yaw_to`, as far as
   /// |yaw rate| <= 0.99 yaw_rate_max allows (sampled at 1,024 instants; the 1 % covers the
   /// peak between them); a hover turn then does the rest. The paper's loop-closing flight
   /// matches the node's yaw while it flies (III.G). Position is unchanged, so every clearance
