@@ -69,22 +69,56 @@ double sampledPeakRate(const std::vector<PolynomialSegment<1>>& profiles) {
   return peak;
 }
 
-/// The yaw spline through rate-limited knots (see the header) for knot step fraction c.
-std::vector<PolynomialSegment<1>> profileFor(const Trajectory& t, const std::vector<double>& durations,
-                                             double c, double yaw_rate_max, double start_yaw,
-                                             double start_yaw_rate) {
-  const std::size_t n = durations.size();
+/// [s] The longest piece of the result: longer pieces are split, so the spline's knots are at
+/// most this far apart and the yaw can follow a heading that turns within a piece.
+constexpr double kKnotSpacing = 0.25;
+/// [s] The step of the rate-limited tracker that places the knots.
+constexpr double kTrackerStep = 0.01;
+
+/// The velocity heading of `pieces` at the tracker's instants (kTrackerStep or less apart,
+/// ending at each piece's end), NaN where the horizontal speed is below kHoldSpeed; computed
+/// once for every knot rate fraction tried.
+struct TrackerInput {
+  std::vector<double> dt;       ///< [s] step to each instant
+  std::vector<double> heading;  ///< [rad] wrapped, or NaN (hold)
+  std::vector<std::size_t> piece_end;  ///< index one past the last instant of each piece
+};
+
+TrackerInput trackerInput(const std::vector<PolynomialSegment<3>>& pieces) {
+  TrackerInput in;
+  for (const PolynomialSegment<3>& p : pieces) {
+    const int steps = std::max(1, static_cast<int>(std::ceil(p.duration() / kTrackerStep)));
+    const double dt = p.duration() / steps;
+    for (int i = 1; i <= steps; ++i) {
+      const Vec3 v = p.evaluate(dt * i, 1);
+      in.dt.push_back(dt);
+      in.heading.push_back(std::hypot(v.x(), v.y()) >= kHoldSpeed ? std::atan2(v.y(), v.x())
+                                                                  : std::numeric_limits<double>::quiet_NaN());
+    }
+    in.piece_end.push_back(in.dt.size());
+  }
+  return in;
+}
+
+/// The yaw spline for knot rate fraction c: a tracker turns towards the velocity heading at no
+/// more than c yaw_rate_max (holding where the speed is below kHoldSpeed), and the spline passes
+/// through its values at the pieces' boundaries.
+std::vector<PolynomialSegment<1>> profileFor(const std::vector<PolynomialSegment<3>>& pieces, const TrackerInput& in,
+                                             double c, double yaw_rate_max, double start_yaw, double start_yaw_rate) {
+  const std::size_t n = pieces.size();
   std::vector<Vec3> knots(n + 1, Vec3::Zero());
+  std::vector<double> durations(n);
   double yaw = start_yaw;
   knots[0].x() = yaw;
-  for (std::size_t k = 1; k <= n; ++k) {
-    const PolynomialSegment<3>& p = t.piece(k < n ? k : n - 1).position_W;
-    const Vec3 v = p.evaluate(k < n ? 0.0 : p.duration(), 1);
-    double target = yaw;
-    if (std::hypot(v.x(), v.y()) >= kHoldSpeed) target = yaw + wrapAngle(std::atan2(v.y(), v.x()) - yaw);
-    const double step = c * yaw_rate_max * durations[k - 1];
-    yaw += std::clamp(target - yaw, -step, step);
-    knots[k].x() = yaw;
+  std::size_t i = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    durations[k] = pieces[k].duration();
+    for (; i < in.piece_end[k]; ++i) {
+      if (std::isnan(in.heading[i])) continue;
+      const double step = c * yaw_rate_max * in.dt[i];
+      yaw += std::clamp(wrapAngle(in.heading[i] - yaw), -step, step);
+    }
+    knots[k + 1].x() = yaw;
   }
   BoundaryState<3> from = BoundaryState<3>::Zero(), to = BoundaryState<3>::Zero();
   from(0, 0) = start_yaw;
@@ -99,6 +133,23 @@ std::vector<PolynomialSegment<1>> profileFor(const Trajectory& t, const std::vec
   return profiles;
 }
 
+/// The position pieces of `t`, each split into equal parts no longer than kKnotSpacing.
+std::vector<PolynomialSegment<3>> splitPieces(const Trajectory& t) {
+  std::vector<PolynomialSegment<3>> out;
+  for (const TrajectoryPiece& piece : t.pieces()) {
+    const double T = piece.position_W.duration();
+    const int parts = std::max(1, static_cast<int>(std::ceil(T / kKnotSpacing)));
+    if (parts == 1) {
+      out.push_back(piece.position_W);
+      continue;
+    }
+    for (int i = 0; i < parts; ++i) {
+      out.push_back(piece.position_W.restricted(T * i / parts, i + 1 == parts ? T : T * (i + 1) / parts));
+    }
+  }
+  return out;
+}
+
 }  // namespace
 
 HeadingLimitResult limitHeadingRate(const Trajectory& t, double yaw_rate_max, double start_yaw,
@@ -108,8 +159,9 @@ HeadingLimitResult limitHeadingRate(const Trajectory& t, double yaw_rate_max, do
   detail::requireFinite(start_yaw_rate, "limitHeadingRate start_yaw_rate");
   detail::require(!t.empty(), "limitHeadingRate: the trajectory is empty");
   for (std::size_t i = 0; i < t.pieceCount(); ++i) {
-    detail::require(t.piece(i).yaw.mode == YawMode::FollowVelocity,
-                    "limitHeadingRate: piece " + std::to_string(i) + " has a yaw profile, not the velocity heading");
+    if (t.piece(i).yaw.mode != YawMode::FollowVelocity) {
+      throw Error("limitHeadingRate: piece " + std::to_string(i) + " has a yaw profile, not the velocity heading");
+    }
   }
   const FlatState end = t.endState();
   const double motion = std::max({end.v_W.norm(), end.a_W.norm(), end.j_W.norm()});
@@ -128,15 +180,14 @@ HeadingLimitResult limitHeadingRate(const Trajectory& t, double yaw_rate_max, do
     return result;
   }
 
-  std::vector<double> durations;
-  durations.reserve(t.pieceCount());
-  for (const TrajectoryPiece& piece : t.pieces()) durations.push_back(piece.position_W.duration());
-  // Larger fractions track the heading more closely; each failure shrinks the knots' steps.
-  static constexpr double kFractions[] = {0.95, 0.85, 0.7, 0.5, 0.35, 0.25, 0.15, 0.08, 0.0};
+  const std::vector<PolynomialSegment<3>> pieces = splitPieces(t);
+  const TrackerInput tracker = trackerInput(pieces);
+  // Larger fractions track the heading more closely; each failure shrinks the tracker's rate.
+  static constexpr double kFractions[] = {0.9, 0.75, 0.6, 0.45, 0.3, 0.15, 0.0};
   std::vector<PolynomialSegment<1>> best;
   double best_peak = std::numeric_limits<double>::infinity();
   for (const double c : kFractions) {
-    std::vector<PolynomialSegment<1>> profiles = profileFor(t, durations, c, yaw_rate_max, start_yaw, start_yaw_rate);
+    std::vector<PolynomialSegment<1>> profiles = profileFor(pieces, tracker, c, yaw_rate_max, start_yaw, start_yaw_rate);
     const double peak = sampledPeakRate(profiles);
     if (peak < best_peak) {
       best_peak = peak;
@@ -145,7 +196,7 @@ HeadingLimitResult limitHeadingRate(const Trajectory& t, double yaw_rate_max, do
     if (best_peak <= limit) break;
   }
   Trajectory out(t.startTime());
-  for (std::size_t i = 0; i < t.pieceCount(); ++i) out.append(t.piece(i).position_W, YawPlan::fromProfile(best[i]));
+  for (std::size_t i = 0; i < pieces.size(); ++i) out.append(pieces[i], YawPlan::fromProfile(best[i]));
   result.trajectory = std::move(out);
   result.changed = true;
   result.peak_yaw_rate = best_peak;

@@ -171,11 +171,11 @@ Trajectory Trajectory::hoverTurn(const Vec3& p_W, double yaw_from, double yaw_to
 void Trajectory::append(const PolynomialSegment<3>& position_W, const YawPlan& yaw) {
   detail::require(position_W.duration() > 0.0, "Trajectory::append: piece has zero duration");
   if (yaw.mode == YawMode::Profile) {
-    detail::require(std::abs(yaw.profile.duration() - position_W.duration()) <=
-                        1e-9 * position_W.duration(),
-                    "Trajectory::append: yaw profile duration " +
-                        detail::toString(yaw.profile.duration()) + " differs from piece duration " +
-                        detail::toString(position_W.duration()));
+    // The message is built only on failure: append runs for every piece of every flight.
+    if (!(std::abs(yaw.profile.duration() - position_W.duration()) <= 1e-9 * position_W.duration())) {
+      throw Error("Trajectory::append: yaw profile duration " + detail::toString(yaw.profile.duration()) +
+                  " differs from piece duration " + detail::toString(position_W.duration()));
+    }
   } else {
     detail::requireFinite(yaw.fallback_yaw, "Trajectory::append fallback_yaw");
   }

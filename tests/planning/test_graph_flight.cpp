@@ -179,8 +179,10 @@ TEST_CASE("With turn_on_approach the flight turns on its last segment, same path
     CHECK((a.sample(t).p_W - b.sample(t).p_W).norm() < 1e-9);
   }
   requireDenseClear(c.map, a, o.vehicle_radius);
-  // Part of the half turn is flown: the turn in place on arrival is shorter.
-  CHECK(a.endTime() < b.endTime() - 0.3);
+  // Part of the half turn is flown: the turn in place on arrival is shorter. Only the last
+  // moving piece turns, and since limitHeadingRate splits a flight whose heading it holds into
+  // pieces of at most 0.25 s, that piece is short here: 0.08 s saved (0.3 s and more before).
+  CHECK(a.endTime() < b.endTime() - 0.05);
   double peak = 0.0;
   for (double t = a.startTime(); t <= a.endTime(); t += 1e-3) peak = std::max(peak, std::abs(a.sample(t).yaw_rate));
   CHECK(peak <= o.yaw_rate_max * (1 + 1e-9));

@@ -1,5 +1,6 @@
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <vector>
@@ -44,12 +45,28 @@ double denseYawRate(const real::Trajectory& t) {
   return peak;
 }
 
-/// Same pieces, same position polynomials, same start times.
+/// The same flight: same span, and p, v, a, j equal at instants 1 ms apart (1e-9 relative:
+/// a split piece is the original re-expanded about a later instant, exact up to rounding).
+/// Every boundary of `a` is one of `b`; b's pieces last at most 0.25 s where a's were split.
 void requireSamePosition(const real::Trajectory& a, const real::Trajectory& b) {
-  REQUIRE(a.pieceCount() == b.pieceCount());
-  for (std::size_t i = 0; i < a.pieceCount(); ++i) {
-    CHECK(a.piece(i).start_time == b.piece(i).start_time);
-    CHECK(a.piece(i).position_W.coefficients() == b.piece(i).position_W.coefficients());
+  REQUIRE(a.startTime() == b.startTime());
+  REQUIRE(std::abs(a.endTime() - b.endTime()) < 1e-9);
+  const int n = static_cast<int>(std::ceil(a.duration() / 1e-3));
+  double worst = 0.0;
+  for (int i = 0; i <= n; ++i) {
+    const double time = a.startTime() + a.duration() * i / n;
+    const real::FlatState x = a.sample(time), y = b.sample(time);
+    worst = std::max({worst, (x.p_W - y.p_W).norm() / (1 + x.p_W.norm()), (x.v_W - y.v_W).norm() / (1 + x.v_W.norm()),
+                      (x.a_W - y.a_W).norm() / (1 + x.a_W.norm()), (x.j_W - y.j_W).norm() / (1 + x.j_W.norm())});
+  }
+  CHECK(worst < 1e-9);
+  for (const real::TrajectoryPiece& pa : a.pieces()) {
+    bool found = false;
+    for (const real::TrajectoryPiece& pb : b.pieces()) found = found || std::abs(pb.start_time - pa.start_time) < 1e-9;
+    CHECK(found);
+  }
+  if (b.pieceCount() != a.pieceCount()) {
+    for (const real::TrajectoryPiece& pb : b.pieces()) CHECK(pb.position_W.duration() <= 0.25 + 1e-12);
   }
 }
 
@@ -94,9 +111,24 @@ TEST_CASE("A corner taken at speed keeps the yaw rate limit, with the yaw laggin
   CHECK(std::abs(s0.yaw_rate) < 1e-9);
   CHECK(std::abs(out.endState().yaw_rate) < 1e-9);
   // It still follows the flight: before the corner it flies along +x, and it has caught up
-  // with leg B's heading (+y) before the end.
+  // with leg B's heading (+y) before the end (0.1 rad: the minimum-snap curve itself still
+  // comes in a few hundredths of a radian off +y where it slows below 0.1 m/s and the yaw holds).
   CHECK(std::abs(out.sample(out.startTime() + 2.0).yaw) < 0.05);
-  CHECK(std::abs(wrapAngle(out.endState().yaw - M_PI / 2)) < 0.05);
+  CHECK(std::abs(wrapAngle(out.endState().yaw - M_PI / 2)) < 0.1);
+  // ... and closely, as a yaw turning at psi_dot_max would: over the moving part (>= 0.3 m/s)
+  // the yaw is 0.12 rad from the heading on average. The spline through knots only at the
+  // refined segments' ends (about 0.7 s apart), before pieces were split at 0.25 s and the
+  // knots taken from a rate-limited tracker, lagged by 0.25 rad on average here.
+  double deviation = 0.0;
+  int moving = 0;
+  for (double time = out.startTime(); time < out.endTime(); time += 1e-3) {
+    const real::FlatState s = t.sample(time);
+    if (std::hypot(s.v_W.x(), s.v_W.y()) < 0.3) continue;
+    deviation += std::abs(wrapAngle(out.sample(time).yaw - std::atan2(s.v_W.y(), s.v_W.x())));
+    ++moving;
+  }
+  REQUIRE(moving > 1000);
+  CHECK(deviation / moving < 0.15);
 }
 
 TEST_CASE("An out-and-back flight turns its yaw smoothly instead of flipping it at the reversal",
@@ -121,6 +153,7 @@ TEST_CASE("A trajectory whose heading already keeps the limit is returned as it 
   const real::Trajectory t = restToRest({Vec3(0, 0, 1), Vec3(2, 2, 1), Vec3(4, 4, 1)}, {2.5, 2.5});
   const real::HeadingLimitResult r = real::limitHeadingRate(t, kYawRateMax, M_PI / 4, 0.0);
   CHECK_FALSE(r.changed);
+  CHECK(r.trajectory.pieceCount() == t.pieceCount());
   requireSamePosition(t, r.trajectory);
   for (const real::TrajectoryPiece& p : r.trajectory.pieces()) CHECK(p.yaw.mode == real::YawMode::FollowVelocity);
   CHECK(r.peak_yaw_rate < 1e-9);

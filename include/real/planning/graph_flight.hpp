@@ -38,7 +38,9 @@ struct GraphFlightOptions {
   /// yaw_rate_max (Trajectory::appendYawTurnOnApproach; III.G matches the node's yaw while
   /// flying), and turn in place only for what is left. false (default): the whole turn is in
   /// place on arrival. Off because it measured neutral: small_maze 1.5 m/s seeds 1-12 gave
-  /// 12/12 complete at 725 +- 86 s with it, 11/12 at 715 +- 75 s without (2026-12-18).
+  /// 12/12 complete at 725 +- 86 s with it, 11/12 at 715 +- 75 s without (2026-12-18). It turns
+  /// only on the last moving piece, which is at most 0.25 s long when limitHeadingRate has split
+  /// the flight, so since then it saves little.
   bool turn_on_approach = false;
   /// From rest, turn in place to the heading the refined curve leaves in before flying
   /// (default). false: leave at once with the current yaw, which then turns towards the

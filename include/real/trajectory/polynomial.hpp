@@ -78,9 +78,11 @@ class PolynomialSegment {
   /// The same curve on the sub-interval [t_begin, t_end] of local time, re-parametrised to
   /// start at 0 (Taylor shift: new c_k = x^(k)(t_begin) / k!). Requires t_begin < t_end.
   PolynomialSegment restricted(double t_begin, double t_end) const {
-    detail::require(t_begin < t_end, "PolynomialSegment::restricted needs t_begin < t_end, got " +
-                                         detail::toString(t_begin) + " and " +
-                                         detail::toString(t_end));
+    // The message is built only on failure (limitHeadingRate splits every long piece).
+    if (!(t_begin < t_end)) {
+      throw Error("PolynomialSegment::restricted needs t_begin < t_end, got " + detail::toString(t_begin) +
+                  " and " + detail::toString(t_end));
+    }
     Coefficients c;
     for (int k = 0; k <= kOrder; ++k) {
       c.row(k) = evaluate(t_begin, k).transpose() / fallingFactorial(k, k);
