@@ -136,6 +136,34 @@ TEST_CASE("A cluster whose centre no node sees is paired through a member cell i
   CHECK_THROWS_WITH(none.validate(), Catch::Contains("GlobalPlannerOptions.sight_point_nodes must be >= 0, got -1"));
 }
 
+TEST_CASE("A large cluster whose centre is beyond r_max of every node is paired through its cells",
+          "[planning][global]") {
+  // A free strip y < 7.2 with nodes along y = 2, and an unknown room beyond it: the cluster's
+  // cells line the room's edge, its centre lies 8 m into the room, 13 m from the nearest node
+  // (r_max 6 m). The nodes round the cells see them; those round the centre are none.
+  real::GridMap map(real::Aabb{Vec3(0, 0, 0), Vec3(12, 24, 2.4)}, 0.3);
+  map.fill(Occupancy::Free);
+  map.setBox(real::Aabb{Vec3(0, 7.2, 0), Vec3(12, 24, 2.4)}, Occupancy::Unknown);
+  real::PoseGraph g;
+  for (int x = 1; x <= 10; ++x) g.addNode(map, Vec3(x, 2, 1.2), 0.0, x);
+  real::FrontierTarget room{4, Vec3(6, 15, 1.2), 200.0, {}};
+  const real::FlatState s = at(Vec3(1, 2, 1.2));
+  REQUIRE(g.nodesWithin(room.centre_W, g.options().r_max).empty());
+  REQUIRE(real::planGlobal(map, g, s, {room}).candidates[0].status == CandidateStatus::NoNodeInSight);
+
+  room.sight_points_W = {Vec3(2.55, 7.05, 1.2), Vec3(6.15, 7.05, 1.2), Vec3(9.45, 7.05, 1.2)};
+  const real::GlobalPlan plan = real::planGlobal(map, g, s, {room});
+  REQUIRE(plan.status == GlobalPlanStatus::Ok);
+  const real::GlobalCandidate& k = plan.candidates[0];
+  REQUIRE(k.status == CandidateStatus::Reachable);
+  // Reference: the node nearest to any cell is x = 6 (5.05 m below (6.15, 7.05); x = 3 and 9 are
+  // 5.07 m from theirs), whose sight line to it runs through free space.
+  CHECK(g.node(k.node).p_W.isApprox(Vec3(6, 2, 1.2)));
+  CHECK(k.seen_W.isApprox(Vec3(6.15, 7.05, 1.2)));
+  CHECK(k.sight_length == Approx((Vec3(6.15, 7.05, 1.2) - Vec3(6, 2, 1.2)).norm()));
+  CHECK(k.path_length == Approx(5.0));  // x = 1 to x = 6 along the nodes
+}
+
 TEST_CASE("Global planner reports unreachable clusters, exploration finished and a lost start",
           "[planning][global]") {
   real::GridMap map(real::Aabb{Vec3(0, 0, 0), Vec3(12, 4, 2.4)}, 0.3);

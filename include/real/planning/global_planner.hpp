@@ -50,8 +50,9 @@ struct GlobalPlannerOptions {
   /// 1.5 voxels of the paper's 0.3 m map.
   double sight_stop_distance = 0.45;
   GlobalSearch search = GlobalSearch::SingleDijkstra;
-  /// [-] how many of the nodes nearest to a cluster's centre try its sight points when no node
-  /// within r_max sees the centre itself (bounds the extra line-of-sight queries).
+  /// [-] how many of the nodes nearest to a cluster's sight points (within r_max of one) try
+  /// them when no node within r_max sees the centre itself (bounds the extra line-of-sight
+  /// queries).
   int sight_point_nodes = 10;
   /// How the chosen path is flown (III.H): refined from the current state, with the fallbacks
   /// of planGraphFlight. The Explorer writes its vehicle radius, v_max, yaw-rate limit and
@@ -179,11 +180,27 @@ inline GlobalPlan planGlobal(const MapView& map, const PoseGraph& graph, const F
         break;
       }
     }
-    // No node sees the centre: the nearest nodes try the member cells, nearest cell first.
-    // A cell is known free, so the sight line may run all the way to it (stop 0).
-    const auto tries = std::min<std::size_t>(near.size(), static_cast<std::size_t>(options.sight_point_nodes));
-    for (std::size_t i = 0; i < tries && c.status == CandidateStatus::NoNodeInSight; ++i) {
-      const Vec3& p_n = graph.node(near[i].second).p_W;
+    // No node sees the centre: the nodes nearest to the member cells try them, nearest cell
+    // first. A cell is known free, so the sight line may run all the way to it (stop 0). The
+    // nodes are looked up round the cells, not the centre: the centre of a large cluster (the
+    // unknown room behind a doorway) can be farther than r_max from every node that sees its
+    // cells (small_maze seed 2 ended "finished" with a room unexplored).
+    std::vector<std::pair<double, std::size_t>> by_cell;  // (distance to the nearest cell, node)
+    if (c.status == CandidateStatus::NoNodeInSight && options.sight_point_nodes > 0) {
+      for (const Vec3& q : clusters[w].sight_points_W) {
+        for (std::size_t k : graph.nodesWithin(q, r_max)) by_cell.emplace_back((graph.node(k).p_W - q).norm(), k);
+      }
+      std::sort(by_cell.begin(), by_cell.end());
+      std::vector<std::pair<double, std::size_t>> unique;
+      for (const auto& e : by_cell) {
+        const bool listed = std::any_of(unique.begin(), unique.end(), [&](const auto& u) { return u.second == e.second; });
+        if (!listed) unique.push_back(e);
+        if (unique.size() == static_cast<std::size_t>(options.sight_point_nodes)) break;
+      }
+      by_cell = std::move(unique);
+    }
+    for (std::size_t i = 0; i < by_cell.size() && c.status == CandidateStatus::NoNodeInSight; ++i) {
+      const Vec3& p_n = graph.node(by_cell[i].second).p_W;
       std::vector<std::pair<double, Vec3>> points;
       for (const Vec3& q : clusters[w].sight_points_W) {
         const double d = (q - p_n).norm();
@@ -194,7 +211,7 @@ inline GlobalPlan planGlobal(const MapView& map, const PoseGraph& graph, const F
         ++plan.sight_queries;
         if (detail::hasLineOfSight(map, p_n, q, options.sight_radius, 0.0)) {
           c.status = CandidateStatus::Unreachable;
-          c.node = near[i].second;
+          c.node = by_cell[i].second;
           c.sight_length = d;
           c.seen_W = q;
           paired.push_back(c.node);
