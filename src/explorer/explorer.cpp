@@ -125,6 +125,7 @@ struct Explorer::Impl {
   /// Set when local exploration stopped while moving: the plan after the brake is global.
   std::optional<Trigger> global_pending;
   int fragmented_retries = 0;  ///< global plans in a row that found only unreachable clusters
+  int view_retries = 0;        ///< global plans in a row that bridged to a view of unpaired clusters
 
   void say(const std::string& s) {
     diag.last_reason = s;
@@ -553,6 +554,7 @@ struct Explorer::Impl {
     }
     if (gp.status == GlobalPlanStatus::Ok) {
       fragmented_retries = 0;
+      view_retries = 0;
       if (gp.flight.status != GraphFlightStatus::NoClearTrajectory) {
         handOut(gp.flight.trajectory, ExplorerMode::Global, s.time + options.global_check_period);
         goal_W = gp.path.waypoints_W.back();
@@ -610,6 +612,26 @@ struct Explorer::Impl {
       say("no reachable cluster but " + std::to_string(out_of_reach.size()) + " paired with nodes out of reach: re-joined the graph (" + std::to_string(g.edges_added) +
           " edges added" + bridged + "), looking again");
       return holdAndRetry(s, why);
+    }
+    // Clusters that no node sees: seen from afar, through a doorway or over a wall, their cells
+    // are more than r_max from every node or hidden from each. Not the end either: search the
+    // map for a place that sees one of their cells, add nodes along the way, and plan again.
+    std::vector<Vec3> unseen_cells;
+    for (std::size_t w = 0; w < gp.candidates.size(); ++w) {
+      if (gp.candidates[w].status != CandidateStatus::NoNodeInSight) continue;
+      unseen_cells.insert(unseen_cells.end(), targets[w].sight_points_W.begin(), targets[w].sight_points_W.end());
+    }
+    if (!unseen_cells.empty() && view_retries < 3) {
+      ++view_retries;
+      GraphBridgeOptions view;
+      view.sight_radius = options.global.sight_radius;
+      const GraphBridgeResult b = bridgeToView(map, graph, s.p_W, unseen_cells, s.time, view);
+      if (b.status == GraphBridgeStatus::Bridged) {
+        say("no node sees " + std::to_string(unseen_cells.size()) + " cells of unpaired clusters: added " +
+            std::to_string(b.added.size()) + " nodes along a way to a view of one (" + std::to_string(b.voxels_searched) +
+            " voxels searched), looking again");
+        return holdAndRetry(s, why);
+      }
     }
     if (options.return_home && mode != ExplorerMode::ReturnHome && graph.size() > 1) {
       return planHome(s);

@@ -10,7 +10,11 @@
 
 namespace real {
 
-void GraphBridgeOptions::validate() const { detail::requirePositive(join_distance, "GraphBridgeOptions.join_distance"); }
+void GraphBridgeOptions::validate() const {
+  detail::requirePositive(join_distance, "GraphBridgeOptions.join_distance");
+  detail::requirePositive(view_distance, "GraphBridgeOptions.view_distance");
+  detail::requireNonNegative(sight_radius, "GraphBridgeOptions.sight_radius");
+}
 
 namespace {
 
@@ -37,35 +41,14 @@ std::vector<int> componentsOf(const PoseGraph& graph) {
   return label;
 }
 
-}  // namespace
-
-GraphBridgeResult bridgeGraph(const MapView& map, PoseGraph& graph, const Vec3& start_W,
-                              const std::vector<std::size_t>& target_nodes, double time,
-                              const GraphBridgeOptions& options) {
-  options.validate();
-  detail::requireFinite(start_W, "bridgeGraph start_W");
-  detail::requireFinite(time, "bridgeGraph time");
-  for (std::size_t t : target_nodes) {
-    detail::require(t < graph.size(), "bridgeGraph target node must be < " + std::to_string(graph.size()) +
-                                          " (the node count), got " + std::to_string(t));
-  }
+/// Breadth-first search over the 6-connected voxels of V whose ball of radius
+/// vehicle_radius + resolution / 2 is free, from start_W and `seed_nodes`, to the first voxel
+/// (not a seed) whose centre satisfies `stop`; then nodes along the way, each joined to the one
+/// before by a clear edge of at most node_spacing. Nothing is added when no voxel stops it.
+template <typename Stop>
+GraphBridgeResult searchAndBridge(const MapView& map, PoseGraph& graph, const Vec3& start_W,
+                                  const std::vector<std::size_t>& seed_nodes, double time, const Stop& stop) {
   GraphBridgeResult out;
-  const std::vector<int> label = componentsOf(graph);
-  std::vector<char> start_component(graph.size(), 0), target_component(graph.size(), 0);  // by label
-  std::vector<std::size_t> seeds_nodes;
-  for (const PoseEdge& link : graph.connectPosition(map, start_W)) start_component[label[link.to]] = 1;
-  for (std::size_t k = 0; k < graph.size(); ++k) {
-    if (start_component[label[k]]) seeds_nodes.push_back(k);
-  }
-  for (std::size_t t : target_nodes) {
-    if (!start_component[label[t]]) target_component[label[t]] = 1;
-  }
-  if (std::none_of(target_component.begin(), target_component.end(), [](char c) { return c != 0; })) {
-    out.status = GraphBridgeStatus::AlreadyConnected;
-    return out;
-  }
-
-  // 1. Breadth-first search over the voxels of V from the start and its component's nodes.
   const double res = map.resolution();
   const double edge_radius = graph.options().vehicle_radius;
   const double search_radius = edge_radius + 0.5 * res;
@@ -92,14 +75,8 @@ GraphBridgeResult bridgeGraph(const MapView& map, PoseGraph& graph, const Vec3& 
     seed_position.back() = p_W;
   };
   seed(start_W);
-  for (std::size_t k : seeds_nodes) seed(graph.node(k).p_W);
+  for (std::size_t k : seed_nodes) seed(graph.node(k).p_W);
 
-  const auto joins = [&](const Vec3& c_W) {
-    for (std::size_t k : graph.nodesWithin(c_W, options.join_distance)) {
-      if (target_component[label[k]] && map.isCapsuleFree(c_W, graph.node(k).p_W, edge_radius)) return true;
-    }
-    return false;
-  };
   static const int kSteps[6][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
   std::vector<std::uint32_t> from;  // BFS-order parent (index into voxel_of), kSeed for seeds
   from.resize(voxel_of.size(), kSeed);
@@ -109,7 +86,7 @@ GraphBridgeResult bridgeGraph(const MapView& map, PoseGraph& graph, const Vec3& 
     queue.pop_front();
     ++out.voxels_searched;
     const VoxelIndex v = voxel_of[i];
-    if (from[i] != kSeed && joins(map.centerOf(v))) {
+    if (from[i] != kSeed && stop(map.centerOf(v))) {
       goal = i;
       break;
     }
@@ -125,7 +102,7 @@ GraphBridgeResult bridgeGraph(const MapView& map, PoseGraph& graph, const Vec3& 
   }
   if (goal < 0) return out;
 
-  // 2. The way back to its seed, start side first.
+  // The way back to its seed, start side first.
   std::vector<std::uint32_t> chain;
   for (std::uint32_t i = static_cast<std::uint32_t>(goal);; i = from[i]) {
     chain.push_back(i);
@@ -135,7 +112,7 @@ GraphBridgeResult bridgeGraph(const MapView& map, PoseGraph& graph, const Vec3& 
   out.way_W.push_back(seed_position[chain.front()]);
   for (std::size_t k = 1; k < chain.size(); ++k) out.way_W.push_back(map.centerOf(voxel_of[chain[k]]));
 
-  // 3. Nodes along it, each joined to the one before by a clear edge of at most node_spacing.
+  // Nodes along it, each joined to the one before by a clear edge of at most node_spacing.
   const std::vector<Vec3>& w = out.way_W;
   const double spacing = graph.options().node_spacing;
   Vec3 last = w.front();
@@ -149,6 +126,76 @@ GraphBridgeResult bridgeGraph(const MapView& map, PoseGraph& graph, const Vec3& 
   }
   out.status = GraphBridgeStatus::Bridged;
   return out;
+}
+
+/// The nodes of the component the position start_W reaches (through its links), and each
+/// node's component label.
+std::vector<std::size_t> startComponent(const MapView& map, const PoseGraph& graph, const Vec3& start_W,
+                                        const std::vector<int>& label, std::vector<char>& start_component) {
+  start_component.assign(graph.size(), 0);
+  for (const PoseEdge& link : graph.connectPosition(map, start_W)) start_component[label[link.to]] = 1;
+  std::vector<std::size_t> nodes;
+  for (std::size_t k = 0; k < graph.size(); ++k) {
+    if (start_component[label[k]]) nodes.push_back(k);
+  }
+  return nodes;
+}
+
+}  // namespace
+
+GraphBridgeResult bridgeGraph(const MapView& map, PoseGraph& graph, const Vec3& start_W,
+                              const std::vector<std::size_t>& target_nodes, double time,
+                              const GraphBridgeOptions& options) {
+  options.validate();
+  detail::requireFinite(start_W, "bridgeGraph start_W");
+  detail::requireFinite(time, "bridgeGraph time");
+  for (std::size_t t : target_nodes) {
+    detail::require(t < graph.size(), "bridgeGraph target node must be < " + std::to_string(graph.size()) +
+                                          " (the node count), got " + std::to_string(t));
+  }
+  const std::vector<int> label = componentsOf(graph);
+  std::vector<char> start_component, target_component(graph.size(), 0);  // by label
+  const std::vector<std::size_t> seed_nodes = startComponent(map, graph, start_W, label, start_component);
+  for (std::size_t t : target_nodes) {
+    if (!start_component[label[t]]) target_component[label[t]] = 1;
+  }
+  if (std::none_of(target_component.begin(), target_component.end(), [](char c) { return c != 0; })) {
+    GraphBridgeResult out;
+    out.status = GraphBridgeStatus::AlreadyConnected;
+    return out;
+  }
+  const double edge_radius = graph.options().vehicle_radius;
+  const auto joins = [&](const Vec3& c_W) {
+    for (std::size_t k : graph.nodesWithin(c_W, options.join_distance)) {
+      if (target_component[label[k]] && map.isCapsuleFree(c_W, graph.node(k).p_W, edge_radius)) return true;
+    }
+    return false;
+  };
+  return searchAndBridge(map, graph, start_W, seed_nodes, time, joins);
+}
+
+GraphBridgeResult bridgeToView(const MapView& map, PoseGraph& graph, const Vec3& start_W,
+                               const std::vector<Vec3>& cells_W, double time, const GraphBridgeOptions& options) {
+  options.validate();
+  detail::requireFinite(start_W, "bridgeToView start_W");
+  detail::requireFinite(time, "bridgeToView time");
+  for (std::size_t i = 0; i < cells_W.size(); ++i) detail::requireFinite(cells_W[i], "bridgeToView cells_W[" + std::to_string(i) + "]");
+  GraphBridgeResult out;
+  if (cells_W.empty()) {
+    out.status = GraphBridgeStatus::AlreadyConnected;
+    return out;
+  }
+  const std::vector<int> label = componentsOf(graph);
+  std::vector<char> start_component;
+  const std::vector<std::size_t> seed_nodes = startComponent(map, graph, start_W, label, start_component);
+  const double d2 = options.view_distance * options.view_distance;
+  const auto sees = [&](const Vec3& c_W) {
+    for (const Vec3& q : cells_W) {
+      if ((q - c_W).squaredNorm() <= d2 && map.isCapsuleFree(c_W, q, options.sight_radius)) return true;
+    }
+    return false;
+  };
+  return searchAndBridge(map, graph, start_W, seed_nodes, time, sees);
 }
 
 }  // namespace real

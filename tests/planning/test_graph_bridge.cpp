@@ -1,7 +1,11 @@
 #include <catch2/catch.hpp>
 
+#include <cmath>
+#include <vector>
+
 #include <real/map/grid_map.hpp>
 #include <real/planning/astar.hpp>
+#include <real/planning/global_planner.hpp>
 #include <real/planning/graph_bridge.hpp>
 
 using real::Aabb;
@@ -84,4 +88,64 @@ TEST_CASE("The bridge leaves a connected graph alone and rejects bad input by na
   REQUIRE_THROWS_WITH(real::bridgeGraph(room.map, room.graph, Vec3(2, 1, 1.5), {room.b}, 5.0, bad),
                       Catch::Contains("GraphBridgeOptions.join_distance"));
   CHECK(room.graph.size() == 2);
+}
+
+TEST_CASE("bridgeToView extends the graph to a place that sees cells no node sees", "[planning][bridge]") {
+  // The SplitRoom's map with one node, west of the wall; the cells lie east of it, 6 m and more
+  // from the node (beyond r_max) and behind the wall: no node can be paired with their cluster.
+  SplitRoom room(4.5);
+  real::PoseGraph graph;
+  graph.addNode(room.map, Vec3(2, 1, 1.5), 0.0, 0.0);
+  const std::vector<Vec3> cells = {Vec3(8.25, 1.05, 1.65), Vec3(8.55, 1.35, 1.65)};
+  real::FrontierTarget t{1, Vec3(8.4, 1.2, 1.65), 10.0, cells};
+  const real::FlatState s = [] {
+    real::FlatState x;
+    x.p_W = Vec3(2, 1, 1.5);
+    return x;
+  }();
+  REQUIRE(real::planGlobal(room.map, graph, s, {t}).candidates[0].status == real::CandidateStatus::NoNodeInSight);
+
+  const real::GraphBridgeResult r = real::bridgeToView(room.map, graph, Vec3(2, 1, 1.5), cells, 5.0);
+  REQUIRE(r.status == GraphBridgeStatus::Bridged);
+  REQUIRE(!r.added.empty());
+  // The last node sees a cell within view_distance (2 m) through free space; the way went round
+  // the wall's end (north of y = 4.5), and every node and edge is clear by the graph's radius.
+  const Vec3 last = graph.node(r.added.back()).p_W;
+  bool sees = false;
+  for (const Vec3& q : cells) sees = sees || ((q - last).norm() <= 2.0 && room.map.isCapsuleFree(last, q, 0.1));
+  CHECK(sees);
+  bool north = false;
+  for (std::size_t k : r.added) north = north || graph.node(k).p_W.y() > 4.5;
+  CHECK(north);
+  const double radius = graph.options().vehicle_radius;
+  for (std::size_t k = 0; k < graph.size(); ++k) {
+    CHECK(room.map.isSphereFree(graph.node(k).p_W, radius));
+    for (const real::PoseEdge& e : graph.edges(k)) CHECK(room.map.isCapsuleFree(graph.node(k).p_W, graph.node(e.to).p_W, radius));
+  }
+  // Now the global planner pairs the cluster and reaches it along the new nodes.
+  const real::GlobalPlan plan = real::planGlobal(room.map, graph, s, {t});
+  REQUIRE(plan.candidates[0].status == real::CandidateStatus::Reachable);
+  CHECK(plan.status == real::GlobalPlanStatus::Ok);
+}
+
+TEST_CASE("bridgeToView adds nothing without a way to a view and rejects bad input by name", "[planning][bridge]") {
+  SplitRoom closed(6.0);  // the wall spans the room: nothing west of it sees the east half
+  real::PoseGraph graph;
+  graph.addNode(closed.map, Vec3(2, 1, 1.5), 0.0, 0.0);
+  const std::vector<Vec3> cells = {Vec3(8.25, 1.05, 1.65)};
+  const real::GraphBridgeResult r = real::bridgeToView(closed.map, graph, Vec3(2, 1, 1.5), cells, 5.0);
+  CHECK(r.status == GraphBridgeStatus::NotConnected);
+  CHECK(r.added.empty());
+  CHECK(graph.size() == 1);
+  CHECK(r.voxels_searched > 0);
+  CHECK(real::bridgeToView(closed.map, graph, Vec3(2, 1, 1.5), {}, 5.0).status == GraphBridgeStatus::AlreadyConnected);
+  REQUIRE_THROWS_WITH(real::bridgeToView(closed.map, graph, Vec3(2, 1, 1.5), {Vec3(1, NAN, 1)}, 5.0),
+                      Catch::Contains("bridgeToView cells_W[0]"));
+  REQUIRE_THROWS_WITH(real::bridgeToView(closed.map, graph, Vec3(2, 1, INFINITY), cells, 5.0),
+                      Catch::Contains("bridgeToView start_W"));
+  real::GraphBridgeOptions bad;
+  bad.view_distance = -1.0;
+  REQUIRE_THROWS_WITH(real::bridgeToView(closed.map, graph, Vec3(2, 1, 1.5), cells, 5.0, bad),
+                      Catch::Contains("GraphBridgeOptions.view_distance"));
+  CHECK(graph.size() == 1);
 }

@@ -22,6 +22,10 @@ struct GraphBridgeOptions {
   /// [m] the search stops at a voxel whose centre sees (a clear edge, at most this long) a
   /// node of a component holding one of the targets.
   double join_distance = 2.0;
+  /// [m] bridgeToView stops at a voxel whose centre sees a given cell at most this far away.
+  double view_distance = 2.0;
+  /// [m] radius of bridgeToView's sight line (the global planner's GlobalPlannerOptions::sight_radius).
+  double sight_radius = 0.1;
 
   /// Throws real::Error naming the field and its value.
   void validate() const;
@@ -29,7 +33,8 @@ struct GraphBridgeOptions {
 
 enum class GraphBridgeStatus {
   Bridged,           ///< nodes were added along a way through known free space
-  AlreadyConnected,  ///< every target is in the start's component (or none was given)
+  AlreadyConnected,  ///< every target is in the start's component (or none was given; for
+                     ///< bridgeToView: no cell was given)
   NotConnected,      ///< the map has no such way from the start
 };
 
@@ -56,5 +61,18 @@ struct GraphBridgeResult {
 GraphBridgeResult bridgeGraph(const MapView& map, PoseGraph& graph, const Vec3& start_W,
                               const std::vector<std::size_t>& target_nodes, double time,
                               const GraphBridgeOptions& options = {});
+
+/// Extends the graph to a place that sees one of `cells_W` (frontier cells that no node sees,
+/// so the global planner can pair no node with their cluster): the search of bridgeGraph, from
+/// start_W and its component's nodes, stopping at the first voxel whose centre has a free sight
+/// line (a capsule of options.sight_radius) to a cell at most options.view_distance away; nodes
+/// are added along the way as bridgeGraph adds them, the last at that voxel. Without it a
+/// cluster seen from afar through a doorway (the unknown room behind it) is never paired, and
+/// exploration ends with the room unexplored (the built-in maze, seed 34: "finished" at 23 %).
+/// Status NotConnected when no free voxel sees a cell. Throws real::Error on invalid options or
+/// a non-finite start, time or cell.
+GraphBridgeResult bridgeToView(const MapView& map, PoseGraph& graph, const Vec3& start_W,
+                               const std::vector<Vec3>& cells_W, double time,
+                               const GraphBridgeOptions& options = {});
 
 }  // namespace real
