@@ -633,6 +633,16 @@ struct Explorer::Impl {
         return holdAndRetry(s, why);
       }
     }
+    // Clusters are left but the map encloses the vehicle (drift put walls round the estimate):
+    // no search can start here, so "nothing reachable" is not the end. Move out if the ball
+    // allows, else turn in place and look again; the map may change, and a host that sees no
+    // progress for long decides the run is stuck (small_maze real-nolc seed 13 and the
+    // built-in maze seed 13 "finished" this way at 224 s and 219 s with 59 % and 67 % known).
+    if (!targets.empty() && isEnclosed(map, s.p_W, graph.options().vehicle_radius)) {
+      if (auto r = tryEscape(s, why)) return *r;
+      say("frontier left but the map encloses the vehicle; turning in place to look again");
+      return holdAndRetry(s, why);
+    }
     if (options.return_home && mode != ExplorerMode::ReturnHome && graph.size() > 1) {
       return planHome(s);
     }

@@ -174,6 +174,29 @@ GraphBridgeResult bridgeGraph(const MapView& map, PoseGraph& graph, const Vec3& 
   return searchAndBridge(map, graph, start_W, seed_nodes, time, joins);
 }
 
+bool isEnclosed(const MapView& map, const Vec3& p_W, double radius, std::size_t pocket_voxels) {
+  detail::requireFinite(p_W, "isEnclosed p_W");
+  detail::requireNonNegative(radius, "isEnclosed radius");
+  detail::require(pocket_voxels >= 1, "isEnclosed pocket_voxels must be >= 1, got 0");
+  static const int kSteps[6][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+  const double r = radius + 0.5 * map.resolution();
+  const VoxelIndex lo = map.minVoxel(), hi = map.maxVoxel();
+  const auto inside = [&](const VoxelIndex& v) { return (v.array() >= lo.array()).all() && (v.array() <= hi.array()).all(); };
+  // A flood of at most pocket_voxels + 1 voxels: a small set and linear look-ups suffice.
+  std::vector<VoxelIndex> seen{map.voxelOf(p_W)};
+  std::size_t reached = 0;  // voxels of the pocket (those with a free ball), p_W's own not counted
+  for (std::size_t next = 0; next < seen.size(); ++next) {
+    for (const auto& d : kSteps) {
+      const VoxelIndex n = seen[next] + VoxelIndex(d[0], d[1], d[2]);
+      if (!inside(n) || std::find(seen.begin(), seen.end(), n) != seen.end()) continue;
+      if (!map.isSphereFree(map.centerOf(n), r)) continue;
+      seen.push_back(n);
+      if (++reached >= pocket_voxels) return false;
+    }
+  }
+  return true;
+}
+
 GraphBridgeResult bridgeToView(const MapView& map, PoseGraph& graph, const Vec3& start_W,
                                const std::vector<Vec3>& cells_W, double time, const GraphBridgeOptions& options) {
   options.validate();

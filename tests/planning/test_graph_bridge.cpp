@@ -149,3 +149,37 @@ TEST_CASE("bridgeToView adds nothing without a way to a view and rejects bad inp
                       Catch::Contains("GraphBridgeOptions.view_distance"));
   CHECK(graph.size() == 1);
 }
+
+TEST_CASE("isEnclosed tells a vehicle its map walls in from one with a way out", "[planning][bridge]") {
+  // A 0.3 m map, free but for a shell of occupied voxels round the cell at (3.15, 3.15, 1.35).
+  real::GridMap map(Aabb{Vec3(0, 0, 0), Vec3(6, 6, 3)}, 0.3);
+  map.fill(Occupancy::Free);
+  const Vec3 inside(3.15, 3.15, 1.35);
+  const double radius = 0.35;  // the graph's edge radius
+  // Reference: the bridges' search leaves a voxel towards a face neighbour whose ball of
+  // radius + 0.15 m is free; in open space it reaches far more than 200 such voxels.
+  CHECK_FALSE(real::isEnclosed(map, inside, radius));
+  map.setBox(Aabb{Vec3(2.4, 2.4, 0.6), Vec3(3.9, 3.9, 2.1)}, Occupancy::Occupied);
+  map.setBox(Aabb{Vec3(3.0, 3.0, 1.2), Vec3(3.3, 3.3, 1.5)}, Occupancy::Free);  // the vehicle's cell
+  CHECK(real::isEnclosed(map, inside, radius));
+  // One voxel wide of free space beside it is not enough for the ball either ...
+  map.setBox(Aabb{Vec3(3.3, 3.0, 1.2), Vec3(3.9, 3.3, 1.5)}, Occupancy::Free);
+  CHECK(real::isEnclosed(map, inside, radius));
+  // ... open space beyond a neighbour is.
+  map.setBox(Aabb{Vec3(2.4, 2.4, 0.6), Vec3(3.9, 3.9, 2.1)}, Occupancy::Free);
+  map.setBox(Aabb{Vec3(2.1, 2.4, 0.6), Vec3(2.4, 3.9, 2.1)}, Occupancy::Occupied);  // a wall 0.6 m to -x
+  CHECK_FALSE(real::isEnclosed(map, inside, radius));  // the +x neighbour's 0.5 m ball is clear
+  // Unknown is never free: a vehicle in a pocket of known space inside unknown is walled in.
+  map.fill(Occupancy::Unknown);
+  map.setBox(Aabb{Vec3(3.0, 3.0, 1.2), Vec3(3.3, 3.3, 1.5)}, Occupancy::Free);
+  CHECK(real::isEnclosed(map, inside, radius));
+  // A free 1.8 m cube inside occupied space: the ball (0.5 m) fits round 2 x 2 x 2 voxel
+  // centres of it, 8 < 200 voxels, a pocket; with pocket_voxels 5 it counts as a way out.
+  map.fill(Occupancy::Occupied);
+  map.setBox(Aabb{Vec3(2.1, 2.1, 0.3), Vec3(3.9, 3.9, 2.1)}, Occupancy::Free);
+  CHECK(real::isEnclosed(map, inside, radius));
+  CHECK_FALSE(real::isEnclosed(map, inside, radius, 5));
+  REQUIRE_THROWS_WITH(real::isEnclosed(map, inside, radius, 0), Catch::Contains("isEnclosed pocket_voxels"));
+  REQUIRE_THROWS_WITH(real::isEnclosed(map, Vec3(NAN, 0, 0), radius), Catch::Contains("isEnclosed p_W"));
+  REQUIRE_THROWS_WITH(real::isEnclosed(map, inside, -1.0), Catch::Contains("isEnclosed radius"));
+}

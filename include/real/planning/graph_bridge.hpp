@@ -62,6 +62,14 @@ GraphBridgeResult bridgeGraph(const MapView& map, PoseGraph& graph, const Vec3& 
                               const std::vector<std::size_t>& target_nodes, double time,
                               const GraphBridgeOptions& options = {});
 
+/// True when the bridges' search from `p_W` is confined to a pocket: the 6-connected voxels
+/// whose ball of `radius` + half a voxel is free (unknown is never free), flooded from p_W's
+/// voxel, number fewer than `pocket_voxels` (200 voxels of 0.3 m: 5.4 m³). The vehicle's own map
+/// then encloses it, typically after drift put walls round the estimate; "no reachable
+/// frontier" from there says nothing about the world. Throws real::Error on a non-finite p_W,
+/// a negative radius or pocket_voxels < 1.
+bool isEnclosed(const MapView& map, const Vec3& p_W, double radius, std::size_t pocket_voxels = 200);
+
 /// Extends the graph to a place that sees one of `cells_W` (frontier cells that no node sees,
 /// so the global planner can pair no node with their cluster): the search of bridgeGraph, from
 /// start_W and its component's nodes, stopping at the first voxel whose centre has a free sight
