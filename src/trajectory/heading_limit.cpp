@@ -188,8 +188,9 @@ HeadingLimitResult limitHeadingRate(const Trajectory& t, double yaw_rate_max, do
   double best_peak = std::numeric_limits<double>::infinity();
   for (const double c : kFractions) {
     std::vector<PolynomialSegment<1>> profiles = profileFor(pieces, tracker, c, yaw_rate_max, start_yaw, start_yaw_rate);
-    const double peak = sampledPeakRate(profiles);
-    if (peak < best_peak) {
+    double peak = sampledPeakRate(profiles);
+    if (!std::isfinite(peak)) peak = std::numeric_limits<double>::infinity();  // NaN compares false
+    if (best.empty() || peak < best_peak) {  // so `best` is never left empty
       best_peak = peak;
       best = std::move(profiles);
     }
