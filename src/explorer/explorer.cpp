@@ -638,9 +638,16 @@ struct Explorer::Impl {
     // allows, else turn in place and look again; the map may change, and a host that sees no
     // progress for long decides the run is stuck (small_maze real-nolc seed 13 and the
     // built-in maze seed 13 "finished" this way at 224 s and 219 s with 59 % and 67 % known).
-    if (!targets.empty() && isEnclosed(map, s.p_W, graph.options().vehicle_radius)) {
+    // The same when the map cuts the vehicle off most of the graph it flew through: its free
+    // region holds fewer than half the nodes. Walls mapped at another drift do that (the
+    // built-in maze seed 30 at 1379f03 "finished" so with 31 % coverage); in a map that is right
+    // every node is connected to the vehicle. Not finishing while any cluster is paired with a
+    // node out of reach was tried and is too strict: three small_maze runs that completed at
+    // 965-1121 s then turned in place until the 1200 s timeout.
+    if (!targets.empty() && (isEnclosed(map, s.p_W, graph.options().vehicle_radius) ||
+                             2 * reachableNodes(map, graph, s.p_W) < graph.size())) {
       if (auto r = tryEscape(s, why)) return *r;
-      say("frontier left but the map encloses the vehicle; turning in place to look again");
+      say("frontier left but the map walls the vehicle in or off its graph; turning in place to look again");
       return holdAndRetry(s, why);
     }
     if (options.return_home && mode != ExplorerMode::ReturnHome && graph.size() > 1) {

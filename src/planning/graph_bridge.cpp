@@ -197,6 +197,52 @@ bool isEnclosed(const MapView& map, const Vec3& p_W, double radius, std::size_t 
   return true;
 }
 
+std::size_t reachableNodes(const MapView& map, const PoseGraph& graph, const Vec3& p_W) {
+  detail::requireFinite(p_W, "reachableNodes p_W");
+  const double r = graph.options().vehicle_radius + 0.5 * map.resolution();
+  const VoxelIndex lo = map.minVoxel(), hi = map.maxVoxel();
+  const VoxelIndex dims = hi - lo + VoxelIndex::Ones();
+  if ((dims.array() <= 0).any()) return 0;
+  const auto inside = [&](const VoxelIndex& v) { return (v.array() >= lo.array()).all() && (v.array() <= hi.array()).all(); };
+  const auto linear = [&](const VoxelIndex& v) {
+    const VoxelIndex l = v - lo;
+    return (static_cast<std::size_t>(l.z()) * dims.y() + l.y()) * dims.x() + l.x();
+  };
+  std::vector<char> flooded(static_cast<std::size_t>(dims.prod()), 0), tested(flooded.size(), 0);
+  std::vector<VoxelIndex> queue;
+  const VoxelIndex start = map.voxelOf(p_W);
+  if (inside(start)) {
+    flooded[linear(start)] = tested[linear(start)] = 1;
+    queue.push_back(start);
+  }
+  static const int kSteps[6][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+  for (std::size_t next = 0; next < queue.size(); ++next) {
+    for (const auto& d : kSteps) {
+      const VoxelIndex n = queue[next] + VoxelIndex(d[0], d[1], d[2]);
+      if (!inside(n) || tested[linear(n)]) continue;
+      tested[linear(n)] = 1;
+      if (!map.isSphereFree(map.centerOf(n), r)) continue;
+      flooded[linear(n)] = 1;
+      queue.push_back(n);
+    }
+  }
+  std::size_t reached = 0;
+  for (std::size_t k = 0; k < graph.size(); ++k) {
+    const VoxelIndex v = map.voxelOf(graph.node(k).p_W);
+    bool hit = false;
+    for (int dz = -1; dz <= 1 && !hit; ++dz) {
+      for (int dy = -1; dy <= 1 && !hit; ++dy) {
+        for (int dx = -1; dx <= 1 && !hit; ++dx) {
+          const VoxelIndex n = v + VoxelIndex(dx, dy, dz);
+          hit = inside(n) && flooded[linear(n)];
+        }
+      }
+    }
+    if (hit) ++reached;
+  }
+  return reached;
+}
+
 GraphBridgeResult bridgeToView(const MapView& map, PoseGraph& graph, const Vec3& start_W,
                                const std::vector<Vec3>& cells_W, double time, const GraphBridgeOptions& options) {
   options.validate();

@@ -183,3 +183,21 @@ TEST_CASE("isEnclosed tells a vehicle its map walls in from one with a way out",
   REQUIRE_THROWS_WITH(real::isEnclosed(map, Vec3(NAN, 0, 0), radius), Catch::Contains("isEnclosed p_W"));
   REQUIRE_THROWS_WITH(real::isEnclosed(map, inside, -1.0), Catch::Contains("isEnclosed radius"));
 }
+
+TEST_CASE("reachableNodes counts the nodes the map connects to the vehicle", "[planning][bridge]") {
+  // Reference: in the SplitRoom with an opening both nodes are connected through free space; a
+  // wall across the whole room leaves the vehicle with the node on its own side only.
+  SplitRoom open(4.5), closed(6.0);
+  CHECK(real::reachableNodes(open.map, open.graph, Vec3(2, 1, 1.5)) == 2);
+  CHECK(real::reachableNodes(closed.map, closed.graph, Vec3(2, 1, 1.5)) == 1);
+  CHECK(real::reachableNodes(closed.map, closed.graph, Vec3(8, 2, 1.5)) == 1);
+  // Unknown is never free: an unseen opening connects nothing.
+  SplitRoom unseen(4.5);
+  unseen.map.setBox(Aabb{Vec3(4.0, 4.2, 0), Vec3(6.0, 6, 3)}, Occupancy::Unknown);
+  CHECK(real::reachableNodes(unseen.map, unseen.graph, Vec3(2, 1, 1.5)) == 1);
+  // Walled in: the flood holds the vehicle's own voxel only, so only a node right there counts.
+  closed.map.setBox(Aabb{Vec3(0, 0, 0), Vec3(4.8, 6, 3)}, Occupancy::Occupied);
+  CHECK(real::reachableNodes(closed.map, closed.graph, Vec3(2, 1, 1.5)) == 1);  // node a's position
+  CHECK(real::reachableNodes(closed.map, closed.graph, Vec3(2, 4, 1.5)) == 0);
+  REQUIRE_THROWS_WITH(real::reachableNodes(open.map, open.graph, Vec3(2, NAN, 1.5)), Catch::Contains("reachableNodes p_W"));
+}

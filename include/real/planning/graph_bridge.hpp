@@ -70,6 +70,14 @@ GraphBridgeResult bridgeGraph(const MapView& map, PoseGraph& graph, const Vec3& 
 /// a negative radius or pocket_voxels < 1.
 bool isEnclosed(const MapView& map, const Vec3& p_W, double radius, std::size_t pocket_voxels = 200);
 
+/// How many of the graph's nodes the bridges' search space connects to `p_W`: the 6-connected
+/// voxels whose ball of graph.options().vehicle_radius + half a voxel is free, flooded from
+/// p_W's voxel; a node counts when its voxel or one of that voxel's 26 neighbours is flooded (a
+/// node may sit closer to a wall than the search's ball allows). Every node was placed where the
+/// vehicle flew, so in a map that is right they are all connected; a vehicle that reaches only
+/// a few is walled off by the map, not by the world. Throws real::Error on a non-finite p_W.
+std::size_t reachableNodes(const MapView& map, const PoseGraph& graph, const Vec3& p_W);
+
 /// Extends the graph to a place that sees one of `cells_W` (frontier cells that no node sees,
 /// so the global planner can pair no node with their cluster): the search of bridgeGraph, from
 /// start_W and its component's nodes, stopping at the first voxel whose centre has a free sight
