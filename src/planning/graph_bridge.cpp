@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <deque>
 #include <string>
 
 #include "real/core/error.hpp"
@@ -41,76 +40,107 @@ std::vector<int> componentsOf(const PoseGraph& graph) {
   return label;
 }
 
-/// Breadth-first search over the 6-connected voxels of V whose ball of radius
-/// vehicle_radius + resolution / 2 is free, from start_W and `seed_nodes`, to the first voxel
-/// (not a seed) whose centre satisfies `stop`; then nodes along the way, each joined to the one
-/// before by a clear edge of at most node_spacing. Nothing is added when no voxel stops it.
+/// The six face steps of a voxel.
+constexpr int kFaceSteps[6][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+
+/// The bridges' search space, flooded breadth-first: the 6-connected voxels of V whose ball of
+/// `radius` is free (unknown is never free). Voxels are kept in the order reached, each with the
+/// one it was reached from.
+class FreeBallFlood {
+ public:
+  static constexpr std::uint32_t kSeed = 0xffffffffu;  ///< parent of a seed
+
+  FreeBallFlood(const MapView& map, double radius)
+      : map_(map), radius_(radius), lo_(map.minVoxel()), dims_(map.maxVoxel() - lo_ + VoxelIndex::Ones()) {
+    if ((dims_.array() > 0).all()) state_.assign(static_cast<std::size_t>(dims_.prod()), kUntested);
+  }
+
+  bool inside(const VoxelIndex& v) const {
+    return !state_.empty() && ((v - lo_).array() >= 0).all() && ((v - lo_).array() < dims_.array()).all();
+  }
+  /// Queues p_W's voxel whatever its ball (the vehicle or a node is there); false when outside
+  /// V or already reached.
+  bool seed(const Vec3& p_W) {
+    const VoxelIndex v = map_.voxelOf(p_W);
+    if (!inside(v) || state_[linear(v)] != kUntested) return false;
+    push(v, kSeed);
+    return true;
+  }
+  /// Pops voxels in the order reached, from `next`, and stops at the first non-seed one for
+  /// which stop(i) holds, returning its index; -1 when the flood is exhausted. Each popped voxel
+  /// queues its untested face neighbours whose ball is free.
+  template <typename Stop>
+  std::int64_t run(const Stop& stop) {
+    for (; next_ < order_.size(); ++next_) {
+      const std::uint32_t i = static_cast<std::uint32_t>(next_);
+      ++popped_;
+      if (parent_[i] != kSeed && stop(i)) {
+        ++next_;
+        return i;
+      }
+      for (const auto& d : kFaceSteps) {
+        const VoxelIndex n = order_[i] + VoxelIndex(d[0], d[1], d[2]);
+        if (!inside(n) || state_[linear(n)] != kUntested) continue;
+        state_[linear(n)] = kBlocked;
+        if (map_.isSphereFree(map_.centerOf(n), radius_)) push(n, i);
+      }
+    }
+    return -1;
+  }
+  bool reached(const VoxelIndex& v) const { return inside(v) && state_[linear(v)] == kReached; }
+  const VoxelIndex& voxel(std::uint32_t i) const { return order_[i]; }
+  std::uint32_t parent(std::uint32_t i) const { return parent_[i]; }
+  std::size_t popped() const { return popped_; }
+
+ private:
+  enum : char { kUntested = 0, kBlocked = 1, kReached = 2 };
+  std::size_t linear(const VoxelIndex& v) const {
+    const VoxelIndex l = v - lo_;
+    return (static_cast<std::size_t>(l.z()) * dims_.y() + l.y()) * dims_.x() + l.x();
+  }
+  void push(const VoxelIndex& v, std::uint32_t from) {
+    state_[linear(v)] = kReached;
+    order_.push_back(v);
+    parent_.push_back(from);
+  }
+
+  const MapView& map_;
+  double radius_;
+  VoxelIndex lo_, dims_;
+  std::vector<char> state_;  ///< by linear voxel index
+  std::vector<VoxelIndex> order_;
+  std::vector<std::uint32_t> parent_;
+  std::size_t next_ = 0, popped_ = 0;
+};
+
+/// Breadth-first search over the bridges' search space (balls of vehicle_radius +
+/// resolution / 2), from start_W and `seed_nodes`, to the first voxel (not a seed) whose centre
+/// satisfies `stop`; then nodes along the way, each joined to the one before by a clear edge of
+/// at most node_spacing. Nothing is added when no voxel stops it.
 template <typename Stop>
 GraphBridgeResult searchAndBridge(const MapView& map, PoseGraph& graph, const Vec3& start_W,
                                   const std::vector<std::size_t>& seed_nodes, double time, const Stop& stop) {
   GraphBridgeResult out;
-  const double res = map.resolution();
   const double edge_radius = graph.options().vehicle_radius;
-  const double search_radius = edge_radius + 0.5 * res;
-  const VoxelIndex lo = map.minVoxel(), hi = map.maxVoxel();
-  const VoxelIndex dims = hi - lo + VoxelIndex::Ones();
-  if ((dims.array() <= 0).any()) return out;
-  const auto linear = [&](const VoxelIndex& v) {
-    const VoxelIndex l = v - lo;
-    return (static_cast<std::size_t>(l.z()) * dims.y() + l.y()) * dims.x() + l.x();
-  };
-  const auto inside = [&](const VoxelIndex& v) { return (v.array() >= lo.array()).all() && (v.array() <= hi.array()).all(); };
-  constexpr std::uint32_t kSeed = 0xffffffffu;
-  std::vector<char> seen(static_cast<std::size_t>(dims.prod()), 0);  // by linear voxel index
-  std::vector<VoxelIndex> voxel_of;  // by BFS order
-  std::deque<std::uint32_t> queue;
-  std::vector<Vec3> seed_position;  // where the way begins, for seeds
-  const auto seed = [&](const Vec3& p_W) {
-    const VoxelIndex v = map.voxelOf(p_W);
-    if (!inside(v) || seen[linear(v)]) return;
-    seen[linear(v)] = 1;
-    queue.push_back(static_cast<std::uint32_t>(voxel_of.size()));
-    voxel_of.push_back(v);
-    seed_position.resize(voxel_of.size());
-    seed_position.back() = p_W;
-  };
-  seed(start_W);
-  for (std::size_t k : seed_nodes) seed(graph.node(k).p_W);
-
-  static const int kSteps[6][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
-  std::vector<std::uint32_t> from;  // BFS-order parent (index into voxel_of), kSeed for seeds
-  from.resize(voxel_of.size(), kSeed);
-  std::int64_t goal = -1;
-  while (!queue.empty() && goal < 0) {
-    const std::uint32_t i = queue.front();
-    queue.pop_front();
-    ++out.voxels_searched;
-    const VoxelIndex v = voxel_of[i];
-    if (from[i] != kSeed && stop(map.centerOf(v))) {
-      goal = i;
-      break;
-    }
-    for (const auto& d : kSteps) {
-      const VoxelIndex n = v + VoxelIndex(d[0], d[1], d[2]);
-      if (!inside(n) || seen[linear(n)]) continue;
-      seen[linear(n)] = 1;
-      if (!map.isSphereFree(map.centerOf(n), search_radius)) continue;
-      queue.push_back(static_cast<std::uint32_t>(voxel_of.size()));
-      voxel_of.push_back(n);
-      from.push_back(i);
-    }
+  FreeBallFlood flood(map, edge_radius + 0.5 * map.resolution());
+  std::vector<Vec3> seed_position;  // where the way begins, for seeds (by reached order)
+  if (flood.seed(start_W)) seed_position.push_back(start_W);
+  for (std::size_t k : seed_nodes) {
+    if (flood.seed(graph.node(k).p_W)) seed_position.push_back(graph.node(k).p_W);
   }
+  const std::int64_t goal = flood.run([&](std::uint32_t i) { return stop(map.centerOf(flood.voxel(i))); });
+  out.voxels_searched = flood.popped();
   if (goal < 0) return out;
 
   // The way back to its seed, start side first.
   std::vector<std::uint32_t> chain;
-  for (std::uint32_t i = static_cast<std::uint32_t>(goal);; i = from[i]) {
+  for (std::uint32_t i = static_cast<std::uint32_t>(goal);; i = flood.parent(i)) {
     chain.push_back(i);
-    if (from[i] == kSeed) break;
+    if (flood.parent(i) == FreeBallFlood::kSeed) break;
   }
   std::reverse(chain.begin(), chain.end());
-  out.way_W.push_back(seed_position[chain.front()]);
-  for (std::size_t k = 1; k < chain.size(); ++k) out.way_W.push_back(map.centerOf(voxel_of[chain[k]]));
+  out.way_W.push_back(seed_position[chain.front()]);  // seeds are the first voxels reached
+  for (std::size_t k = 1; k < chain.size(); ++k) out.way_W.push_back(map.centerOf(flood.voxel(chain[k])));
 
   // Nodes along it, each joined to the one before by a clear edge of at most node_spacing.
   const std::vector<Vec3>& w = out.way_W;
@@ -178,7 +208,6 @@ bool isEnclosed(const MapView& map, const Vec3& p_W, double radius, std::size_t 
   detail::requireFinite(p_W, "isEnclosed p_W");
   detail::requireNonNegative(radius, "isEnclosed radius");
   detail::require(pocket_voxels >= 1, "isEnclosed pocket_voxels must be >= 1, got 0");
-  static const int kSteps[6][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
   const double r = radius + 0.5 * map.resolution();
   const VoxelIndex lo = map.minVoxel(), hi = map.maxVoxel();
   const auto inside = [&](const VoxelIndex& v) { return (v.array() >= lo.array()).all() && (v.array() <= hi.array()).all(); };
@@ -186,7 +215,7 @@ bool isEnclosed(const MapView& map, const Vec3& p_W, double radius, std::size_t 
   std::vector<VoxelIndex> seen{map.voxelOf(p_W)};
   std::size_t reached = 0;  // voxels of the pocket (those with a free ball), p_W's own not counted
   for (std::size_t next = 0; next < seen.size(); ++next) {
-    for (const auto& d : kSteps) {
+    for (const auto& d : kFaceSteps) {
       const VoxelIndex n = seen[next] + VoxelIndex(d[0], d[1], d[2]);
       if (!inside(n) || std::find(seen.begin(), seen.end(), n) != seen.end()) continue;
       if (!map.isSphereFree(map.centerOf(n), r)) continue;
@@ -199,43 +228,16 @@ bool isEnclosed(const MapView& map, const Vec3& p_W, double radius, std::size_t 
 
 std::size_t reachableNodes(const MapView& map, const PoseGraph& graph, const Vec3& p_W) {
   detail::requireFinite(p_W, "reachableNodes p_W");
-  const double r = graph.options().vehicle_radius + 0.5 * map.resolution();
-  const VoxelIndex lo = map.minVoxel(), hi = map.maxVoxel();
-  const VoxelIndex dims = hi - lo + VoxelIndex::Ones();
-  if ((dims.array() <= 0).any()) return 0;
-  const auto inside = [&](const VoxelIndex& v) { return (v.array() >= lo.array()).all() && (v.array() <= hi.array()).all(); };
-  const auto linear = [&](const VoxelIndex& v) {
-    const VoxelIndex l = v - lo;
-    return (static_cast<std::size_t>(l.z()) * dims.y() + l.y()) * dims.x() + l.x();
-  };
-  std::vector<char> flooded(static_cast<std::size_t>(dims.prod()), 0), tested(flooded.size(), 0);
-  std::vector<VoxelIndex> queue;
-  const VoxelIndex start = map.voxelOf(p_W);
-  if (inside(start)) {
-    flooded[linear(start)] = tested[linear(start)] = 1;
-    queue.push_back(start);
-  }
-  static const int kSteps[6][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
-  for (std::size_t next = 0; next < queue.size(); ++next) {
-    for (const auto& d : kSteps) {
-      const VoxelIndex n = queue[next] + VoxelIndex(d[0], d[1], d[2]);
-      if (!inside(n) || tested[linear(n)]) continue;
-      tested[linear(n)] = 1;
-      if (!map.isSphereFree(map.centerOf(n), r)) continue;
-      flooded[linear(n)] = 1;
-      queue.push_back(n);
-    }
-  }
+  FreeBallFlood flood(map, graph.options().vehicle_radius + 0.5 * map.resolution());
+  if (!flood.seed(p_W)) return 0;
+  flood.run([](std::uint32_t) { return false; });
   std::size_t reached = 0;
   for (std::size_t k = 0; k < graph.size(); ++k) {
     const VoxelIndex v = map.voxelOf(graph.node(k).p_W);
     bool hit = false;
     for (int dz = -1; dz <= 1 && !hit; ++dz) {
       for (int dy = -1; dy <= 1 && !hit; ++dy) {
-        for (int dx = -1; dx <= 1 && !hit; ++dx) {
-          const VoxelIndex n = v + VoxelIndex(dx, dy, dz);
-          hit = inside(n) && flooded[linear(n)];
-        }
+        for (int dx = -1; dx <= 1 && !hit; ++dx) hit = flood.reached(v + VoxelIndex(dx, dy, dz));
       }
     }
     if (hit) ++reached;
