@@ -734,6 +734,24 @@ struct Explorer::Impl {
     return std::nullopt;
   }
 
+  /// Whether p_W lies within 90 degrees (horizontally) of where the current flight goes: the
+  /// direction from s to the flight's first point one Peacock step length ahead (its end when
+  /// less is left). True when that point is within 1 cm (no direction to compare with).
+  bool alongFlight(const FlatState& s, const Vec3& p_W) const {
+    const double end = trajectory.endTime();
+    Vec3 ahead_W = trajectory.sample(end).p_W;
+    for (double t = std::max(s.time, trajectory.startTime()); t < end; t += 0.1) {
+      const Vec3 q_W = trajectory.sample(t).p_W;
+      if ((q_W - s.p_W).norm() >= options.trajectory_length) {
+        ahead_W = q_W;
+        break;
+      }
+    }
+    const Eigen::Vector2d flight = (ahead_W - s.p_W).head<2>();
+    if (flight.norm() < 0.01) return true;
+    return flight.dot((p_W - s.p_W).head<2>()) >= 0.0;
+  }
+
   /// During a global / loop-closing / home flight: abort test, re-check, arrival.
   PlanResult planFlight(const FlatState& s) {
     const bool arrived = s.time >= trajectory.endTime() - 1e-9;
@@ -758,13 +776,29 @@ struct Explorer::Impl {
       // global flight, checked and within speed_factor v_max, goes on, and the abort is tried
       // again at the next check. Without any clear entry the local planner's fallbacks run as
       // before (escape, turn, new global plan).
+      //
+      // Extension for tunnel networks (ExplorerOptions::abort_back_min_cells, off by default):
+      // a step that leads back, away from where the flight is heading, aborts it only when it
+      // leads to at least that many new cells. New frontier seen in the turn before departure
+      // or while braking is often a sliver behind the flight, and the step towards it undid
+      // the flight: in the mine's 3 m drifts REAL flew the entrance drift back and forth
+      // instead of turning into the side drifts (docs/architecture.md, "Abort of a global
+      // flight").
       const PlacedPeacockBank placed = bank.placeFrom(s);
       const LocalPlanResult lp = scoreLocal(s, placed);
-      int too_fast = 0;
-      const double limit = placed.speedLimit();
-      if (auto r = flyBestEntry(s, placed, lp, Trigger::NewFrontier, limit, &too_fast)) return *r;
-      if (too_fast == 0) return planLocal(s, Trigger::NewFrontier);
-      if (log) log("abort skipped: " + std::to_string(too_fast) + " clear first steps exceed " + detail::toString(limit) + " m/s from this state");
+      const bool sliver_behind = options.abort_back_min_cells > 0 && lp.chosen &&
+                                 lp.frontier_cells(lp.chosen->pitch, lp.chosen->yaw) < options.abort_back_min_cells &&
+                                 !alongFlight(s, placed.endPoint_W(lp.chosen->pitch, lp.chosen->yaw));
+      if (sliver_behind) {
+        if (log) log("abort skipped: the best local step leads away from the global flight towards " +
+                     std::to_string(lp.frontier_cells(lp.chosen->pitch, lp.chosen->yaw)) + " new cells");
+      } else {
+        int too_fast = 0;
+        const double limit = placed.speedLimit();
+        if (auto r = flyBestEntry(s, placed, lp, Trigger::NewFrontier, limit, &too_fast)) return *r;
+        if (too_fast == 0) return planLocal(s, Trigger::NewFrontier);
+        if (log) log("abort skipped: " + std::to_string(too_fast) + " clear first steps exceed " + detail::toString(limit) + " m/s from this state");
+      }
     }
     if (!restClear(s.time)) {
       say("remaining path no longer clear");

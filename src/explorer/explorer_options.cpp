@@ -71,6 +71,8 @@ void ExplorerOptions::validate() const {
   detail::requirePositive(global_check_period, "ExplorerOptions.global_check_period");
   detail::require(abort_new_frontier >= 1, "ExplorerOptions.abort_new_frontier must be >= 1, got " +
                                                std::to_string(abort_new_frontier));
+  detail::require(abort_back_min_cells >= 0, "ExplorerOptions.abort_back_min_cells must be >= 0, got " +
+                                                 std::to_string(abort_back_min_cells));
   detail::require(min_cluster_size >= 1, "ExplorerOptions.min_cluster_size must be >= 1, got " +
                                              std::to_string(min_cluster_size));
   detail::require(max_cluster_visits >= 1, "ExplorerOptions.max_cluster_visits must be >= 1, got " +

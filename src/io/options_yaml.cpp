@@ -28,6 +28,7 @@ void visitFields(ExplorerOptions& o, CameraFields& cam, F&& f) {
   f("cruise_after_step", o.cruise_after_step);
   f("global_check_period", o.global_check_period);
   f("abort_new_frontier", o.abort_new_frontier);
+  f("abort_back_min_cells", o.abort_back_min_cells);
   f("min_cluster_size", o.min_cluster_size);
   f("max_cluster_visits", o.max_cluster_visits);
   f("escape.max_distance", o.escape.max_distance);

@@ -210,6 +210,9 @@ TEST_CASE("Bad input is rejected with a clear error and leaves the Explorer usab
   real::ExplorerOptions no_cruise = optionsFor(world.room);
   no_cruise.cruise_after_step = -0.1;
   REQUIRE_THROWS_WITH(real::Explorer(no_cruise), Catch::Contains("ExplorerOptions.cruise_after_step must be >= 0, got -0.1"));
+  real::ExplorerOptions bad_abort = optionsFor(world.room);
+  bad_abort.abort_back_min_cells = -1;
+  REQUIRE_THROWS_WITH(real::Explorer(bad_abort), Catch::Contains("ExplorerOptions.abort_back_min_cells must be >= 0, got -1"));
   real::ExplorerOptions no_bounds = optionsFor(world.room);
   no_bounds.bounds = real::Aabb{};
   REQUIRE_THROWS_WITH(real::Explorer(no_bounds), Catch::Contains("bounds"));

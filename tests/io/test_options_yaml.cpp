@@ -27,6 +27,7 @@ TEST_CASE("Options survive a YAML round trip field by field", "[io]") {
   o.global.flight.speed_factor = 1.25;
   o.global.flight.refinement.max_repair_iterations = 3;
   o.global.flight.turn_before_departure = false;
+  o.abort_back_min_cells = 7;
   o.camera = real::PinholeCamera::fromFov(1.2, 0.9, 200, 150, 6.0);
   const std::string text = real::dumpExplorerOptions(o);
   const real::ExplorerOptions back = real::parseExplorerOptions(text);
@@ -45,6 +46,7 @@ TEST_CASE("Options survive a YAML round trip field by field", "[io]") {
   CHECK(back.global.flight.speed_factor == 1.25);
   CHECK(back.global.flight.refinement.max_repair_iterations == 3);
   CHECK_FALSE(back.global.flight.turn_before_departure);
+  CHECK(back.abort_back_min_cells == 7);
   CHECK(back.camera.width == 200);
   CHECK(back.camera.horizontalFov() == Approx(1.2));
   // Dumping again gives the same document: nothing is lost or added on the way.

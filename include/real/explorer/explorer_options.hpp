@@ -74,6 +74,17 @@ struct ExplorerOptions {
   /// [cells] new frontier seen during a global flight that aborts it back to local
   /// exploration (III.F). Fewer new cells than this are noise at the edge of known space.
   int abort_new_frontier = 8;
+  /// [cells] extension for tunnel networks (not in the paper): a new-frontier abort whose best
+  /// local step leads away from the global flight (its end more than 90 degrees off the
+  /// flight's direction one Peacock step ahead) is made only when at least this many F_new
+  /// cells are nearest that step's end (n_f of eq. 5); otherwise the flight goes on. 0
+  /// (default) aborts into any step, as the paper does. 20 suits the mine's 3 m drifts, where
+  /// the aborts took REAL back along the entrance drift towards slivers of frontier seen in
+  /// the turn before departure: pittsburgh_mine at 2.5 m/s, seeds 1-4, 900 s: coverage
+  /// 22.2 % mean (17.3, 22.0, 25.1, 24.4) against 18.6 % (17.3, 16.4, 16.6, 24.2, and a
+  /// collision) at 0. The small maze pays for it: 849 +- 133 s mean T_exp at 20 against
+  /// 757 +- 109 s at 0 (1.5 m/s, seeds 1-24, 23/24 complete each), so it is not the default.
+  int abort_back_min_cells = 0;
   /// [cells] clusters smaller than this are not global targets.
   int min_cluster_size = 4;
   /// A cluster whose paired node was reached this many times (or whose path had no clear
