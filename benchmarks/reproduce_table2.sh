@@ -36,9 +36,13 @@ mkdir -p "$out"
 echo "real-explore: $exe; shared worlds: $shared; $runs seeds; $jobs jobs; out: $out"
 echo "commit: $(git -C "$root" rev-parse HEAD 2>/dev/null || echo unknown)" | tee "$out/commit.txt"
 
+# Simulated-time limits well above what the planners need, so that a run ends complete, stuck
+# (no progress for 300 s, the paper's rule) or in a collision rather than at the limit: at
+# 0.75 m/s REAL needs 1,100-1,300 s in small_maze (the bench's default 1200 s cut 2 of 3 runs
+# on 2026-12-19), and in the mine it had explored about a fifth in 900 s.
 "$exe" bench --scenario "$shared/worlds/small_maze/scenario.yaml" --vmax 0.75,1.5,2.5 \
-  --planners "$planners" --runs "$runs" --jobs "$jobs" --out "$out/small_maze"
+  --planners "$planners" --runs "$runs" --jobs "$jobs" --max-time 2400 --out "$out/small_maze"
 "$exe" bench --scenario "$shared/worlds/pittsburgh_mine/scenario.yaml" --vmax 2.5,3.5 \
-  --planners "$planners" --runs "$runs" --jobs "$jobs" --out "$out/pittsburgh_mine"
+  --planners "$planners" --runs "$runs" --jobs "$jobs" --max-time 3600 --out "$out/pittsburgh_mine"
 
 echo "tables: $out/small_maze/table.md and $out/pittsburgh_mine/table.md"
