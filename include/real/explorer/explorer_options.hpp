@@ -85,8 +85,13 @@ struct ExplorerOptions {
   /// collision) at 0. The small maze pays for it: 849 +- 133 s mean T_exp at 20 against
   /// 757 +- 109 s at 0 (1.5 m/s, seeds 1-24, 23/24 complete each), so it is not the default.
   int abort_back_min_cells = 0;
-  /// [cells] clusters smaller than this are not global targets.
-  int min_cluster_size = 4;
+  /// [cells] clusters smaller than this are not global targets, and do not keep exploration
+  /// from finishing. 12 (was 4 until 2026-12-19): the last percent of a run was spent flying
+  /// to slivers of a few cells under the ceiling or over the floor, re-created by loop
+  /// corrections; small_maze, 1.5 m/s, seeds 1-24: 24/24 complete at 692.7 +- 95.9 s with 12,
+  /// 23/24 at 727.6 +- 100.4 s with 8, 23/24 at 757.2 +- 109.2 s with 4; known at the end
+  /// 98.75, 98.92 and 98.94 % on average, coverage 86.4, 86.8 and 87.2 %.
+  int min_cluster_size = 12;
   /// A cluster whose paired node was reached this many times (or whose path had no clear
   /// trajectory) is given up (its frontier cannot be seen from the graph), until the graph has
   /// a node at least graph.node_spacing nearer to it than at the last visit: then it is a

@@ -48,7 +48,8 @@ struct GraphFlightOptions {
   /// until it has, through the known free space the flight was checked in. On by default
   /// because leaving at once measured slower: small_maze 1.5 m/s seeds 1-12, 843 s mean T_exp
   /// without the turn against 791 s with it (2026-12-18; a camera that faces the flight maps
-  /// more on the way).
+  /// more on the way). Stopping the turn 45 degrees short and flying the rest measured no
+  /// better either: 785.4 +- 112.7 s against 757.2 +- 109.2 s (seeds 1-24, 2026-12-19).
   bool turn_before_departure = true;
 
   /// Throws real::Error naming the field and value.
