@@ -3,10 +3,11 @@
 // flights into a side drift used to be aborted, in their turn before departure, into local
 // steps back along the entrance drift towards slivers of new frontier; REAL flew that drift
 // back and forth (docs/architecture.md, "Abort of a global flight"). With perfect odometry,
-// seed 1, 2.5 m/s it first gets 10 m away from it at t = 342 s with the paper's abort
-// (19.5 % coverage at 600 s); with ExplorerOptions::abort_back_min_cells = 20 (a step that
-// leads back must lead to 20 new cells) at t = 187 s (30.9 % at 600 s). One seed of a closed
-// loop: the bound of 250 s sits between the two.
+// seed 1, 2.5 m/s it first gets 10 m away from it at t = 268.9 s with the paper's abort
+// (18.6 % coverage at 600 s; 342 s and 19.5 % with the 4-cell clusters before faf457b); with
+// ExplorerOptions::abort_back_min_cells = 20 (a step that leads back must lead to 20 new
+// cells) at t = 187.1 s (30.9 % at 600 s, either cluster size). One seed of a closed loop:
+// the bound of 250 s sits between the two.
 #include <catch2/catch.hpp>
 
 #include <cmath>

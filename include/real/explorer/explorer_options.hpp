@@ -84,6 +84,7 @@ struct ExplorerOptions {
   /// 22.2 % mean (17.3, 22.0, 25.1, 24.4) against 18.6 % (17.3, 16.4, 16.6, 24.2, and a
   /// collision) at 0. The small maze pays for it: 849 +- 133 s mean T_exp at 20 against
   /// 757 +- 109 s at 0 (1.5 m/s, seeds 1-24, 23/24 complete each), so it is not the default.
+  /// (All measured with min_cluster_size 4, before it became 12.)
   int abort_back_min_cells = 0;
   /// [cells] clusters smaller than this are not global targets, and do not keep exploration
   /// from finishing. 12 (was 4 until 2026-12-19): the last percent of a run was spent flying
