@@ -165,11 +165,14 @@ Coverage GroundTruth::coverage(const MapView& map) const {
     const Occupancy o = map.occupancy(v);
     c.known += o != Occupancy::Unknown;
     c.correct += o == Occupancy::Free;
+    c.free_as_occupied += o == Occupancy::Occupied;
   }
   for (std::size_t i = 0; i < occupied_.size(); ++i) {
     const Occupancy o = map.occupancy(occupied_[i]);
     c.known += o != Occupancy::Unknown;
-    c.correct += occupied_truth_[i] == VoxelTruth::Boundary ? o != Occupancy::Unknown : o == Occupancy::Occupied;
+    const bool boundary = occupied_truth_[i] == VoxelTruth::Boundary;
+    c.correct += boundary ? o != Occupancy::Unknown : o == Occupancy::Occupied;
+    c.occupied_as_free += !boundary && o == Occupancy::Free;
   }
   if (c.total > 0) {
     c.coverage = static_cast<double>(c.correct) / static_cast<double>(c.total);

@@ -174,6 +174,36 @@ TEST_CASE("Coverage counts correctly classified explorable voxels", "[sim][groun
     CHECK(c.known_fraction == 1.0);
     CHECK(c.correct == gt.explorableFree().size() + boundary);
   }
+  SECTION("wrong labels are counted by kind and every voxel is counted once") {
+    // Walls off the voxel grid (0.1 m into a voxel) so that the room has Occupied voxels, not
+    // only Boundary ones. Free voxels: the first 7 called occupied, the next 5 left unknown,
+    // the rest free. Occupied voxels: the first 3 called free, the rest occupied; Boundary
+    // voxels called free, which is right for them.
+    const Aabb off{Vec3(0.1, 0.1, 0.1), Vec3(4.1, 3.1, 2.1)};
+    const GroundTruth gt(room(off, 0.5), V, Vec3(2, 1.5, 1), quarterMetre());
+    const auto& free = gt.explorableFree();
+    REQUIRE(free.size() > 12);
+    for (std::size_t i = 0; i < free.size(); ++i) {
+      if (i < 7) map.set(free[i], Occupancy::Occupied);
+      if (i >= 12) map.set(free[i], Occupancy::Free);
+    }
+    std::size_t occupied_seen = 0, boundary = 0;
+    for (const VoxelIndex& v : gt.explorableOccupied()) {
+      if (gt.truth(v) == VoxelTruth::Boundary) {
+        ++boundary;
+        map.set(v, Occupancy::Free);
+      } else {
+        map.set(v, occupied_seen++ < 3 ? Occupancy::Free : Occupancy::Occupied);
+      }
+    }
+    REQUIRE(occupied_seen > 3);
+    const auto c = gt.coverage(map);
+    CHECK(c.free_as_occupied == 7u);
+    CHECK(c.occupied_as_free == 3u);
+    CHECK(c.known == c.total - 5u);
+    CHECK(c.correct == (free.size() - 12u) + (occupied_seen - 3u) + boundary);
+    CHECK(c.correct + (c.total - c.known) + c.free_as_occupied + c.occupied_as_free == c.total);
+  }
   REQUIRE_THROWS_WITH(gt.coverage(GridMap(V, 0.3)),
                       "GroundTruth::coverage: map resolution 0.3 differs from the ground truth's 0.25");
 }

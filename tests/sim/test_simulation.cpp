@@ -124,6 +124,12 @@ TEST_CASE("The run's metrics agree with its own records and nothing collides", "
   // the run knows some of the world by its end.
   for (const TimelineSample& s : r.timeline) CHECK(s.known >= s.coverage);
   CHECK(r.timeline.back().known > 0.0);
+  // The end map's error classes are those of the last sample and account for every voxel
+  // (GroundTruth's own test counts them voxel by voxel).
+  CHECK(r.known_fraction == r.timeline.back().known);
+  CHECK(r.coverage + (1.0 - r.known_fraction) + r.free_as_occupied + r.occupied_as_free == Approx(1.0).epsilon(1e-12));
+  CHECK(r.free_as_occupied >= 0.0);
+  CHECK(r.occupied_as_free >= 0.0);
 
   // Every planning call was timed, local or global.
   REQUIRE(!r.local_planning_ms.empty());

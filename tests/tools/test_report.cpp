@@ -43,9 +43,11 @@ sim::RunRecord recordWithoutOptionals() {
 }  // namespace
 
 TEST_CASE("metrics.json has exactly the keys of issue 9 and null where not applicable", "[tool][report]") {
-  // The list as issue 9 states it, typed independently of metricsKeys().
+  // The list as issue 9 states it (plus the map's error classes), typed independently of
+  // metricsKeys().
   const std::set<std::string> expected{"status", "planner", "world", "seed", "v_max", "exploration_time_s",
-                                       "t90_s", "t95_s", "t99_s", "coverage", "explorable_volume_m3",
+                                       "t90_s", "t95_s", "t99_s", "coverage", "known_fraction",
+                                       "free_as_occupied", "occupied_as_free", "explorable_volume_m3",
                                        "explored_volume_m3", "path_length_m", "mean_speed_mps", "collisions",
                                        "pose_rmse_m", "loop_closures", "planning_ms", "sim_time_s", "wall_time_s"};
   const auto dir = test::freshDir("report_keys");
@@ -73,6 +75,9 @@ TEST_CASE("metrics.json values come from the record and read back", "[tool][repo
   r.exploration_time_s = 160.5;
   r.t90_s = 120.0;
   r.pose_rmse_m = 0.42;
+  r.known_fraction = 0.75;
+  r.free_as_occupied = 0.125;
+  r.occupied_as_free = 0.0625;
   r.local_planning_ms = {4.0, 1.0, 3.0, 2.0};  // sorted 1 2 3 4: p50 = 2.5, p99 = 3 + 0.97 = 3.97
   r.global_planning_ms = {10.0};
   const RunMetrics m = metricsOf(r);
@@ -88,6 +93,9 @@ TEST_CASE("metrics.json values come from the record and read back", "[tool][repo
   CHECK(back.pose_rmse_m == 0.42);
   CHECK(back.planning_ms.local_p99 == m.planning_ms.local_p99);
   CHECK(back.seed == 3);
+  CHECK(back.known_fraction == 0.75);
+  CHECK(back.free_as_occupied == 0.125);
+  CHECK(back.occupied_as_free == 0.0625);
 
   nlohmann::json j = nlohmann::json::parse(toJson(m).dump());
   j.erase("t95_s");

@@ -129,7 +129,7 @@ void writeResultsCsv(const fs::path& file, const std::vector<BenchRow>& rows) {
                                std::to_string(m.seed), exactCell(m.v_max)};
     if (r.has_metrics) {
       for (const auto& v : {m.exploration_time_s, m.t90_s, m.t95_s, m.t99_s}) f.push_back(cell(v));
-      for (double v : {m.coverage, m.explorable_volume_m3, m.explored_volume_m3, m.path_length_m, m.mean_speed_mps}) {
+      for (double v : {m.coverage, m.known_fraction, m.free_as_occupied, m.occupied_as_free, m.explorable_volume_m3, m.explored_volume_m3, m.path_length_m, m.mean_speed_mps}) {
         f.push_back(exactCell(v));
       }
       f.push_back(std::to_string(m.collisions));

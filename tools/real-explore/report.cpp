@@ -127,6 +127,9 @@ nlohmann::ordered_json toJson(const RunMetrics& m) {
   j["t95_s"] = orNull(m.t95_s);
   j["t99_s"] = orNull(m.t99_s);
   j["coverage"] = m.coverage;
+  j["known_fraction"] = m.known_fraction;
+  j["free_as_occupied"] = m.free_as_occupied;
+  j["occupied_as_free"] = m.occupied_as_free;
   j["explorable_volume_m3"] = m.explorable_volume_m3;
   j["explored_volume_m3"] = m.explored_volume_m3;
   j["path_length_m"] = m.path_length_m;
@@ -165,6 +168,9 @@ RunMetrics metricsFromJson(const json& j) {
   m.t95_s = optionalNumber(j, "t95_s");
   m.t99_s = optionalNumber(j, "t99_s");
   m.coverage = requiredNumber(j, "coverage");
+  m.known_fraction = requiredNumber(j, "known_fraction");
+  m.free_as_occupied = requiredNumber(j, "free_as_occupied");
+  m.occupied_as_free = requiredNumber(j, "occupied_as_free");
   m.explorable_volume_m3 = requiredNumber(j, "explorable_volume_m3");
   m.explored_volume_m3 = requiredNumber(j, "explored_volume_m3");
   m.path_length_m = requiredNumber(j, "path_length_m");

@@ -39,6 +39,12 @@ struct Coverage {
   std::size_t total = 0;    ///< explorable voxels
   std::size_t known = 0;    ///< of which the map says Free or Occupied
   std::size_t correct = 0;  ///< of which the map's label is right (Boundary: either known label)
+  /// The wrong labels, by kind (correct + unknown + both of these == total). With pose drift
+  /// they tell a map that was never seen (unknown) from one that was seen from the wrong place:
+  /// a surface mapped a voxel off leaves a free voxel called occupied and an occupied one
+  /// called free.
+  std::size_t free_as_occupied = 0;  ///< explorable free voxels the map calls Occupied
+  std::size_t occupied_as_free = 0;  ///< explorable Occupied voxels (not Boundary) the map calls Free
   double coverage = 0.0;        ///< correct / total (0 when total == 0): the issue's coverage(t)
   double known_fraction = 0.0;  ///< known / total
   double explored_volume_m3 = 0.0;  ///< [m^3] correct * resolution^3

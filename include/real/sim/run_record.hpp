@@ -51,6 +51,12 @@ struct RunSummary {
   std::optional<double> exploration_time_s;  ///< set when the planner reported finished
   std::optional<double> t90_s, t95_s, t99_s;  ///< first time coverage reached 90/95/99 %
   double coverage = 0.0;
+  /// [0, 1] the end map against the ground truth (GroundTruth::coverage): the fraction of the
+  /// explorable volume labelled at all, and the wrongly labelled fractions by kind, so that
+  /// coverage + (1 - known_fraction) + free_as_occupied + occupied_as_free == 1.
+  double known_fraction = 0.0;
+  double free_as_occupied = 0.0;
+  double occupied_as_free = 0.0;
   double explorable_volume_m3 = 0.0;
   double explored_volume_m3 = 0.0;
   double path_length_m = 0.0;
