@@ -55,17 +55,29 @@ void MetricsRecorder::requireTime(double t, double& last, const char* what) cons
   last = t;
 }
 
-void MetricsRecorder::recordCoverage(double t, double coverage, double explored_volume_m3) {
+void MetricsRecorder::recordCoverage(double t, double coverage, double explored_volume_m3,
+                                     std::optional<double> known_fraction) {
   real::detail::require(coverage >= 0.0 && coverage <= 1.0,
                   "MetricsRecorder::recordCoverage coverage must lie in [0, 1], got " + real::detail::toString(coverage));
+  if (known_fraction) {
+    // A voxel labelled right is labelled: known below coverage is a caller's bug.
+    real::detail::require(*known_fraction >= coverage && *known_fraction <= 1.0,
+                          "MetricsRecorder::recordCoverage known_fraction must lie in [coverage, 1] = [" +
+                              real::detail::toString(coverage) + ", 1], got " + real::detail::toString(*known_fraction));
+  }
   real::detail::requireNonNegative(explored_volume_m3, "MetricsRecorder::recordCoverage explored_volume_m3");
   requireTime(t, last_coverage_time_, "recordCoverage");
   coverage_ = coverage;
   explored_volume_m3_ = explored_volume_m3;
-  if (coverage > 0.0 && coverage >= progress_coverage_ + options_.min_progress) {
-    progress_coverage_ = coverage;
-    progress_time_ = t;
-  }
+  // Each measure is compared with its own value at its last progress, so that a coverage
+  // oscillating under drift does not count, and neither does a known fraction creeping up by
+  // less than min_progress at a time.
+  const bool covered_more = coverage > 0.0 && coverage >= progress_coverage_ + options_.min_progress;
+  const bool knows_more = known_fraction && *known_fraction > 0.0 &&
+                          *known_fraction >= progress_known_ + options_.min_progress;
+  if (covered_more) progress_coverage_ = coverage;
+  if (knows_more) progress_known_ = *known_fraction;
+  if (covered_more || knows_more) progress_time_ = t;
   if (!t90_ && coverage >= 0.90) t90_ = t;
   if (!t95_ && coverage >= 0.95) t95_ = t;
   if (!t99_ && coverage >= 0.99) t99_ = t;

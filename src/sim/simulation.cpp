@@ -208,7 +208,7 @@ RunRecord simulate(const SimulationTask& task, Agent& agent, const SimulationOpt
     const Pose4& est = estimator.estimate();
     const double ape = (est.p_W - true_pose.p_W).norm();
     rec.timeline.push_back(TimelineSample{t, c.coverage, ape, c.known_fraction});
-    metrics.recordCoverage(t, c.coverage, c.explored_volume_m3);
+    metrics.recordCoverage(t, c.coverage, c.explored_volume_m3, c.known_fraction);
     if (progress) progress(Progress{t, c.coverage, mode, setpoint.v_W.norm()});
   };
 

@@ -116,6 +116,32 @@ TEST_CASE("Stuck means no coverage progress for 300 s of simulated time", "[sim]
   CHECK(record.outcome == RunRecord::Outcome::Timeout);
 }
 
+TEST_CASE("A map still learning V is progress while its coverage stalls under drift", "[sim][metrics]") {
+  // The small_maze 0.75 m/s case: coverage peaks at 0.876 and then drifts between 0.86 and 0.88
+  // while the known fraction still climbs from 0.971 to 0.985.
+  MetricsRecorder rec(10.0);
+  rec.recordCoverage(600.0, 0.876, 8.76, 0.971);
+  for (int k = 1; k <= 30; ++k) {
+    const double known = 0.971 + 0.0005 * k;  // below min_progress per sample, above it every 2
+    rec.recordCoverage(600.0 + 10 * k, 0.876 - 0.01 * (k % 2), 8.6, known);
+  }
+  // The last known-fraction progress was at k = 30 (0.986 >= 0.985 + 0.001): t = 900 s.
+  CHECK_FALSE(rec.stuck(1199.9));
+  CHECK(rec.stuck(1200.0));
+  // Without the known fraction the same coverage record is stuck 300 s after t = 600 s.
+  MetricsRecorder coverage_only(10.0);
+  coverage_only.recordCoverage(600.0, 0.876, 8.76);
+  for (int k = 1; k <= 30; ++k) coverage_only.recordCoverage(600.0 + 10 * k, 0.876 - 0.01 * (k % 2), 8.6);
+  CHECK(coverage_only.stuck(900.0));
+  // A known fraction that stops rising does not keep the run alive, and neither does a
+  // coverage that falls and comes back to where it was (each is compared with its own best).
+  MetricsRecorder stalled(10.0);
+  stalled.recordCoverage(100.0, 0.5, 5.0, 0.6);
+  stalled.recordCoverage(200.0, 0.45, 4.5, 0.6);
+  stalled.recordCoverage(300.0, 0.5, 5.0, 0.6);
+  CHECK(stalled.stuck(400.0));
+}
+
 TEST_CASE("MetricsRecorder rejects bad records", "[sim][metrics]") {
   MetricsOptions bad;
   bad.stuck_time = 0.0;
@@ -126,6 +152,14 @@ TEST_CASE("MetricsRecorder rejects bad records", "[sim][metrics]") {
                       "MetricsRecorder::recordCoverage t = 4 lies before the previous record at 5");
   REQUIRE_THROWS_WITH(rec.recordCoverage(6.0, 1.5, 0.2),
                       "MetricsRecorder::recordCoverage coverage must lie in [0, 1], got 1.5");
+  MetricsRecorder known(1.0);
+  known.recordCoverage(5.0, 0.1, 0.1, 0.2);
+  REQUIRE_THROWS_WITH(known.recordCoverage(7.0, 0.2, 0.2, 0.1),
+                      "MetricsRecorder::recordCoverage known_fraction must lie in [coverage, 1] = [0.2, 1], got 0.1");
+  REQUIRE_THROWS_WITH(known.recordCoverage(7.0, 0.2, 0.2, NAN),
+                      Catch::StartsWith("MetricsRecorder::recordCoverage known_fraction must lie in"));
+  known.recordCoverage(6.0, 0.2, 0.2, 0.3);  // the rejected records stored nothing, not even t = 7
+  CHECK(known.summary(6.0).coverage == 0.2);
   REQUIRE_THROWS_WITH(rec.recordPose(6.0, Vec3(NAN, 0, 0), Vec3::Zero()),
                       Catch::StartsWith("MetricsRecorder::recordPose p_true_W must be finite"));
   REQUIRE_THROWS_WITH(rec.summary(4.0), "MetricsRecorder::summary end_time = 4 lies before the last record at 5");

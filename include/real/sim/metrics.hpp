@@ -12,9 +12,13 @@ namespace real::sim {
 
 /// Options of the run metrics (issue 8, item 7).
 struct MetricsOptions {
-  double stuck_time = 300.0;   ///< [s] no coverage progress for this long is "stuck" (IV.B: 5 min)
-  /// [fraction of the explorable volume] a coverage increase smaller than this since the last
-  /// progress is not progress (a voxel flickering at a wall must not keep a run alive).
+  /// [s] no progress for this long is "stuck" (IV.B: 5 min). Progress is a rise of the coverage
+  /// or of the known fraction (recordCoverage): under pose drift the coverage (voxels labelled
+  /// right) can stall or fall while the map still learns new parts of V, which is exploration
+  /// going on, not a stuck vehicle.
+  double stuck_time = 300.0;
+  /// [fraction of the explorable volume] a rise smaller than this since the last progress is not
+  /// progress (a voxel flickering at a wall must not keep a run alive).
   double min_progress = 1e-3;
 
   /// Throws real::Error naming the first bad field.
@@ -47,7 +51,7 @@ struct Metrics {
   double path_length_m = 0.0;
   double mean_speed_mps = 0.0;                ///< path length / (end time - start time)
   int collisions = 0;
-  bool stuck = false;                         ///< no coverage progress for stuck_time at the end
+  bool stuck = false;                         ///< no progress (stuck()) for stuck_time at the end
   std::optional<double> pose_rmse_m;          ///< APE RMSE of estimated vs true positions
   int loop_closures = 0;
   std::map<std::string, LatencyStats> planning_latency;  ///< per planning mode
@@ -63,8 +67,10 @@ class MetricsRecorder {
   explicit MetricsRecorder(double explorable_volume_m3, double start_time = 0.0,
                            const MetricsOptions& options = {});
 
-  /// Coverage (GroundTruth::coverage) at time t.
-  void recordCoverage(double t, double coverage, double explored_volume_m3);
+  /// Coverage (GroundTruth::coverage) at time t; `known_fraction` (Coverage::known_fraction,
+  /// in [coverage, 1]) is optional: without it only the coverage counts as progress.
+  void recordCoverage(double t, double coverage, double explored_volume_m3,
+                      std::optional<double> known_fraction = std::nullopt);
   /// True and estimated position at time t (one APE sample).
   void recordPose(double t, const Vec3& p_true_W, const Vec3& p_est_W);
   /// The vehicle's cumulative path length [m] at time t (Vehicle::pathLength()).
@@ -76,7 +82,8 @@ class MetricsRecorder {
   /// The planner reported exploration finished at time t (the first report counts).
   void recordFinished(double t);
 
-  /// The stuck rule at time t: no coverage progress (>= min_progress) for stuck_time.
+  /// The stuck rule at time t: neither the coverage nor the known fraction rose by min_progress
+  /// (each against its own value at its last progress) for stuck_time.
   bool stuck(double t) const;
   /// The metrics of the run ended at `end_time` (>= every recorded time).
   Metrics summary(double end_time) const;
@@ -93,7 +100,7 @@ class MetricsRecorder {
   double start_time_;
   double last_coverage_time_, last_pose_time_, last_path_time_, last_event_time_;
   double coverage_ = 0.0, explored_volume_m3_ = 0.0;
-  double progress_coverage_ = 0.0, progress_time_;
+  double progress_coverage_ = 0.0, progress_known_ = 0.0, progress_time_;
   std::optional<double> finished_, t90_, t95_, t99_;
   double squared_error_sum_ = 0.0;
   std::size_t pose_samples_ = 0;
