@@ -59,7 +59,7 @@ int checkTableAgainstResults(const std::filesystem::path& dir, const std::vector
   std::map<std::string, std::size_t> col;
   for (std::size_t i = 0; i < header.size(); ++i) col[header[i]] = i;
   struct Group {
-    std::vector<double> t, rmse;
+    std::vector<double> t, rmse, known;
     int failed = 0, total = 0;
   };
   std::map<std::pair<std::string, std::string>, Group> groups;
@@ -74,6 +74,7 @@ int checkTableAgainstResults(const std::filesystem::path& dir, const std::vector
     }
     g.t.push_back(std::stod(f[col["exploration_time_s"]]));
     if (!f[col["pose_rmse_m"]].empty()) g.rmse.push_back(std::stod(f[col["pose_rmse_m"]]));
+    g.known.push_back(100.0 * std::stod(f[col["known_fraction"]]));
   }
 
   std::ifstream md(dir / "table.md");
@@ -114,6 +115,11 @@ int checkTableAgainstResults(const std::filesystem::path& dir, const std::vector
       CHECK(row[2] == planners[k]);
       CHECK(row[3] == std::to_string(g.t.size()) + "/" + std::to_string(g.total));
       if (!g.t.empty()) CHECK(std::abs(meanStdOf(row[4]).first - reference(g.t).first) <= 0.0501);
+      if (!g.known.empty()) {
+        REQUIRE(row.size() == 10);
+        CHECK(row[7] != "–");
+        CHECK(std::abs(meanStdOf(row[7]).first - reference(g.known).first) <= 0.0501);  // known [%], one decimal
+      }
       ++checked;
     }
   }
@@ -132,6 +138,7 @@ BenchRow row(const std::string& planner, double v, std::uint64_t seed, const std
   r.metrics.exploration_time_s = t;
   r.metrics.pose_rmse_m = rmse;
   r.metrics.coverage = 0.9;
+  r.metrics.known_fraction = 0.9 + 0.01 * static_cast<double>(seed % 5);  // differs between runs
   r.exit_status = status == "complete" ? 0 : status == "error" ? 2 : 4;
   r.run_dir = "runs/" + planner + "-v" + formatNumber(v) + "-s" + std::to_string(seed);
   return r;

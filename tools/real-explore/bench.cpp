@@ -209,12 +209,13 @@ std::string tableMarkdown(const std::vector<BenchRow>& rows, const std::vector<s
   }
 
   md << "\n## Completed runs only\n\n"
-     << "| map | v_max | planner | completed | T_exp [s] | δ_pose [m] | coverage [%] | mean speed [m/s] | failures |\n"
-     << "|---|---|---|---|---|---|---|---|---|\n";
+     << "| map | v_max | planner | completed | T_exp [s] | δ_pose [m] | coverage [%] | known [%] | mean speed [m/s] | "
+        "failures |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|\n";
   for (double v : v_max_list) {
     for (const auto& p : planners) {
       const auto sel = select(rows, p, v);
-      std::vector<double> t, rmse, cov, speed;
+      std::vector<double> t, rmse, cov, known, speed;
       std::map<std::string, int> failures;
       for (const BenchRow* r : sel) {
         if (!r->succeeded()) {
@@ -224,6 +225,7 @@ std::string tableMarkdown(const std::vector<BenchRow>& rows, const std::vector<s
         t.push_back(*r->metrics.exploration_time_s);
         if (r->metrics.pose_rmse_m) rmse.push_back(*r->metrics.pose_rmse_m);
         cov.push_back(100.0 * r->metrics.coverage);
+        known.push_back(100.0 * r->metrics.known_fraction);
         speed.push_back(r->metrics.mean_speed_mps);
       }
       std::string why;
@@ -231,7 +233,7 @@ std::string tableMarkdown(const std::vector<BenchRow>& rows, const std::vector<s
       md << "| " << world << " | " << formatNumber(v) << " m/s | " << p << " | " << t.size() << "/" << sel.size()
          << " | " << (t.empty() ? "–" : meanStdCell(t, "%.1f")) << " | "
          << (rmse.empty() ? "–" : meanStdCell(rmse, "%.2f")) << " | " << (cov.empty() ? "–" : meanStdCell(cov, "%.1f"))
-         << " | " << (speed.empty() ? "–" : meanStdCell(speed, "%.2f")) << " | " << (why.empty() ? "none" : why)
+         << " | " << (known.empty() ? "–" : meanStdCell(known, "%.1f")) << " | " << (speed.empty() ? "–" : meanStdCell(speed, "%.2f")) << " | " << (why.empty() ? "none" : why)
          << " |\n";
     }
   }
