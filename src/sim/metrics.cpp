@@ -69,6 +69,8 @@ void MetricsRecorder::recordCoverage(double t, double coverage, double explored_
   requireTime(t, last_coverage_time_, "recordCoverage");
   coverage_ = coverage;
   explored_volume_m3_ = explored_volume_m3;
+  known_fraction_ = known_fraction.value_or(0.0);
+  free_as_occupied_ = occupied_as_free_ = 0.0;
   // Each measure is compared with its own value at its last progress, so that a coverage
   // oscillating under drift does not count, and neither does a known fraction creeping up by
   // less than min_progress at a time.
@@ -81,6 +83,14 @@ void MetricsRecorder::recordCoverage(double t, double coverage, double explored_
   if (!t90_ && coverage >= 0.90) t90_ = t;
   if (!t95_ && coverage >= 0.95) t95_ = t;
   if (!t99_ && coverage >= 0.99) t99_ = t;
+}
+
+void MetricsRecorder::recordCoverage(double t, const Coverage& c) {
+  recordCoverage(t, c.coverage, c.explored_volume_m3, c.known_fraction);
+  if (c.total == 0) return;
+  const double total = static_cast<double>(c.total);
+  free_as_occupied_ = static_cast<double>(c.free_as_occupied) / total;
+  occupied_as_free_ = static_cast<double>(c.occupied_as_free) / total;
 }
 
 void MetricsRecorder::recordPose(double t, const Vec3& p_true_W, const Vec3& p_est_W) {
@@ -133,6 +143,9 @@ Metrics MetricsRecorder::summary(double end_time) const {
   m.t95_s = since(t95_);
   m.t99_s = since(t99_);
   m.coverage = coverage_;
+  m.known_fraction = known_fraction_;
+  m.free_as_occupied = free_as_occupied_;
+  m.occupied_as_free = occupied_as_free_;
   m.explorable_volume_m3 = explorable_volume_m3_;
   m.explored_volume_m3 = explored_volume_m3_;
   m.path_length_m = path_length_;
@@ -153,6 +166,9 @@ void MetricsRecorder::fill(RunRecord& record, double end_time) const {
   record.t95_s = m.t95_s;
   record.t99_s = m.t99_s;
   record.coverage = m.coverage;
+  record.known_fraction = m.known_fraction;
+  record.free_as_occupied = m.free_as_occupied;
+  record.occupied_as_free = m.occupied_as_free;
   record.explorable_volume_m3 = m.explorable_volume_m3;
   record.explored_volume_m3 = m.explored_volume_m3;
   record.path_length_m = m.path_length_m;

@@ -201,14 +201,12 @@ RunRecord simulate(const SimulationTask& task, Agent& agent, const SimulationOpt
   std::string mode = "startup";
   double path_length = 0.0;
 
-  Coverage last_coverage;
   const auto sampleTimeline = [&] {
     const Coverage c = truth.coverage(agent.map());
-    last_coverage = c;
     const Pose4& est = estimator.estimate();
     const double ape = (est.p_W - true_pose.p_W).norm();
     rec.timeline.push_back(TimelineSample{t, c.coverage, ape, c.known_fraction});
-    metrics.recordCoverage(t, c.coverage, c.explored_volume_m3, c.known_fraction);
+    metrics.recordCoverage(t, c);
     if (progress) progress(Progress{t, c.coverage, mode, setpoint.v_W.norm()});
   };
 
@@ -355,12 +353,6 @@ RunRecord simulate(const SimulationTask& task, Agent& agent, const SimulationOpt
   sampleTimeline();
 
   metrics.fill(rec, t);
-  rec.known_fraction = last_coverage.known_fraction;
-  if (last_coverage.total > 0) {
-    const double total = static_cast<double>(last_coverage.total);
-    rec.free_as_occupied = static_cast<double>(last_coverage.free_as_occupied) / total;
-    rec.occupied_as_free = static_cast<double>(last_coverage.occupied_as_free) / total;
-  }
   agent.graph(rec.graph_nodes, rec.graph_edges);
   rec.wall_time_s = seconds(wall0, std::chrono::steady_clock::now());
   return rec;

@@ -7,6 +7,8 @@
 #include "real/sim/metrics.hpp"
 
 using real::Vec3;
+using real::sim::Coverage;
+using real::sim::Metrics;
 using real::sim::MetricsOptions;
 using real::sim::MetricsRecorder;
 using real::sim::RunRecord;
@@ -140,6 +142,32 @@ TEST_CASE("A map still learning V is progress while its coverage stalls under dr
   stalled.recordCoverage(200.0, 0.45, 4.5, 0.6);
   stalled.recordCoverage(300.0, 0.5, 5.0, 0.6);
   CHECK(stalled.stuck(400.0));
+}
+
+TEST_CASE("A coverage record carries the map's wrong labels into the run record", "[sim][metrics]") {
+  MetricsRecorder rec(10.0);
+  Coverage c;
+  c.total = 200;
+  c.known = 180;
+  c.correct = 150;
+  c.free_as_occupied = 10;
+  c.occupied_as_free = 20;
+  c.coverage = 0.75;
+  c.known_fraction = 0.9;
+  c.explored_volume_m3 = 7.5;
+  rec.recordCoverage(10.0, c);
+  RunRecord record;
+  rec.fill(record, 10.0);
+  CHECK(record.coverage == 0.75);
+  CHECK(record.known_fraction == 0.9);
+  CHECK(record.free_as_occupied == 0.05);   // 10 / 200
+  CHECK(record.occupied_as_free == 0.1);    // 20 / 200
+  // The last record counts: one without the breakdown leaves none.
+  rec.recordCoverage(20.0, 0.8, 8.0);
+  const Metrics m = rec.summary(20.0);
+  CHECK(m.known_fraction == 0.0);
+  CHECK(m.free_as_occupied == 0.0);
+  CHECK(m.occupied_as_free == 0.0);
 }
 
 TEST_CASE("MetricsRecorder rejects bad records", "[sim][metrics]") {

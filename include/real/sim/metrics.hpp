@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "real/core/types.hpp"
+#include "real/sim/ground_truth.hpp"
 #include "real/sim/run_record.hpp"
 
 namespace real::sim {
@@ -46,6 +47,11 @@ struct Metrics {
   std::optional<double> exploration_time_s;   ///< when the planner reported finished
   std::optional<double> t90_s, t95_s, t99_s;  ///< first recorded time coverage reached 90/95/99 %
   double coverage = 0.0;                      ///< last recorded coverage [0, 1]
+  /// Last recorded by recordCoverage(t, Coverage): the fraction of the explorable volume
+  /// labelled at all, and the wrongly labelled fractions by kind (0 when recorded without).
+  double known_fraction = 0.0;
+  double free_as_occupied = 0.0;
+  double occupied_as_free = 0.0;
   double explorable_volume_m3 = 0.0;
   double explored_volume_m3 = 0.0;            ///< last recorded
   double path_length_m = 0.0;
@@ -71,6 +77,8 @@ class MetricsRecorder {
   /// in [coverage, 1]) is optional: without it only the coverage counts as progress.
   void recordCoverage(double t, double coverage, double explored_volume_m3,
                       std::optional<double> known_fraction = std::nullopt);
+  /// The same from one GroundTruth::coverage result, with its known fraction and wrong labels.
+  void recordCoverage(double t, const Coverage& c);
   /// True and estimated position at time t (one APE sample).
   void recordPose(double t, const Vec3& p_true_W, const Vec3& p_est_W);
   /// The vehicle's cumulative path length [m] at time t (Vehicle::pathLength()).
@@ -100,6 +108,7 @@ class MetricsRecorder {
   double start_time_;
   double last_coverage_time_, last_pose_time_, last_path_time_, last_event_time_;
   double coverage_ = 0.0, explored_volume_m3_ = 0.0;
+  double known_fraction_ = 0.0, free_as_occupied_ = 0.0, occupied_as_free_ = 0.0;
   double progress_coverage_ = 0.0, progress_known_ = 0.0, progress_time_;
   std::optional<double> finished_, t90_, t95_, t99_;
   double squared_error_sum_ = 0.0;
