@@ -103,7 +103,7 @@ PlanResult Explorer::Impl::planHome(const FlatState& s) {
 /// Active loop-closing at a new node (III.G, eq. 7-9).
 std::optional<PlanResult> Explorer::Impl::tryLoopClosing(const FlatState& s, std::size_t node) {
   const auto t0 = std::chrono::steady_clock::now();
-  const LoopClosingResult lc = loop.select(graph, node);
+  const LoopClosingResult lc = loop.evaluate(graph, node);
   diag.loop_ms = detail::msSince(t0);
   if (lc.status != LoopClosingStatus::Found || lc.path.status != PathStatus::Found) return std::nullopt;
   GraphPath path = lc.path;  // from n_K, which was just added at (about) the vehicle
@@ -111,6 +111,7 @@ std::optional<PlanResult> Explorer::Impl::tryLoopClosing(const FlatState& s, std
   const std::vector<Vec3>& waypoints = path.waypoints_W;
   // On arrival the yaw is brought to psi of n_LC* (eq. 9).
   if (auto t = flyPath(s, path, lc.target_yaw, "loop-closing to node " + std::to_string(lc.target_node))) {
+    loop.commit(lc);  // only a closure that is flown makes the repeat guard wait
     handOut(*t, ExplorerMode::LoopClosing, s.time + options.global_check_period);
     goal_W = graph.node(lc.target_node).p_W;
     ++diag.loop_closures_started;

@@ -35,8 +35,10 @@ EscapeResult planEscape(const MapView& map, const FlatState& state, double radiu
   options.validate();
   state.validate("planEscape state");
   detail::requirePositive(radius, "planEscape radius");
-  detail::require(state.v_W.norm() < 1e-3 && state.a_W.norm() < 1e-3,
-                  "planEscape state must be at rest, got speed " + detail::toString(state.v_W.norm()));
+  detail::require(isAtRest(state), "planEscape state must be at rest (isAtRest), got speed " +
+                                      detail::toString(state.v_W.norm()) + " m/s, acceleration " +
+                                      detail::toString(state.a_W.norm()) + " m/s^2, jerk " +
+                                      detail::toString(state.j_W.norm()) + " m/s^3");
   EscapeResult out;
   const Vec3& p = state.p_W;
   if (map.isSphereFree(p, radius)) {

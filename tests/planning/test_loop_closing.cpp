@@ -207,3 +207,25 @@ TEST_CASE("Loop closing reports unreachable candidates and rejects bad options",
   REQUIRE_THROWS_WITH(real::LoopClosingSelector().evaluate(g, 99),
                       Catch::Contains("PoseGraph.node index must be < 32"));
 }
+
+TEST_CASE("Only a committed closure starts the repeat guard", "[planning][loop]") {
+  LoopAroundBlock scene;
+  real::LoopClosingSelector selector;
+  // Found but not flown (say its flight had no clear trajectory): nothing is recorded, and the
+  // next node may choose a closure at once.
+  const real::LoopClosingResult first = selector.evaluate(scene.graph, 38);
+  REQUIRE(first.status == LoopClosingStatus::Found);
+  CHECK(selector.closedTargets().empty());
+  const std::size_t K = scene.graph.addNode(scene.map, Vec3(6.5, 1.5, 1.2), 0.1, 39);
+  CHECK(selector.evaluate(scene.graph, K).status == LoopClosingStatus::Found);
+  // Committed: recorded with its two ends, and the following node is refractory.
+  selector.commit(first);
+  CHECK(selector.closedTargets() == std::vector<std::size_t>{first.target_node});
+  CHECK(selector.closedAt() == std::vector<std::size_t>{38});
+  CHECK(selector.evaluate(scene.graph, K).status == LoopClosingStatus::Refractory);
+  // A result that is not Found is ignored.
+  real::LoopClosingResult none;
+  none.status = LoopClosingStatus::NoCandidate;
+  selector.commit(none);
+  CHECK(selector.closedTargets().size() == 1);
+}

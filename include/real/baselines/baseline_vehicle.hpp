@@ -8,6 +8,7 @@
 #include "real/map/depth_image.hpp"
 #include "real/map/map_view.hpp"
 #include "real/map/occupancy_map.hpp"
+#include "real/planning/trajectory_check.hpp"
 #include "real/trajectory/trajectory.hpp"
 
 namespace real {
@@ -40,7 +41,7 @@ struct BaselineVehicle {
   OccupancyMapOptions mapOptions() const;
   /// [m] radius of the ball that a sample point must have free so that the tube of
   /// vehicle_radius around a curve sampled every sample_spacing is free (isTrajectoryClear's).
-  double sampleClearance() const { return vehicle_radius + 0.51 * sample_spacing + 2e-3; }
+  double sampleClearance() const { return clearanceRadius(vehicle_radius, sample_spacing); }
 
   /// Throws real::Error naming `what`.field and the bad value.
   void validate(const std::string& what) const;

@@ -192,13 +192,18 @@ class LoopClosingSelector {
     return out;
   }
 
-  /// evaluate() and, when a closure is found, record it for the repeat guard.
+  /// Records a closure the caller is flying, for the repeat guard. Call it once the flight to
+  /// `closure.target_node` was found: a closure that cannot be flown must not make the next
+  /// candidates refractory or "already closed". Ignores a result that is not Found.
+  void commit(const LoopClosingResult& closure) {
+    if (closure.status != LoopClosingStatus::Found) return;
+    closed_at_.push_back(closure.current_node);
+    closed_targets_.push_back(closure.target_node);
+  }
+  /// evaluate() and commit() in one, for a caller that always flies what is found.
   LoopClosingResult select(const PoseGraph& graph, std::size_t K) {
     LoopClosingResult out = evaluate(graph, K);
-    if (out.status == LoopClosingStatus::Found) {
-      closed_at_.push_back(K);
-      closed_targets_.push_back(out.target_node);
-    }
+    commit(out);
     return out;
   }
 
