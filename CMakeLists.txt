@@ -24,7 +24,7 @@ configure_file(cmake/version.hpp.in "${PROJECT_BINARY_DIR}/include/real/version.
 # The core library. Algorithms live in headers; src/ holds only what hides a heavy dependency
 # (OctoMap) or keeps build times sane. src/sim belongs to real::sim below.
 file(GLOB_RECURSE REAL_CORE_SOURCES CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/src/*.cpp")
-list(FILTER REAL_CORE_SOURCES EXCLUDE REGEX "/src/(sim|io)/")
+list(FILTER REAL_CORE_SOURCES EXCLUDE REGEX "/src/(sim|io|baselines)/")
 add_library(real ${REAL_CORE_SOURCES})
 add_library(real::real ALIAS real)
 target_compile_features(real PUBLIC cxx_std_17)
@@ -43,11 +43,20 @@ real_set_warnings(real)
 
 # real::yaml — ExplorerOptions from and to YAML, kept apart so embedding the core needs no YAML.
 find_package(yaml-cpp REQUIRED)
-add_library(real_yaml src/io/options_yaml.cpp src/io/baseline_options_yaml.cpp)
+add_library(real_yaml src/io/options_yaml.cpp)
 add_library(real::yaml ALIAS real_yaml)
 set_target_properties(real_yaml PROPERTIES CXX_EXTENSIONS OFF POSITION_INDEPENDENT_CODE ON EXPORT_NAME yaml)
 target_link_libraries(real_yaml PUBLIC real PRIVATE yaml-cpp)
 real_set_warnings(real_yaml)
+
+# real::baselines — the comparison planners (docs/baselines.md) and their YAML sections, for the
+# simulator, the tests and real-explore. Not installed: a host embeds REAL, not its rivals.
+file(GLOB REAL_BASELINE_SOURCES CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/src/baselines/*.cpp")
+add_library(real_baselines STATIC ${REAL_BASELINE_SOURCES})
+add_library(real::baselines ALIAS real_baselines)
+set_target_properties(real_baselines PROPERTIES CXX_EXTENSIONS OFF POSITION_INDEPENDENT_CODE ON)
+target_link_libraries(real_baselines PUBLIC real real_yaml PRIVATE yaml-cpp)
+real_set_warnings(real_baselines)
 
 if(REAL_BUILD_SIM AND EXISTS "${PROJECT_SOURCE_DIR}/src/sim/CMakeLists.txt")
   add_subdirectory(src/sim)
@@ -74,7 +83,8 @@ install(TARGETS real real_yaml EXPORT realTargets
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
   INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(DIRECTORY include/real DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
-  PATTERN "sim" EXCLUDE)
+  PATTERN "sim" EXCLUDE
+  PATTERN "baselines" EXCLUDE)
 install(FILES "${PROJECT_BINARY_DIR}/include/real/version.hpp"
   DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/real)
 

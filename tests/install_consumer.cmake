@@ -30,6 +30,14 @@ list(LENGTH config_files config_count)
 if(config_count LESS 2)
   message(FATAL_ERROR "expected realConfig.cmake and realTargets.cmake under ${prefix}, found: ${config_files}")
 endif()
+# Only the embeddable library is installed: the simulator's and the comparison planners'
+# headers stay in the source tree.
+foreach(private_dir sim baselines)
+  file(GLOB_RECURSE leaked "${prefix}/include/real/${private_dir}/*")
+  if(leaked)
+    message(FATAL_ERROR "include/real/${private_dir} was installed, though its library is not: ${leaked}")
+  endif()
+endforeach()
 run_step(${CMAKE_COMMAND} -S "${REAL_CONSUMER_SOURCE}" -B "${REAL_WORK_DIR}/build"
   -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_BUILD_TYPE=Release
   "-DCMAKE_CXX_FLAGS=${REAL_CXX_FLAGS}" "-DCMAKE_EXE_LINKER_FLAGS=${REAL_EXE_LINKER_FLAGS}")

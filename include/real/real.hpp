@@ -2,7 +2,8 @@
 
 /// Umbrella header of the real library: everything a host needs to embed the planner.
 /// Not included here: the simulator's headers (real/sim/, target real::sim), the YAML loaders
-/// (real/io/, target real::yaml) and the comparison planners (real/baselines/).
+/// (real/io/, target real::yaml) and the comparison planners (real/baselines/, target
+/// real::baselines, not installed).
 /// tests/core/test_umbrella.cpp checks that every other public header is listed.
 
 #include "real/core/error.hpp"

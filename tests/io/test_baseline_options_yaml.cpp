@@ -3,7 +3,7 @@
 #include <cstdio>
 #include <string>
 
-#include <real/io/baseline_options_yaml.hpp>
+#include <real/baselines/options_yaml.hpp>
 
 using real::Vec3;
 

@@ -11,7 +11,7 @@
 #include "real-explore/scenario_request.hpp"
 #include "real-explore/signals.hpp"
 #include "real/explorer.hpp"
-#include "real/io/baseline_options_yaml.hpp"
+#include "real/baselines/options_yaml.hpp"
 #include "real/sim/agent.hpp"
 #include "real/sim/baseline_agents.hpp"
 #include "real/sim/scenario.hpp"

@@ -6,7 +6,7 @@
 
 #include "real-explore/cli.hpp"
 #include "real/explorer/explorer_options.hpp"
-#include "real/io/baseline_options_yaml.hpp"
+#include "real/baselines/options_yaml.hpp"
 #include "real/sim/scenario.hpp"
 
 namespace real::tool {

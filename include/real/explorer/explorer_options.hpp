@@ -110,20 +110,13 @@ struct ExplorerOptions {
   /// local step leads away from the global flight (its end more than 90 degrees off the
   /// flight's direction one Peacock step ahead) is made only when at least this many F_new
   /// cells are nearest that step's end (n_f of eq. 5); otherwise the flight goes on. 0
-  /// (default) aborts into any step, as the paper does. 20 suits the mine's 3 m drifts, where
-  /// the aborts took REAL back along the entrance drift towards slivers of frontier seen in
-  /// the turn before departure: pittsburgh_mine at 2.5 m/s, seeds 1-4, 900 s: coverage
-  /// 22.2 % mean (17.3, 22.0, 25.1, 24.4) against 18.6 % (17.3, 16.4, 16.6, 24.2, and a
-  /// collision) at 0. The small maze pays for it: 849 +- 133 s mean T_exp at 20 against
-  /// 757 +- 109 s at 0 (1.5 m/s, seeds 1-24, 23/24 complete each), so it is not the default.
-  /// (All measured with min_cluster_size 4, before it became 12.)
+  /// (default) aborts into any step, as the paper does; 20 suits a mine's 3 m drifts and costs
+  /// the small maze time (docs/performance.md, "Defaults chosen by whole-run measurement").
   int abort_back_min_cells = 0;
   /// [cells] clusters smaller than this are not global targets, and do not keep exploration
-  /// from finishing. 12 (was 4 until 2026-12-19): the last percent of a run was spent flying
-  /// to slivers of a few cells under the ceiling or over the floor, re-created by loop
-  /// corrections; small_maze, 1.5 m/s, seeds 1-24: 24/24 complete at 692.7 +- 95.9 s with 12,
-  /// 23/24 at 727.6 +- 100.4 s with 8, 23/24 at 757.2 +- 109.2 s with 4; known at the end
-  /// 98.75, 98.92 and 98.94 % on average, coverage 86.4, 86.8 and 87.2 %.
+  /// from finishing: the last percent of a run was spent flying to slivers of a few cells under
+  /// the ceiling or over the floor, re-created by loop corrections (docs/performance.md,
+  /// "Defaults chosen by whole-run measurement").
   int min_cluster_size = 12;
   /// [-] about how many of a cluster's cells, spread over it, are handed to the global planner
   /// as sight points (FrontierTarget::sight_points_W) for pairing a cluster whose centre no

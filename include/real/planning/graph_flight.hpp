@@ -37,19 +37,15 @@ struct GraphFlightOptions {
   /// Start the turn to the target yaw on the refined flight's last segment, within
   /// yaw_rate_max (Trajectory::appendYawTurnOnApproach; III.G matches the node's yaw while
   /// flying), and turn in place only for what is left. false (default): the whole turn is in
-  /// place on arrival. Off because it measured neutral: small_maze 1.5 m/s seeds 1-12 gave
-  /// 12/12 complete at 725 +- 86 s with it, 11/12 at 715 +- 75 s without (2026-12-18). It turns
-  /// only on the last moving piece, which is at most 0.25 s long when limitHeadingRate has split
-  /// the flight, so since then it saves little.
+  /// place on arrival; it measured neutral (docs/performance.md, "Defaults chosen by whole-run
+  /// measurement").
   bool turn_on_approach = false;
   /// From rest, turn in place to the heading the refined curve leaves in before flying
   /// (default). false: leave at once with the current yaw, which then turns towards the
   /// heading in flight within yaw_rate_max (limitHeadingRate); the vehicle flies sideways
   /// until it has, through the known free space the flight was checked in. On by default
-  /// because leaving at once measured slower: small_maze 1.5 m/s seeds 1-12, 843 s mean T_exp
-  /// without the turn against 791 s with it (2026-12-18; a camera that faces the flight maps
-  /// more on the way). Stopping the turn 45 degrees short and flying the rest measured no
-  /// better either: 785.4 +- 112.7 s against 757.2 +- 109.2 s (seeds 1-24, 2026-12-19).
+  /// because leaving at once measured slower (docs/performance.md, "Defaults chosen by
+  /// whole-run measurement").
   bool turn_before_departure = true;
 
   /// Throws real::Error naming the field and value.

@@ -10,7 +10,7 @@
 
 namespace real::sim {
 
-/// Options of the ground-truth collision check (issue 8, item 4).
+/// Options of the ground-truth collision check (docs/simulation.md).
 struct CollisionOptions {
   /// [m] radius of the vehicle's physical body sphere. The planner plans with its own (usually
   /// larger) radius; the simulator crashes the vehicle only when this sphere touches the world.

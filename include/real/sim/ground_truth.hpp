@@ -9,7 +9,7 @@
 
 namespace real::sim {
 
-/// Options of the ground-truth explorable volume (issue 8, item 7).
+/// Options of the ground-truth explorable volume (docs/simulation.md).
 struct GroundTruthOptions {
   double resolution = 0.3;  ///< [m] voxel edge; must equal the planner map's (rho_oct, Table I)
   /// [m] vehicle clearance: a voxel centre is reachable when every voxel its ball of this radius

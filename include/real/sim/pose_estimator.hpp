@@ -12,7 +12,7 @@
 
 namespace real::sim {
 
-/// The VIO-like pose estimation model (issue 8, item 5); docs/simulation.md explains it.
+/// The VIO-like pose estimation model; docs/simulation.md explains it.
 /// Noise densities are "standard deviation per square root of motion": a random walk whose
 /// variance grows linearly with the distance flown and the yaw turned, independent of the
 /// update rate.

@@ -21,7 +21,7 @@ struct ExplorerOptions;
 
 namespace real::sim {
 
-/// How planning compute time relates to simulated time (issue 8, item 6).
+/// How planning compute time relates to simulated time (docs/simulation.md).
 enum class TimeMode {
   /// Planning costs no simulated time: runs are deterministic (bit-identical metrics apart
   /// from the wall-clock fields wall_time_s and planning_ms).

@@ -7,7 +7,7 @@
 
 namespace real::sim {
 
-/// How the simulated vehicle follows its reference (issue 8, item 4).
+/// How the simulated vehicle follows its reference (docs/simulation.md).
 struct VehicleOptions {
   enum class Tracking {
     Exact,         ///< position and velocity are the reference's (a perfect controller)

@@ -1,9 +1,9 @@
-#include "real/io/baseline_options_yaml.hpp"
+#include "real/baselines/options_yaml.hpp"
 
 #include <map>
 
 #include "real/io/options_yaml.hpp"
-#include "yaml_fields.hpp"
+#include "../io/yaml_fields.hpp"
 
 namespace real {
 
