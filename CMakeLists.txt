@@ -49,17 +49,9 @@ set_target_properties(real_yaml PROPERTIES CXX_EXTENSIONS OFF POSITION_INDEPENDE
 target_link_libraries(real_yaml PUBLIC real PRIVATE yaml-cpp)
 real_set_warnings(real_yaml)
 
-# real::baselines — the comparison planners (docs/baselines.md) and their YAML sections, for the
-# simulator, the tests and real-explore. Not installed: a host embeds REAL, not its rivals.
-file(GLOB REAL_BASELINE_SOURCES CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/src/baselines/*.cpp")
-add_library(real_baselines STATIC ${REAL_BASELINE_SOURCES})
-add_library(real::baselines ALIAS real_baselines)
-set_target_properties(real_baselines PROPERTIES CXX_EXTENSIONS OFF POSITION_INDEPENDENT_CODE ON)
-target_link_libraries(real_baselines PUBLIC real real_yaml PRIVATE yaml-cpp)
-real_set_warnings(real_baselines)
-
 if(REAL_BUILD_SIM AND EXISTS "${PROJECT_SOURCE_DIR}/src/sim/CMakeLists.txt")
   add_subdirectory(src/sim)
+  add_subdirectory(src/baselines)
 endif()
 if(REAL_BUILD_SIM AND EXISTS "${PROJECT_SOURCE_DIR}/tools/CMakeLists.txt")
   add_subdirectory(tools)

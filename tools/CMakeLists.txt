@@ -48,7 +48,7 @@ target_compile_definitions(real_explore_lib PRIVATE REAL_THREE_JS_DIR="${REAL_TH
 target_compile_features(real_explore_lib PUBLIC cxx_std_17)
 set_target_properties(real_explore_lib PROPERTIES CXX_EXTENSIONS OFF)
 # real::yaml: the --config file decides a run's speed (and a sweep's) before any run starts.
-target_link_libraries(real_explore_lib PUBLIC real::sim real::yaml CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(real_explore_lib PUBLIC real::sim real::baselines real::yaml CLI11::CLI11 nlohmann_json::nlohmann_json)
 real_set_warnings(real_explore_lib)
 
 add_executable(real-explore real-explore/main.cpp real-explore/run_one.cpp)

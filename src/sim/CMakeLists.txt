@@ -13,7 +13,7 @@ if(REAL_SIM_SOURCES)
   set_target_properties(real_sim PROPERTIES POSITION_INDEPENDENT_CODE ON CXX_EXTENSIONS OFF EXPORT_NAME sim)
   target_compile_features(real_sim PUBLIC cxx_std_17)
   target_link_libraries(real_sim
-    PUBLIC real::real real::baselines
+    PUBLIC real::real
     PRIVATE sdformat12::sdformat12 assimp::assimp embree Ceres::ceres yaml-cpp fcl)
   real_set_warnings(real_sim)
 endif()

@@ -7,7 +7,7 @@
 #include "real/explorer/explorer_options.hpp"
 #include "real/planning/trajectory_check.hpp"
 #include "real/sim/agent.hpp"
-#include "real/sim/baseline_agents.hpp"
+#include "real/baselines/agents.hpp"
 #include "real/sim/builtin_worlds.hpp"
 #include "real/sim/simulation.hpp"
 

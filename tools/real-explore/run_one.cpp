@@ -13,7 +13,7 @@
 #include "real/explorer.hpp"
 #include "real/baselines/options_yaml.hpp"
 #include "real/sim/agent.hpp"
-#include "real/sim/baseline_agents.hpp"
+#include "real/baselines/agents.hpp"
 #include "real/sim/scenario.hpp"
 #include "real/sim/simulation.hpp"
 

@@ -6,7 +6,7 @@
 #include "baseline_agent.hpp"
 #include "real/map/frontier.hpp"
 #include "real/map/frontier_clusters.hpp"
-#include "real/sim/baseline_agents.hpp"
+#include "real/baselines/agents.hpp"
 
 namespace real::sim {
 

@@ -4,7 +4,7 @@
 #include <vector>
 
 #include "baseline_agent.hpp"
-#include "real/sim/baseline_agents.hpp"
+#include "real/baselines/agents.hpp"
 
 namespace real::sim {
 

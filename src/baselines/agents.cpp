@@ -1,5 +1,5 @@
 // The planner names the simulator knows, and the vehicle a baseline shares with REAL.
-#include "real/sim/baseline_agents.hpp"
+#include "real/baselines/agents.hpp"
 
 #include <algorithm>
 
