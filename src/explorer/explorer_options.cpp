@@ -42,9 +42,15 @@ ExplorerOptions ExplorerOptions::resolved() const {
   o.peacock.v_max = v_max;
   o.peacock.trajectory_length = trajectory_length;
   o.peacock.yaw_rate_max = yaw_rate_max;
+  o.peacock.yaw_acceleration_max = yaw_acceleration_max;
+  o.peacock.heading = heading;
   o.peacock.fov_horizontal = camera.horizontalFov();
   o.peacock.fov_vertical = camera.verticalFov();
-  if (!peacock_yaw_spread) {
+  if (peacock_yaw_spread) {
+    o.peacock.yaw_spread = *peacock_yaw_spread;
+  } else if (heading == HeadingMode::Lead) {
+    o.peacock.yaw_spread = std::min(kLeadYawSpread, 0.5 * o.peacock.fov_horizontal);
+  } else {
     // The widest first-step fan (up to 0.6 rad, in 0.05 rad steps) within half the camera's
     // horizontal FoV whose outermost step keeps yaw_rate_max; the narrowest tried otherwise
     // (validate() then says why it fails).
@@ -52,8 +58,6 @@ ExplorerOptions ExplorerOptions::resolved() const {
       o.peacock.yaw_spread = spread;
       if (spread <= 0.5 * o.peacock.fov_horizontal && o.peacock.outermostYawRate() <= o.peacock.yaw_rate_max) break;
     }
-  } else {
-    o.peacock.yaw_spread = *peacock_yaw_spread;
   }
   o.local.vehicle_radius = vehicle_radius;
   o.local.yaw_rate_max = yaw_rate_max;
@@ -92,6 +96,7 @@ void ExplorerOptions::validate() const {
   bounds.validate("ExplorerOptions.bounds");
   detail::requirePositive(v_max, "ExplorerOptions.v_max");
   detail::requirePositive(yaw_rate_max, "ExplorerOptions.yaw_rate_max");
+  detail::requirePositive(yaw_acceleration_max, "ExplorerOptions.yaw_acceleration_max");
   detail::requirePositive(vehicle_radius, "ExplorerOptions.vehicle_radius");
   detail::requirePositive(max_range, "ExplorerOptions.max_range");
   detail::requirePositive(trajectory_length, "ExplorerOptions.trajectory_length");
@@ -132,6 +137,11 @@ void ExplorerOptions::validate() const {
                        "peacock.trajectory_length", "trajectory_length");
   requireNotOverridden(peacock.yaw_rate_max, peacock0.yaw_rate_max, r.peacock.yaw_rate_max, "peacock.yaw_rate_max",
                        "yaw_rate_max");
+  requireNotOverridden(peacock.yaw_acceleration_max, peacock0.yaw_acceleration_max, r.peacock.yaw_acceleration_max,
+                       "peacock.yaw_acceleration_max", "yaw_acceleration_max");
+  detail::require(peacock.heading == peacock0.heading || peacock.heading == heading,
+                  std::string("ExplorerOptions.peacock.heading ") + toString(peacock.heading) +
+                      " is overwritten by ExplorerOptions.heading " + toString(heading) + "; set that instead");
   requireNotOverridden(local.vehicle_radius, local0.vehicle_radius, r.local.vehicle_radius, "local.vehicle_radius",
                        "vehicle_radius");
   requireNotOverridden(local.yaw_rate_max, local0.yaw_rate_max, r.local.yaw_rate_max, "local.yaw_rate_max",

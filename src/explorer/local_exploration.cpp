@@ -32,7 +32,15 @@ void Explorer::Impl::appendCruise(Trajectory& t) const {
   PolynomialSegment<3>::Coefficients c = PolynomialSegment<3>::Coefficients::Zero();
   c.row(0) = end.p_W.transpose();
   c.row(1) = end.v_W.transpose();
-  t.append(PolynomialSegment<3>(c, options.cruise_after_step), YawPlan::followVelocity(end.yaw));
+  // The yaw goes on as the step left it: held where a leading profile (HeadingMode::Lead)
+  // brought it to rest, which may be off the velocity; else along the velocity, where the
+  // step's yaw ends either way.
+  const bool hold = options.heading == HeadingMode::Lead &&
+                    t.piece(t.pieceCount() - 1).yaw.mode == YawMode::Profile;
+  t.append(PolynomialSegment<3>(c, options.cruise_after_step),
+           !hold ? YawPlan::followVelocity(end.yaw)
+                   : YawPlan::fromProfile(PolynomialSegment<1>::constant(Eigen::Matrix<double, 1, 1>(end.yaw),
+                                                                         options.cruise_after_step)));
 }
 
 /// Appends a brake to rest (min-snap, straight along the current motion) within one

@@ -17,6 +17,8 @@ void visitFields(ExplorerOptions& o, CameraFields& cam, F&& f) {
   f("bounds.max", o.bounds.max);
   f("v_max", o.v_max);
   f("yaw_rate_max", o.yaw_rate_max);
+  f("yaw_acceleration_max", o.yaw_acceleration_max);
+  f("heading", o.heading);
   f("vehicle_radius", o.vehicle_radius);
   f("max_range", o.max_range);
   f("trajectory_length", o.trajectory_length);

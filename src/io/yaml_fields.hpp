@@ -16,6 +16,7 @@
 #include "real/core/types.hpp"
 #include "real/map/depth_image.hpp"
 #include "real/map/occupancy_map.hpp"
+#include "real/trajectory/peacock_bank.hpp"
 
 namespace real::detail::yaml {
 
@@ -129,6 +130,12 @@ struct Reader {
     else if (name == "exact") v = InsertionMode::Exact;
     else throw Error(where(key) + " must be 'downsampled' or 'exact', got '" + name + "'");
   }
+  static void read(const YAML::Node& n, HeadingMode& v, const std::string& key) {
+    const std::string name = n.as<std::string>();
+    if (name == toString(HeadingMode::Lead)) v = HeadingMode::Lead;
+    else if (name == toString(HeadingMode::FollowVelocity)) v = HeadingMode::FollowVelocity;
+    else throw Error(where(key) + " must be 'lead' or 'follow-velocity', got '" + name + "'");
+  }
   static void read(const YAML::Node& n, Vec3& v, const std::string& key) {
     require(n.IsSequence() && n.size() == 3, where(key) + " must be a list of 3 numbers");
     for (int i = 0; i < 3; ++i) v(i) = n[i].as<double>();
@@ -146,6 +153,8 @@ struct Writer {
       v = YAML::Node(YAML::NodeType::Sequence);
       v.SetStyle(YAML::EmitterStyle::Flow);
       for (int i = 0; i < 3; ++i) v.push_back(value(i));
+    } else if constexpr (std::is_same_v<T, HeadingMode>) {
+      v = YAML::Node(std::string(toString(value)));
     } else if constexpr (std::is_same_v<T, InsertionMode>) {
       v = YAML::Node(std::string(value == InsertionMode::Exact ? "exact" : "downsampled"));
     } else if constexpr (std::is_same_v<T, std::optional<double>>) {

@@ -185,6 +185,8 @@ void PeacockOptions::validate() const {
   }
   detail::requireNonNegative(follow_heading_min_speed, "PeacockOptions.follow_heading_min_speed");
   detail::requireNonNegative(follow_heading_tolerance, "PeacockOptions.follow_heading_tolerance");
+  detail::requirePositive(yaw_acceleration_max, "PeacockOptions.yaw_acceleration_max");
+  if (heading == HeadingMode::Lead) return;  // the yaw profile keeps the limits itself (leadYaw)
   const double rate = outermostYawRate();
   if (rate > yaw_rate_max) {
     throw Error("PeacockOptions.yaw_spread " + detail::toString(yaw_spread) +
@@ -310,6 +312,7 @@ PlacedPeacockBank PeacockBank::place(const Vec3& p_W, double yaw) const {
   PlacedPeacockBank placed(*this);
   placed.p_W_ = p_W;
   placed.yaw_ = wrapAngle(yaw);
+  placed.start_yaw_ = placed.yaw_;
   placed.R_WB_ = yawRotation(yaw);
   placed.yaw_mode_ = YawMode::FollowVelocity;
   placed.first_W_.reserve(first_B_.size());
@@ -326,10 +329,16 @@ PlacedPeacockBank PeacockBank::placeFrom(const FlatState& start) const {
   start.validate("PeacockBank::placeFrom start");
   const PeacockOptions& o = options_;
   PlacedPeacockBank placed(*this);
+  const double horizontal = std::hypot(start.v_W.x(), start.v_W.y());
+  const double velocity_heading = std::atan2(start.v_W.y(), start.v_W.x());
+  placed.lead_ = o.heading == HeadingMode::Lead;
+  // Lead: a moving start's fan is centred on where it flies, whatever the camera's yaw.
+  const double frame_yaw = placed.lead_ && horizontal >= o.follow_heading_min_speed ? velocity_heading : start.yaw;
   placed.p_W_ = start.p_W;
-  placed.yaw_ = wrapAngle(start.yaw);
+  placed.yaw_ = wrapAngle(frame_yaw);
+  placed.start_yaw_ = wrapAngle(start.yaw);
   placed.start_yaw_rate_ = start.yaw_rate;
-  placed.R_WB_ = yawRotation(start.yaw);
+  placed.R_WB_ = yawRotation(frame_yaw);
   const double speed = std::min(start.v_W.norm(), o.v_max);
   const double T0 = 2.0 * o.trajectory_length / (speed + o.v_max);
   placed.speed_limit_ = o.speedLimitFrom(start.v_W.norm());
@@ -351,10 +360,8 @@ PlacedPeacockBank PeacockBank::placeFrom(const FlatState& start) const {
   const double gap = detail::sampleUniform(placed.first_W_, o.sample_spacing,
                                            &placed.first_samples_W_, placed.first_intervals_);
   placed.max_gap_ = std::max(gap, second_gap_);
-  const double horizontal = std::hypot(start.v_W.x(), start.v_W.y());
-  const bool follows = horizontal >= o.follow_heading_min_speed &&
-                       std::abs(wrapAngle(std::atan2(start.v_W.y(), start.v_W.x()) - start.yaw)) <=
-                           o.follow_heading_tolerance;
+  const bool follows = !placed.lead_ && horizontal >= o.follow_heading_min_speed &&
+                       std::abs(wrapAngle(velocity_heading - start.yaw)) <= o.follow_heading_tolerance;
   placed.yaw_mode_ = follows ? YawMode::FollowVelocity : YawMode::Profile;
   return placed;
 }
@@ -372,7 +379,13 @@ Trajectory PlacedPeacockBank::firstStepTrajectory(int i, int j, double start_tim
   if (yaw_mode_ == YawMode::FollowVelocity) {
     return Trajectory(seg, YawPlan::followVelocity(yaw_), start_time);
   }
-  return Trajectory(seg, YawPlan::fromProfile(smoothYaw(yaw_, endHeading(i, j), seg.duration(),
+  if (lead_) {
+    const PeacockOptions& o = bank_->options();
+    return Trajectory(seg, YawPlan::fromProfile(leadYaw(start_yaw_, start_yaw_rate_, endHeading(i, j), seg.duration(),
+                                                        o.yaw_rate_max, o.yaw_acceleration_max)),
+                      start_time);
+  }
+  return Trajectory(seg, YawPlan::fromProfile(smoothYaw(start_yaw_, endHeading(i, j), seg.duration(),
                                                         start_yaw_rate_)),
                     start_time);
 }

@@ -75,6 +75,50 @@ PolynomialSegment<1> smoothYaw(double yaw_from, double yaw_to, double duration, 
   return yawPiece(yaw_from, yaw_rate_from, yaw_from + wrapAngle(yaw_to - yaw_from), 0.0, duration);
 }
 
+namespace {
+constexpr double kLeadYawMargin = 0.99;
+}  // namespace
+
+PolynomialSegment<1> leadYaw(double yaw_from, double yaw_rate_from, double yaw_to, double duration,
+                             double yaw_rate_max, double yaw_acceleration_max) {
+  detail::requireFinite(yaw_from, "leadYaw yaw_from");
+  detail::requireFinite(yaw_rate_from, "leadYaw yaw_rate_from");
+  detail::requireFinite(yaw_to, "leadYaw yaw_to");
+  detail::requirePositive(duration, "leadYaw duration");
+  detail::requirePositive(yaw_rate_max, "leadYaw yaw_rate_max");
+  detail::requirePositive(yaw_acceleration_max, "leadYaw yaw_acceleration_max");
+  const double delta = wrapAngle(yaw_to - yaw_from);
+  // The profile is turn(t) * s * delta + settle(t): `turn` the unit rest-to-rest turn, `settle`
+  // the start rate brought to rest with no turn. Each instant bounds s to an interval.
+  const PolynomialSegment<1> turn = yawPiece(0.0, 0.0, 1.0, 0.0, duration);
+  const PolynomialSegment<1> settle = yawPiece(0.0, yaw_rate_from, 0.0, 0.0, duration);
+  double lo = 0.0, hi = 1.0;
+  bool feasible = true;
+  constexpr int kInstants = 64;
+  for (int k = 0; k <= kInstants && feasible; ++k) {
+    const double t = duration * k / kInstants;
+    for (int order = 1; order <= 2; ++order) {
+      const double a = turn.evaluate(t, order)(0) * delta;  // per unit s
+      const double b = settle.evaluate(t, order)(0);
+      // 1 % below the limits: between the instants a profile that touches a limit at one of
+      // them peaks a little higher, and the local planner's own check must still pass.
+      const double limit = kLeadYawMargin * (order == 1 ? yaw_rate_max : yaw_acceleration_max);
+      // |a s + b| <= limit
+      if (std::abs(a) < 1e-12) {
+        if (std::abs(b) > limit) feasible = false;
+        continue;
+      }
+      double s1 = (-limit - b) / a, s2 = (limit - b) / a;
+      if (s1 > s2) std::swap(s1, s2);
+      lo = std::max(lo, s1);
+      hi = std::min(hi, s2);
+    }
+    if (lo > hi) feasible = false;
+  }
+  const double s = feasible ? hi : 0.0;
+  return yawPiece(yaw_from, yaw_rate_from, yaw_from + s * delta, 0.0, duration);
+}
+
 double smoothYawDuration(double yaw_from, double yaw_to, double yaw_rate_max) {
   detail::requireFinite(yaw_from, "smoothYawDuration yaw_from");
   detail::requireFinite(yaw_to, "smoothYawDuration yaw_to");

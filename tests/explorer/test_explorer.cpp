@@ -273,11 +273,12 @@ TEST_CASE("Recovery options are validated, each bad value named", "[explorer][op
   CHECK_THROWS_WITH(real::Explorer(sight), Catch::Contains("ExplorerOptions.cluster_sight_points must be >= 1, got 0"));
 }
 
-TEST_CASE("The default first-step fan is the widest that keeps the yaw rate, found without exceptions",
+TEST_CASE("With the yaw following the velocity, the default fan is the widest that keeps the yaw rate",
           "[explorer][options]") {
   const real::Aabb room{Vec3(0, 0, 0), Vec3(8, 6, 3)};
   for (double v : {0.75, 1.5, 2.5, 3.5}) {
     real::ExplorerOptions o = optionsFor(room);
+    o.heading = real::HeadingMode::FollowVelocity;
     o.v_max = v;
     const real::PeacockOptions p = o.resolved().peacock;
     CAPTURE(v, p.yaw_spread);
@@ -291,6 +292,29 @@ TEST_CASE("The default first-step fan is the widest that keeps the yaw rate, fou
     }
     REQUIRE_NOTHROW(p.validate());
   }
+}
+
+TEST_CASE("With the leading yaw (the default), the fan spans kLeadYawSpread within half the FoV at any speed",
+          "[explorer][options]") {
+  const real::Aabb room{Vec3(0, 0, 0), Vec3(8, 6, 3)};
+  for (double v : {0.75, 1.5, 2.5, 3.5}) {
+    real::ExplorerOptions o = optionsFor(room);
+    REQUIRE(o.heading == real::HeadingMode::Lead);
+    o.v_max = v;
+    const real::PeacockOptions p = o.resolved().peacock;
+    CAPTURE(v);
+    CHECK(p.heading == real::HeadingMode::Lead);
+    CHECK(p.yaw_spread == Approx(real::ExplorerOptions::kLeadYawSpread));
+    CHECK(p.yaw_acceleration_max == o.yaw_acceleration_max);
+    REQUIRE_NOTHROW(p.validate());
+  }
+  real::ExplorerOptions narrow = optionsFor(room);
+  narrow.camera = real::PinholeCamera::fromFov(0.8, 0.6, 160, 120, 6.0);
+  CHECK(narrow.resolved().peacock.yaw_spread == Approx(0.4));
+  real::ExplorerOptions clash = optionsFor(room);
+  clash.heading = real::HeadingMode::FollowVelocity;
+  clash.peacock.heading = real::HeadingMode::Lead;
+  CHECK_THROWS_WITH(real::Explorer(clash), Catch::Contains("ExplorerOptions.peacock.heading"));
 }
 
 TEST_CASE("A module field the Explorer sets from a vehicle-wide value is not silently replaced",

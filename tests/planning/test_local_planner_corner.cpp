@@ -34,12 +34,28 @@ GridMap corner() {
   return map;
 }
 
-/// The Explorer's Peacock options (auto yaw spread for the ratio, wide second fan) at v_max.
-real::PeacockOptions explorerPeacock(double end_yaw_ratio) {
+/// The Explorer's Peacock options (auto yaw spread for the ratio, wide second fan) at v_max,
+/// with the yaw following the velocity (the paper's eq. 4) unless `heading` says otherwise.
+real::PeacockOptions explorerPeacock(double end_yaw_ratio,
+                                     real::HeadingMode heading = real::HeadingMode::FollowVelocity) {
   real::ExplorerOptions o;
   o.bounds = Aabb{Vec3(0, 0, 0), Vec3(24, 28, 3)};
+  o.heading = heading;
   o.peacock.end_yaw_ratio = end_yaw_ratio;
   return o.resolved().peacock;
+}
+
+/// Every entry `plan` marked Clear keeps the 0.4 m radius from every Occupied and Unknown voxel
+/// along its first step, sampled every 10 ms (real_test::denseBallFree, a brute-force scan).
+void checkClearEntriesAreFree(const GridMap& map, const real::PlacedPeacockBank& placed,
+                              const real::LocalPlanResult& plan) {
+  for (int i = 0; i < placed.pitchCount(); ++i) {
+    for (int j = 0; j < placed.yawCount(); ++j) {
+      if (plan.state(i, j) != real::EntryState::Clear) continue;
+      const auto& step = placed.firstStep_W(i, j);
+      for (double t = 0.0; t <= step.duration(); t += 0.01) CHECK(real_test::denseBallFree(map, step.evaluate(t), 0.4));
+    }
+  }
 }
 
 real::FlatState cruising(double distance_to_wall) {
@@ -53,7 +69,7 @@ real::FlatState cruising(double distance_to_wall) {
 
 }  // namespace
 
-TEST_CASE("Corridor corner at v_max: chord end headings are Blocked, arc end headings find a clear turn",
+TEST_CASE("Corridor corner at v_max with the yaw on the velocity: chord end headings are Blocked, arc end headings find a clear turn",
           "[planning][peacock]") {
   const GridMap map = corner();
   const real::LocalPlanner planner;  // default radius 0.4 m, yaw_rate_max 1 rad/s, as the Explorer
@@ -93,11 +109,31 @@ TEST_CASE("Corridor corner at v_max: chord end headings are Blocked, arc end hea
   for (double t = 0.0; t <= seg.duration(); t += 0.002) all_free = all_free && real_test::denseBallFree(map, seg.evaluate(t), 0.4);
   CHECK(all_free);
   // And every other entry the planner marked Clear is clear by the same dense check.
-  for (int i = 0; i < placed.pitchCount(); ++i) {
-    for (int j = 0; j < placed.yawCount(); ++j) {
-      if (arc_plan.state(i, j) != real::EntryState::Clear) continue;
-      const auto& step = placed.firstStep_W(i, j);
-      for (double t = 0.0; t <= step.duration(); t += 0.01) CHECK(real_test::denseBallFree(map, step.evaluate(t), 0.4));
-    }
-  }
+  checkClearEntriesAreFree(map, placed, arc_plan);
+}
+
+TEST_CASE("Corridor corner at v_max with the leading yaw: the default chord fan turns into the branch",
+          "[planning][peacock][lead]") {
+  const GridMap map = corner();
+  const real::LocalPlanner planner;
+  const real::FrontierInViewQuery in_view = [] { return true; };
+  const std::vector<Vec3> f_new{Vec3(8.5, 2.5, 1.5), Vec3(8.5, 3.0, 1.5), Vec3(9.0, 2.5, 1.2)};
+  // 3.25 m before the wall, where the velocity-following chord fan above is Blocked (it finds
+  // an entry from 3.5 m on; at 3.0 m the lead's chord fan is Blocked too).
+  const double distance = 3.25;
+  const real::FlatState s = cruising(distance);
+  const real::PeacockOptions options = explorerPeacock(1.0, real::HeadingMode::Lead);
+  REQUIRE(options.yaw_spread > 0.3);  // wider than the yaw rate allowed the paper's fan
+  const real::PeacockBank bank(options);
+  const auto placed = bank.placeFrom(s);
+  const auto plan = planner.plan(map, placed, f_new, in_view);
+  CAPTURE(distance);
+  REQUIRE(plan.status == real::LocalPlanStatus::Found);
+  REQUIRE(plan.chosen);
+  CHECK(bank.yaw(plan.chosen->yaw) > 0.0);  // left, into the branch
+  // The camera leads into the turn within the yaw-rate limit, from the yaw along the corridor.
+  const real::Trajectory t = placed.firstStepTrajectory(plan.chosen->pitch, plan.chosen->yaw, 0.0);
+  CHECK(t.sample(t.endTime()).yaw > 0.1);
+  for (double u = 0.0; u <= t.endTime(); u += 0.01) CHECK(std::abs(t.sample(u).yaw_rate) <= options.yaw_rate_max);
+  checkClearEntriesAreFree(map, placed, plan);
 }

@@ -65,7 +65,10 @@ TEST_CASE("v_max comes from the scenario, then the config file, then --vmax when
   r.scenario_path = one;
   r.config_path = fast;
   CHECK(plannerOptions(r, resolveScenario(r)).v_max_from == "--config '" + fast + "'");
-  r.v_max = 60.0;  // within --vmax's range, beyond what the Peacock bank's yaw rate follows
+  // Within --vmax's range, beyond what the paper's velocity-following yaw can turn at.
+  std::ofstream(dir / "paper.yaml") << "v_max: 0.9\nheading: follow-velocity\n";
+  r.config_path = (dir / "paper.yaml").string();
+  r.v_max = 60.0;
   REQUIRE_THROWS_WITH(plannerOptions(r, resolveScenario(r)),
                       Catch::StartsWith("planner options at v_max 60 m/s (from --vmax): PeacockOptions"));
 

@@ -74,9 +74,20 @@ struct RecoveryOptions {
 /// host sets v_max, the radius or r_max in one place. Defaults are the paper's Table I
 /// (small-scale map).
 struct ExplorerOptions {
+  /// [rad] the default first-step yaw spread with HeadingMode::Lead, if half the FoV allows.
+  static constexpr double kLeadYawSpread = 0.6;
   Aabb bounds;                        ///< [m] the exploration volume V (required)
   double v_max = 1.5;                 ///< [m/s] v_max
   double yaw_rate_max = 1.0;          ///< [rad/s] psi_dot_max
+  /// [rad/s^2] yaw acceleration limit of the local steps' leading yaw (HeadingMode::Lead); the
+  /// hover turn's 3.75 rad/s^2 (Trajectory::hoverTurn)
+  double yaw_acceleration_max = 3.75;
+  /// How a local step turns the camera. Lead (default): the yaw is its own profile within
+  /// yaw_rate_max and yaw_acceleration_max, turning towards where the step ends, so the first-
+  /// step fan is limited by the FoV, not by the yaw rate, and a corridor corner can be turned
+  /// without a stop (docs/architecture.md, "Heading"). FollowVelocity: the paper's eq. 4, yaw
+  /// locked to the velocity heading (docs/paper-literal.yaml sets it with the paper's fan).
+  HeadingMode heading = HeadingMode::Lead;
   double vehicle_radius = 0.4;        ///< [m] clearance kept by every trajectory
   double max_range = 6.0;             ///< [m] r_max: sensor range and longest graph edge
   double trajectory_length = 2.5;     ///< [m] l_traj of each Peacock step
@@ -143,7 +154,8 @@ struct ExplorerOptions {
   /// The second-step fan defaults to +-1.2 rad: second steps are only checked, never flown
   /// (III.D), so a wide fan lets the score see a corridor turning a corner ahead.
   PeacockOptions peacock = widePeacock();
-  /// [rad] first-step yaw spread; unset = the widest (<= 0.6 rad, in 0.05 steps) whose
+  /// [rad] first-step yaw spread; unset = kLeadYawSpread (within half the horizontal FoV) with
+  /// heading Lead, and with FollowVelocity the widest (<= 0.6 rad, in 0.05 steps) whose
   /// outermost first step keeps yaw_rate_max at v_max (PeacockOptions::validate decides).
   std::optional<double> peacock_yaw_spread;
   LocalPlannerOptions local;          ///< vehicle_radius, yaw_rate_max overwritten

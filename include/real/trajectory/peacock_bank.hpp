@@ -24,7 +24,7 @@ namespace real {
 /// horizontally, 0.37 m vertically at l_traj = 2.5 m) and 5 second-step yaws over +-0.30 rad,
 /// the turn the next first step can make: 35 first and 175 second steps.
 ///
-/// Speed bound (issue 7). A first step that bends covers more than its chord l_traj in
+/// Speed bound. A first step that bends covers more than its chord l_traj in
 /// T = l_traj / v_max with v_max at both ends, so its minimum-snap speed must peak above v_max
 /// mid-step: 1.09 v_max at the default corner entries, 1.21 from the end of a pitched step and
 /// 1.30 from mid-step (placeFrom). With max_duration_stretch > 1 (default 1.5) each first
@@ -45,6 +45,29 @@ namespace real {
 /// length between consecutive samples (a rigorous bound, detail/uniform_sampling.hpp). A planner checking balls of radius r + gap / 2 at the samples covers the whole tube
 /// of radius r, so no voxel between samples is missed; the default 0.1 m is a third of the
 /// 0.3 m voxel of Table I.
+/// How PeacockBank::placeFrom() turns the camera during a first step.
+enum class HeadingMode {
+  /// The paper's eq. 4: the yaw follows the velocity heading (a start that does not yet gets
+  /// the smoothYaw profile to the end heading). A step's turn is then limited by
+  /// yaw_rate_max, which limits the fan (validate()).
+  FollowVelocity,
+  /// The yaw is its own profile (leadYaw): from the start's yaw and yaw rate it turns towards
+  /// the step's end heading as far as yaw_rate_max and yaw_acceleration_max allow, so the
+  /// camera leads into a turn instead of being dragged by the velocity. The fan is no longer
+  /// limited by the yaw rate, only by the FoV, and is centred on the velocity heading once
+  /// the start moves at least follow_heading_min_speed (on the yaw below that).
+  Lead,
+};
+
+/// The value's name, "follow-velocity" or "lead" (static storage).
+inline const char* toString(HeadingMode value) {
+  switch (value) {
+    case HeadingMode::FollowVelocity: return "follow-velocity";
+    case HeadingMode::Lead: return "lead";
+  }
+  return "unknown";
+}
+
 struct PeacockOptions {
   double v_max = 1.5;              ///< [m/s] speed at both ends of every segment (Table I)
   double trajectory_length = 2.5;  ///< [m] l_traj, chord of each step; T = l_traj / v_max
@@ -62,6 +85,9 @@ struct PeacockOptions {
   /// middle of any first step (the most needed was 1.28 T).
   double max_duration_stretch = 1.5;
   double yaw_rate_max = 1.0;       ///< [rad/s] psi_dot_max (Table I)
+  HeadingMode heading = HeadingMode::FollowVelocity;  ///< placeFrom()'s yaw (see HeadingMode)
+  /// [rad/s^2] yaw acceleration limit of the Lead profile (the hover turn's, 3.75 rad/s^2)
+  double yaw_acceleration_max = 3.75;
   /// [-] end heading of first step (i, j) as a multiple of its chord yaw psi_j, in [1, 2].
   /// Eq. 4 fixes the end point (chord yaw psi_j) and |v| = v_max there, not the direction of
   /// the end velocity. 1: along the chord (the heading overshoots mid-step and comes back, so
@@ -78,8 +104,9 @@ struct PeacockOptions {
 
   /// Throws real::Error naming the field and value: counts >= 1, lengths and speeds > 0,
   /// spreads >= 0 and inside half the FoV, sample_spacing <= 0.3 m (Table I voxel),
-  /// max_speed_ratio > 1, max_duration_stretch >= 1, and the outermost first step's
-  /// velocity-heading yaw rate at T <= yaw_rate_max.
+  /// max_speed_ratio > 1, max_duration_stretch >= 1, yaw_acceleration_max > 0, and (heading
+  /// FollowVelocity only) the outermost first step's velocity-heading yaw rate at T <=
+  /// yaw_rate_max.
   void validate() const;
 
   /// [rad/s] The peak velocity-heading yaw rate of the outermost first step over T (the one that
@@ -157,7 +184,8 @@ class PeacockBank {
   PlacedPeacockBank place(const Vec3& p_W, double yaw) const;
 
   /// The bank for an arbitrary start state (hover, after braking, after a global path): the
-  /// fan is centred on start.yaw and each first step is re-solved in closed form from start's
+  /// fan is centred on start.yaw (HeadingMode::Lead: on the velocity heading of a start moving
+  /// at least follow_heading_min_speed, and the yaw is leadYaw's profile) and each first step is re-solved in closed form from start's
   /// p, v, a, j to the same end states as place(start.p_W, start.yaw). The duration starts at
   /// T' = 2 l_traj / (min(|v|, v_max) + v_max), so the mean speed runs from the start speed to
   /// v_max instead of overshooting (T' = T at v_max, 2T from hover), and is then stretched per
@@ -244,8 +272,10 @@ class PlacedPeacockBank {
 
   const PeacockBank* bank_;
   Vec3 p_W_ = Vec3::Zero();
-  double yaw_ = 0.0;
+  double yaw_ = 0.0;             // heading of B
+  double start_yaw_ = 0.0;       // the start's yaw (Lead: B follows the velocity instead)
   double start_yaw_rate_ = 0.0;
+  bool lead_ = false;            // HeadingMode::Lead
   Eigen::Matrix3d R_WB_ = Eigen::Matrix3d::Identity();
   YawMode yaw_mode_ = YawMode::FollowVelocity;
   std::vector<PolynomialSegment<3>> first_W_;

@@ -57,6 +57,17 @@ struct YawPlan {
 PolynomialSegment<1> smoothYaw(double yaw_from, double yaw_to, double duration,
                                double yaw_rate_from = 0.0);
 
+/// The camera-leading yaw of a step (PeacockOptions::heading = Lead): over `duration` [s] from
+/// (yaw_from, yaw_rate_from), the smoothYaw-shaped profile (minimum snap, at rest in yaw at the
+/// end) that turns the largest fraction s in [0, 1] of the short way to `yaw_to` while keeping
+/// |yaw rate| <= yaw_rate_max and |yaw acceleration| <= yaw_acceleration_max (both held to 99 %
+/// at 65 instants, so that the whole profile keeps them).
+/// Rate and acceleration are affine in s, so s is solved for, not searched. When even s = 0
+/// breaks a limit (a start already turning faster than yaw_rate_max), s = 0: the profile then
+/// only brings the rate to rest. The start's yaw acceleration is taken as zero.
+PolynomialSegment<1> leadYaw(double yaw_from, double yaw_rate_from, double yaw_to, double duration,
+                             double yaw_rate_max, double yaw_acceleration_max);
+
 /// [s] The shortest duration for which smoothYaw(from, to, T) (from rest) keeps |yaw rate| <=
 /// yaw_rate_max: the rest-to-rest profile peaks at 35/16 |delta| / T at mid-time.
 double smoothYawDuration(double yaw_from, double yaw_to, double yaw_rate_max);

@@ -1,0 +1,14 @@
+# REAL as the paper states it, where the library's defaults go beyond it.
+#
+#   real-explore run --config docs/paper-literal.yaml --scenario ../shared/worlds/small_maze/scenario.yaml
+#
+# heading: the yaw follows the velocity heading (III.D: "psi(t) is computed as forward
+# direction from the velocities"); the first-step fan is then the widest that keeps
+# yaw_rate_max (docs/architecture.md, "Heading"). The default, lead, turns the camera on its
+# own profile within yaw_rate_max and yaw_acceleration_max and widens the fan to the FoV.
+heading: follow-velocity
+#
+# Still beyond the paper with this file, because without them runs fail rather than differ
+# (docs/architecture.md explains each): the Blocked trigger (F_new in view, no clear step),
+# the recovery moves (escape, turns towards open space, graph bridges), the dormant frontier,
+# map re-anchoring after a pose correction, and the minimum cluster size of global targets.
