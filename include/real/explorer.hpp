@@ -64,6 +64,11 @@ struct PlanResult {
   double next_plan_time = 0.0;
   /// The graph path being flown when a global / loop-closing / home flight started now.
   std::vector<Vec3> graph_path_W;
+  /// The global / loop-closing / home flight being flown reached its goal at this call. The
+  /// trigger is then GoalReached, unless the local plan from the goal failed at once and the
+  /// trigger says why (DeadEnd, Blocked, CollisionAhead) and what followed (a turn, an escape,
+  /// a new global plan); an aborted or replanned flight never sets it.
+  bool goal_reached = false;
 };
 
 /// Per-call timings [ms] and counts a host can log.

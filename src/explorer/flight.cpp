@@ -28,15 +28,20 @@ bool Explorer::Impl::alongFlight(const FlatState& s, const Vec3& p_W) const {
 PlanResult Explorer::Impl::planFlight(const FlatState& s) {
   const bool arrived = s.time >= trajectory.endTime() - 1e-9;
   if (arrived) {
+    PlanResult r;
     if (mode == ExplorerMode::ReturnHome) {
       mode = ExplorerMode::Finished;
       next_plan_time = std::numeric_limits<double>::infinity();
       say("home reached");
-      return result(PlanStatus::Finished, Trigger::GoalReached);
+      r = result(PlanStatus::Finished, Trigger::GoalReached);
+    } else {
+      if (mode == ExplorerMode::Global && target_cluster_W) visit(*target_cluster_W);
+      mode = ExplorerMode::Local;
+      // The local planner reports its own trigger when it finds no step from the goal.
+      r = planLocal(s, Trigger::GoalReached);
     }
-    if (mode == ExplorerMode::Global && target_cluster_W) visit(*target_cluster_W);
-    mode = ExplorerMode::Local;
-    return planLocal(s, Trigger::GoalReached);
+    r.goal_reached = true;
+    return r;
   }
   // Abort test of III.F: new frontier in view (F_new comes from the camera, so it is in
   // the field of view by construction), or the rest of the path is no longer clear.

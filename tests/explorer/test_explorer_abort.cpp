@@ -37,6 +37,29 @@ TEST_CASE("New frontier in view during a global flight aborts it back to local",
   CHECK(host.min_clearance >= explorer.options().vehicle_radius - 1e-6);
 }
 
+TEST_CASE("A global flight reports its goal reached once, at its arrival, and an aborted one never", "[explorer]") {
+  // The corridor above, with the abort as it is and switched off (no F_new is ever enough):
+  // the flight that was aborted then flies to its end. checkGoalReached checks every plan of
+  // both runs: goal_reached at each arrival of a flight flown to its end, at no other plan
+  // (simulate() counts global_arrivals from it).
+  const ToyWorld world{real::Aabb{Vec3(0, 0, 0), Vec3(34, 3, 3)}, {}};
+  for (const bool abort : {true, false}) {
+    INFO("abort " << (abort ? "on" : "off"));
+    real::ExplorerOptions o = real::test::toyOptions(world.room);
+    if (!abort) o.abort_new_frontier = 1000000;
+    real::Explorer explorer(o);
+    ToyHost host{world, explorer};
+    host.run(real::test::restAt(Vec3(9, 1.5, 1.5)), 400.0);
+    const real::test::FlightEnds global = real::test::checkGoalReached(host, ExplorerMode::Global);
+    INFO("global flights arrived " << global.arrived << ", replaced " << global.replaced);
+    if (abort) {
+      CHECK(global.replaced >= 1);
+    } else {
+      CHECK(global.arrived >= 1);
+    }
+  }
+}
+
 TEST_CASE("An abort from a hard-braking state never hands out a first step far above v_max", "[explorer]") {
   // The host reports, during every global flight, the vehicle braking hard (3 m/s^2 against
   // its heading, almost stopped) at the trajectory's position. A Peacock first step re-solved

@@ -18,6 +18,8 @@ using real::PlanStatus;
 using real::Trigger;
 using real::Vec3;
 using real::test::Box;
+using real::test::checkGoalReached;
+using real::test::FlightEnds;
 using real::test::PlanRecord;
 using real::test::ToyHost;
 using real::test::ToyWorld;
@@ -169,6 +171,8 @@ TEST_CASE("Return home flies back to the start and ends there at rest", "[explor
   REQUIRE(host.finished);
   CHECK(home_flights >= 1);
   CHECK(host.plans.back().result.trigger == Trigger::GoalReached);
+  CHECK(checkGoalReached(host, ExplorerMode::ReturnHome).arrived >= 1);  // and the last plan says so
+  CHECK(host.plans.back().result.goal_reached);
   // The host flies the trajectory exactly, so the end state is the trajectory's end: node 0,
   // which the Explorer placed at the start. 1 cm covers the controller step of the toy host.
   const real::FlatState end = host.flown.back();
@@ -239,5 +243,7 @@ TEST_CASE("A loop flown the same way round triggers loop-closing, and never when
       CHECK(std::abs(real::wrapAngle(host.plans[arrival].state.yaw - psi)) < 1e-3);
     }
     CHECK(arrivals >= 1);
+    // Each of those arrivals says so in PlanResult::goal_reached, whatever its trigger.
+    CHECK(checkGoalReached(host, ExplorerMode::LoopClosing).arrived == arrivals);
   }
 }

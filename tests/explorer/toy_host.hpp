@@ -8,6 +8,7 @@
 #include <limits>
 #include <vector>
 
+#include <catch2/catch.hpp>
 #include <real/explorer.hpp>
 
 namespace real::test {
@@ -153,5 +154,37 @@ struct ToyHost {
     return std::any_of(plans.begin(), plans.end(), [tr](const PlanRecord& p) { return p.result.trigger == tr; });
   }
 };
+
+/// The flights (graph paths) of a run by how they ended, for each mode they were flown in.
+struct FlightEnds {
+  int arrived = 0;   ///< flown to the end: the first plan at or after its end time is the arrival
+  int replaced = 0;  ///< a new trajectory (an abort, a new global plan) came before its end
+};
+
+/// Sorts every flight of `host`'s run by how it ended, and checks PlanResult::goal_reached
+/// against it: set at each arrival, on no other plan. Returns the counts of `mode`'s flights.
+inline FlightEnds checkGoalReached(const ToyHost& host, ExplorerMode mode) {
+  FlightEnds ends;
+  std::vector<bool> arrival(host.plans.size(), false);
+  for (std::size_t start = 0; start < host.plans.size(); ++start) {
+    const PlanRecord& flight = host.plans[start];
+    if (flight.result.graph_path_W.empty()) continue;
+    const double end_time = flight.trajectory.endTime();
+    std::size_t k = start + 1;
+    bool replaced = false;
+    for (; k < host.plans.size() && host.plans[k].t < end_time - 1e-9 && !replaced; ++k) {
+      replaced = host.plans[k].result.status == PlanStatus::NewTrajectory;
+    }
+    if (!replaced && k == host.plans.size()) continue;  // the run ended during the flight
+    if (!replaced) arrival[k] = true;
+    if (flight.result.mode == mode) ++(replaced ? ends.replaced : ends.arrived);
+  }
+  for (std::size_t k = 0; k < host.plans.size(); ++k) {
+    UNSCOPED_INFO("plan " << k << " at t " << host.plans[k].t << ": " << toString(host.plans[k].result.mode) << ", "
+                          << toString(host.plans[k].result.trigger));
+    CHECK(host.plans[k].result.goal_reached == arrival[k]);
+  }
+  return ends;
+}
 
 }  // namespace real::test
