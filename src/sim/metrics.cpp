@@ -10,6 +10,8 @@ namespace real::sim {
 void MetricsOptions::validate() const {
   real::detail::requirePositive(stuck_time, "MetricsOptions.stuck_time");
   real::detail::requireNonNegative(min_progress, "MetricsOptions.min_progress");
+  real::detail::requirePositive(rest_speed, "MetricsOptions.rest_speed");
+  real::detail::requirePositive(v_max, "MetricsOptions.v_max");
 }
 
 double percentile(std::vector<double> samples, double q) {
@@ -44,7 +46,7 @@ MetricsRecorder::MetricsRecorder(double explorable_volume_m3, double start_time,
   options.validate();
   real::detail::requireNonNegative(explorable_volume_m3, "MetricsRecorder explorable_volume_m3");
   real::detail::requireFinite(start_time, "MetricsRecorder start_time");
-  last_coverage_time_ = last_pose_time_ = last_path_time_ = last_event_time_ = start_time;
+  last_coverage_time_ = last_pose_time_ = last_path_time_ = last_event_time_ = last_motion_time_ = start_time;
   progress_time_ = start_time;
 }
 
@@ -128,11 +130,56 @@ void MetricsRecorder::recordFinished(double t) {
   if (!finished_) finished_ = t;
 }
 
+void MetricsRecorder::recordMotion(double t, const Vec3& p_W, double yaw) {
+  real::detail::requireFinite(p_W, "MetricsRecorder::recordMotion p_W");
+  real::detail::requireFinite(yaw, "MetricsRecorder::recordMotion yaw");
+  const double t_prev = last_motion_time_;
+  requireTime(t, last_motion_time_, "recordMotion");
+  Motion& m = motion_;
+  if (!m.started) {
+    m.started = true;
+    m.p_W = p_W;
+    m.yaw = yaw;
+    return;
+  }
+  const double dt = t - t_prev;
+  if (!(dt > 0.0)) return;  // no time passed: nothing to difference over
+  const Vec3 v_W = (p_W - m.p_W) / dt;
+  const double speed = v_W.norm();
+  const double turned = std::abs(wrapAngle(yaw - m.yaw));  // the short way round
+  const double mid = t_prev + 0.5 * dt;
+  if (m.v_W) m.max_accel = std::max(m.max_accel, (v_W - *m.v_W).norm() / (mid - m.v_time));
+  m.max_speed = std::max(m.max_speed, speed);
+  m.max_yaw_rate = std::max(m.max_yaw_rate, turned / dt);
+  const bool at_rest = speed < options_.rest_speed;
+  if (at_rest) {
+    if (!m.at_rest) ++m.stops;
+    m.rest_time += dt;
+    m.turn_in_place += turned;
+  }
+  m.at_rest = at_rest;
+  m.p_W = p_W;
+  m.yaw = yaw;
+  m.v_W = v_W;
+  m.v_time = mid;
+}
+
+void MetricsRecorder::recordGlobalPlan(double t) {
+  requireTime(t, last_event_time_, "recordGlobalPlan");
+  ++global_plans_;
+}
+
+void MetricsRecorder::recordGlobalArrival(double t) {
+  requireTime(t, last_event_time_, "recordGlobalArrival");
+  ++global_arrivals_;
+}
+
 bool MetricsRecorder::stuck(double t) const { return t - progress_time_ >= options_.stuck_time; }
 
 Metrics MetricsRecorder::summary(double end_time) const {
   real::detail::requireFinite(end_time, "MetricsRecorder::summary end_time");
-  const double latest = std::max({last_coverage_time_, last_pose_time_, last_path_time_, last_event_time_});
+  const double latest =
+      std::max({last_coverage_time_, last_pose_time_, last_path_time_, last_event_time_, last_motion_time_});
   real::detail::require(end_time >= latest, "MetricsRecorder::summary end_time = " + real::detail::toString(end_time) +
                                           " lies before the last record at " + real::detail::toString(latest));
   Metrics m;
@@ -159,6 +206,14 @@ Metrics MetricsRecorder::summary(double end_time) const {
   m.loop_closures_active = loop_closures_active_;
   m.loop_closures_passive = loop_closures_ - loop_closures_active_;
   for (const auto& [mode, samples] : planning_ms_) m.planning_latency[mode] = latencyStats(samples);
+  m.rest_time_s = motion_.rest_time;
+  m.stops = motion_.stops;
+  m.turn_in_place_rad = motion_.turn_in_place;
+  m.max_speed_ratio = motion_.max_speed / options_.v_max;
+  m.max_yaw_rate = motion_.max_yaw_rate;
+  m.max_accel = motion_.max_accel;
+  m.global_plans = global_plans_;
+  m.global_arrivals = global_arrivals_;
   return m;
 }
 
@@ -182,6 +237,14 @@ void MetricsRecorder::fill(RunRecord& record, double end_time) const {
   record.loop_closures_active = m.loop_closures_active;
   record.loop_closures_passive = m.loop_closures_passive;
   record.sim_time_s = m.sim_time_s;
+  record.rest_time_s = m.rest_time_s;
+  record.stops = m.stops;
+  record.turn_in_place_rad = m.turn_in_place_rad;
+  record.max_speed_ratio = m.max_speed_ratio;
+  record.max_yaw_rate = m.max_yaw_rate;
+  record.max_accel = m.max_accel;
+  record.global_plans = m.global_plans;
+  record.global_arrivals = m.global_arrivals;
   record.local_planning_ms.clear();
   record.global_planning_ms.clear();
   for (const auto& [mode, samples] : planning_ms_) {

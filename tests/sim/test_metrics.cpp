@@ -193,3 +193,145 @@ TEST_CASE("MetricsRecorder rejects bad records", "[sim][metrics]") {
   REQUIRE_THROWS_WITH(rec.summary(4.0), "MetricsRecorder::summary end_time = 4 lies before the last record at 5");
   CHECK(rec.summary(5.0).coverage == 0.1);  // state kept after the rejected calls
 }
+
+namespace {
+
+/// A flight along +x with a known value for every motion metric (positions exact quadratics,
+/// so the differences over each 0.02 s interval are exact up to rounding):
+///   [0, 1] s  hover at (0, 0, 1) (rest from the start: no stop)
+///   [1, 3]    accelerate at 0.5 m/s² from rest to 1 m/s
+///   [3, 5]    1 m/s
+///   [5, 7]    brake at 0.5 m/s² to rest
+///   [7, 9]    hover turning pi/2 at pi/4 rad/s
+///   [9, 10]   accelerate at 0.5 m/s² again, with the yaw held at pi/2
+struct Sample {
+  Vec3 p_W;
+  double yaw;
+};
+Sample scriptedMotion(double t) {
+  const double kPi = 3.14159265358979323846;
+  if (t <= 1.0) return {Vec3(0, 0, 1), 0.0};
+  if (t <= 3.0) return {Vec3(0.25 * (t - 1) * (t - 1), 0, 1), 0.0};
+  if (t <= 5.0) return {Vec3(1.0 + (t - 3), 0, 1), 0.0};
+  if (t <= 7.0) return {Vec3(3.0 + (t - 5) - 0.25 * (t - 5) * (t - 5), 0, 1), 0.0};
+  if (t <= 9.0) return {Vec3(4.0, 0, 1), kPi / 4 * (t - 7)};
+  return {Vec3(4.0 + 0.25 * (t - 9) * (t - 9), 0, 1), kPi / 2};
+}
+
+}  // namespace
+
+TEST_CASE("Motion metrics of a scripted flight have their known values", "[sim][metrics][motion]") {
+  const double kPi = 3.14159265358979323846;
+  MetricsOptions options;
+  options.v_max = 2.0;
+  MetricsRecorder rec(1.0, 0.0, options);
+  for (int k = 0; k <= 500; ++k) {
+    const double t = 0.02 * k;
+    const Sample s = scriptedMotion(t);
+    rec.recordMotion(t, s.p_W, s.yaw);
+  }
+  const Metrics m = rec.summary(10.0);
+  // Rest: the first second, and 0.3 s at each end of each ramp where 0.5 m/s² x (time from
+  // rest) < 0.15 m/s (the intervals are classified by their mean speed, 0.5 x their midpoint
+  // from rest: 0.145 m/s at the last rest interval, 0.155 at the first moving one, far from
+  // rounding), and the 2 s turn: 1 + 0.3 + 0.3 + 2 + 0.3 s. Only rounding of the interval
+  // lengths is left.
+  CHECK(m.rest_time_s == Approx(3.9).margin(1e-9));
+  CHECK(m.stops == 1);  // the braking; the start at rest and the turn's rest that goes on are none
+  CHECK(m.turn_in_place_rad == Approx(kPi / 2).margin(1e-9));
+  CHECK(m.max_speed_ratio == Approx(1.0 / 2.0).margin(1e-9));  // 1 m/s against v_max = 2
+  CHECK(m.max_yaw_rate == Approx(kPi / 4).margin(1e-9));
+  // The second difference of a quadratic is exact: 0.5 m/s² on the ramps; where a ramp meets
+  // a constant speed the velocity changes by half as much between midpoints (0.25 m/s²).
+  CHECK(m.max_accel == Approx(0.5).margin(1e-9));
+
+  RunRecord record;
+  rec.fill(record, 10.0);
+  CHECK(record.rest_time_s == m.rest_time_s);
+  CHECK(record.stops == 1);
+  CHECK(record.turn_in_place_rad == m.turn_in_place_rad);
+  CHECK(record.max_speed_ratio == m.max_speed_ratio);
+  CHECK(record.max_yaw_rate == m.max_yaw_rate);
+  CHECK(record.max_accel == m.max_accel);
+}
+
+TEST_CASE("Motion metrics take the short way round at +-pi and see a jump in speed", "[sim][metrics][motion]") {
+  // At rest, turning through the wrap from 3.0 rad by 0.01 rad per 0.02 s: 0.3 rad in all at
+  // 0.5 rad/s, not 2 pi - 0.01 per step.
+  MetricsRecorder rec(1.0);
+  for (int k = 0; k <= 30; ++k) rec.recordMotion(0.02 * k, Vec3(1, 2, 3), real::wrapAngle(3.0 + 0.01 * k));
+  Metrics m = rec.summary(0.6);
+  CHECK(m.turn_in_place_rad == Approx(0.3).margin(1e-9));
+  CHECK(m.max_yaw_rate == Approx(0.5).margin(1e-9));
+  CHECK(m.stops == 0);
+  // Then 1 m/s at once along y: one interval's velocity jumps by 1 m/s over the 0.02 s between
+  // the two midpoints (50 m/s², the resolution of a step), and a stop comes only back at rest.
+  for (int k = 31; k <= 40; ++k) rec.recordMotion(0.02 * k, Vec3(1, 2 + 0.02 * (k - 30), 3), real::wrapAngle(3.3));
+  m = rec.summary(0.8);
+  CHECK(m.max_accel == Approx(50.0).epsilon(1e-9));
+  CHECK(m.max_speed_ratio == Approx(1.0 / 1.5).epsilon(1e-9));  // MetricsOptions' default v_max
+  CHECK(m.stops == 0);
+  rec.recordMotion(0.82, Vec3(1, 2.2, 3), real::wrapAngle(3.3));
+  CHECK(rec.summary(0.82).stops == 1);
+  CHECK(rec.summary(0.82).rest_time_s == Approx(0.62).margin(1e-9));
+}
+
+TEST_CASE("Motion metrics of no motion, one pose and repeated times", "[sim][metrics][motion]") {
+  MetricsRecorder none(1.0);
+  Metrics m = none.summary(5.0);
+  CHECK(m.rest_time_s == 0.0);
+  CHECK(m.stops == 0);
+  CHECK(m.max_speed_ratio == 0.0);
+  CHECK(m.max_accel == 0.0);
+  MetricsRecorder one(1.0);
+  one.recordMotion(0.0, Vec3(1, 1, 1), 0.2);
+  CHECK(one.summary(1.0).rest_time_s == 0.0);  // one pose is no interval
+  // A record at the same time adds no interval (no time to difference over), whatever its pose.
+  one.recordMotion(0.0, Vec3(5, 1, 1), 0.2);
+  one.recordMotion(0.1, Vec3(1, 1, 1), 0.2);
+  m = one.summary(1.0);
+  CHECK(m.rest_time_s == Approx(0.1));
+  CHECK(m.max_speed_ratio == 0.0);
+}
+
+TEST_CASE("Global plans and arrivals are counted as recorded", "[sim][metrics]") {
+  MetricsRecorder rec(1.0);
+  rec.recordGlobalPlan(1.0);
+  rec.recordGlobalArrival(2.0);
+  rec.recordGlobalPlan(3.0);
+  rec.recordGlobalPlan(3.0);
+  const Metrics m = rec.summary(4.0);
+  CHECK(m.global_plans == 3);
+  CHECK(m.global_arrivals == 1);
+  RunRecord record;
+  rec.fill(record, 4.0);
+  CHECK(record.global_plans == 3);
+  CHECK(record.global_arrivals == 1);
+  REQUIRE_THROWS_WITH(rec.recordGlobalArrival(2.5),
+                      "MetricsRecorder::recordGlobalArrival t = 2.5 lies before the previous record at 3");
+}
+
+TEST_CASE("recordMotion rejects a NaN pose and time going back", "[sim][metrics][motion]") {
+  MetricsOptions bad;
+  bad.rest_speed = 0.0;
+  REQUIRE_THROWS_WITH(MetricsRecorder(1.0, 0.0, bad), "MetricsOptions.rest_speed must be > 0, got 0");
+  bad = MetricsOptions{};
+  bad.v_max = -1.0;
+  REQUIRE_THROWS_WITH(MetricsRecorder(1.0, 0.0, bad), "MetricsOptions.v_max must be > 0, got -1");
+  MetricsRecorder rec(1.0);
+  rec.recordMotion(1.0, Vec3::Zero(), 0.0);
+  REQUIRE_THROWS_WITH(rec.recordMotion(2.0, Vec3(0, NAN, 0), 0.0),
+                      "MetricsRecorder::recordMotion p_W must be finite, got (0, nan, 0)");
+  REQUIRE_THROWS_WITH(rec.recordMotion(2.0, Vec3::Zero(), NAN),
+                      "MetricsRecorder::recordMotion yaw must be finite, got nan");
+  REQUIRE_THROWS_WITH(rec.recordMotion(0.5, Vec3::Zero(), 0.0),
+                      "MetricsRecorder::recordMotion t = 0.5 lies before the previous record at 1");
+  REQUIRE_THROWS_WITH(rec.recordMotion(NAN, Vec3::Zero(), 0.0),
+                      "MetricsRecorder::recordMotion t must be finite, got nan");
+  // The rejected records stored nothing: the pose and time are still those of t = 1.
+  rec.recordMotion(2.0, Vec3(0.1, 0, 0), 0.0);
+  const Metrics m = rec.summary(2.0);
+  CHECK(m.rest_time_s == Approx(1.0));  // 0.1 m in 1 s is rest
+  CHECK(m.max_speed_ratio == Approx(0.1 / 1.5));
+  REQUIRE_THROWS_WITH(rec.summary(1.5), "MetricsRecorder::summary end_time = 1.5 lies before the last record at 2");
+}

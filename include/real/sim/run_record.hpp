@@ -71,6 +71,16 @@ struct RunSummary {
   int loop_closures_passive = 0;
   double sim_time_s = 0.0;
   double wall_time_s = 0.0;
+
+  // How the true vehicle moved (Metrics; docs/usage.md, metrics.json).
+  double rest_time_s = 0.0;        ///< [s] with true speed below MetricsOptions::rest_speed
+  int stops = 0;                   ///< entries into rest from motion
+  double turn_in_place_rad = 0.0;  ///< [rad] yaw turned while at rest
+  double max_speed_ratio = 0.0;    ///< max true speed / v_max
+  double max_yaw_rate = 0.0;       ///< [rad/s] max true |ψ̇|
+  double max_accel = 0.0;          ///< [m/s²] max true |a|
+  int global_plans = 0;            ///< global flights handed out (graph paths in mode "global")
+  int global_arrivals = 0;         ///< global flights that reached their goal
 };
 
 /// Everything one exploration run produces: filled by the simulation loop, written out by
