@@ -40,6 +40,7 @@ class ExplorerAgent final : public Agent {
     step.global_call = globalish(r.mode) || (globalish(before) && r.status == PlanStatus::NewTrajectory) ||
                        !r.graph_path_W.empty();
     step.graph_path_W = r.graph_path_W;
+    step.goal_reached = r.goal_reached;
     return step;
   }
 

@@ -57,13 +57,18 @@ class NearestFrontierAgent final : public detail::BaselineAgent {
         break;
     }
     if (at_end) {
-      if (sweep_at_end_ && options_.sweep_on_arrival && options_.sweep_angle > 0.0) {
+      const bool arrived = sweep_at_end_;  // a flight to a frontier goal, not a brake
+      AgentStep st;
+      if (arrived && options_.sweep_on_arrival && options_.sweep_angle > 0.0) {
         trajectory_ = Trajectory::spin(s.p_W, s.yaw, options_.sweep_angle, vehicle_.yaw_rate_max, s.time, 0.1);
         phase_ = Phase::Sweeping;
-        return step(mode(), trajectory_.endTime(), "goal-reached");
+        st = step(mode(), trajectory_.endTime(), "goal-reached");
+      } else {
+        if (arrived) markVisited();
+        st = planFrom(s, arrived ? "goal-reached" : "");
       }
-      if (sweep_at_end_) markVisited();
-      return planFrom(s, sweep_at_end_ ? "goal-reached" : "");
+      st.goal_reached = arrived;
+      return st;
     }
     if (!restClear(s.time)) return planFrom(s, "path-blocked");
     if (options_.retarget_in_flight && retarget_allowed_ && targetSeen()) {

@@ -73,6 +73,9 @@ HeldReference holdCurrent(const Trajectory& trajectory, const FlatState& setpoin
 
 /// The agent mode of active loop closing (REAL's ExplorerMode::LoopClosing).
 constexpr const char* kLoopClosingMode = "loop-closing";
+/// The agent mode of a global flight (REAL's ExplorerMode::Global): its graph paths and
+/// arrivals are metrics.json's global_plans and global_arrivals.
+constexpr const char* kGlobalMode = "global";
 
 /// "0.81 m, -0.12 rad, overlap 0.74, p 0.41": the viewpoint change of a recognition query's
 /// best candidate (true poses) and its chance.
@@ -186,6 +189,7 @@ RunRecord simulate(const SimulationTask& task, Agent& agent, const SimulationOpt
   MetricsOptions metrics_options;
   metrics_options.stuck_time = options.stuck_time;
   metrics_options.min_progress = options.stuck_progress;
+  metrics_options.v_max = task.v_max;
   MetricsRecorder metrics(truth.explorableVolume(), 0.0, metrics_options);
 
   CollisionOptions collision_options;
@@ -215,6 +219,12 @@ RunRecord simulate(const SimulationTask& task, Agent& agent, const SimulationOpt
   setpoint.yaw = task.start_yaw;
   Pose4 true_pose{task.start_W, task.start_yaw};
   Pose4 E{};  // planner = E o truth
+  // The motion metrics follow the true body by the motion flown in each step, from where the
+  // vehicle model (or, flown exactly, the reference) was at the step's start: that is the true
+  // motion less the estimator's per-step correction, which an exact tracker absorbs in one
+  // step (docs/simulation.md, Metrics).
+  Pose4 motion_pose{task.start_W, task.start_yaw};
+  metrics.recordMotion(0.0, motion_pose.p_W, motion_pose.yaw);
   bool replan_after_correction = false;
 
   // The reference the vehicle flies at time s, in P: the agent's trajectory, or while a plan is
@@ -342,6 +352,7 @@ RunRecord simulate(const SimulationTask& task, Agent& agent, const SimulationOpt
           graph_path.clear();
         }
       }
+      if (step.goal_reached && mode == kGlobalMode) metrics.recordGlobalArrival(t);
       if (step.mode != mode) {
         rec.events.push_back(RunEvent{t, "mode", step.mode, true_pose.p_W});
         if (mode == kLoopClosingMode) loop_closing_ended_at = path_length;
@@ -351,6 +362,7 @@ RunRecord simulate(const SimulationTask& task, Agent& agent, const SimulationOpt
       if (!step.graph_path_W.empty()) {
         rec.global_paths.push_back(step.graph_path_W);
         rec.events.push_back(RunEvent{t, "global_path", step.mode, true_pose.p_W});
+        if (step.mode == kGlobalMode) metrics.recordGlobalPlan(t);
       }
       if (step.finished) {
         metrics.recordFinished(t);
@@ -375,6 +387,7 @@ RunRecord simulate(const SimulationTask& task, Agent& agent, const SimulationOpt
     // Advance: the vehicle tracks the reference in the planner frame, exactly (true = E^-1 o
     // setpoint) or through the Vehicle model from where the estimate puts it.
     const double t_next = t + options.step;
+    const Pose4 flight_start = vehicle ? composePose(E, true_pose) : poseOf(setpoint);
     setpoint = reference(t_next);
     const Pose4 E_inv = inverse(E);
     flown.clear();
@@ -407,6 +420,8 @@ RunRecord simulate(const SimulationTask& task, Agent& agent, const SimulationOpt
     }
     t = contact ? contact->t : t_next;
     metrics.recordPathLength(t, path_length);
+    motion_pose = composePose(motion_pose, relativePose(flight_start, composePose(E, true_pose)));
+    metrics.recordMotion(t, motion_pose.p_W, motion_pose.yaw);
     if (contact) {
       metrics.recordCollision(t);
       rec.events.push_back(RunEvent{t, "collision", "", true_pose.p_W});

@@ -67,6 +67,14 @@ TEST_CASE("The same seed gives the same run, bit for bit", "[sim][simulation]") 
   REQUIRE(bits(*a.pose_rmse_m) == bits(*b.pose_rmse_m));
   REQUIRE(a.loop_closures == b.loop_closures);
   REQUIRE(a.outcome == b.outcome);
+  REQUIRE(bits(a.rest_time_s) == bits(b.rest_time_s));
+  REQUIRE(a.stops == b.stops);
+  REQUIRE(bits(a.turn_in_place_rad) == bits(b.turn_in_place_rad));
+  REQUIRE(bits(a.max_speed_ratio) == bits(b.max_speed_ratio));
+  REQUIRE(bits(a.max_yaw_rate) == bits(b.max_yaw_rate));
+  REQUIRE(bits(a.max_accel) == bits(b.max_accel));
+  REQUIRE(a.global_plans == b.global_plans);
+  REQUIRE(a.global_arrivals == b.global_arrivals);
 }
 
 TEST_CASE("A different seed changes the drift, not the world", "[sim][simulation]") {
@@ -136,6 +144,21 @@ TEST_CASE("The run's metrics agree with its own records and nothing collides", "
   std::size_t loops = 0;
   for (const RunEvent& e : r.events) loops += e.kind == "loop_closure" ? 1u : 0u;
   REQUIRE(static_cast<std::size_t>(r.loop_closures) == loops);
+
+  // One global plan per global_path event of a global flight; no more arrivals than flights.
+  int global_paths = 0;
+  for (const RunEvent& e : r.events) global_paths += e.kind == "global_path" && e.detail == "global" ? 1 : 0;
+  CHECK(r.global_plans == global_paths);
+  CHECK(r.global_arrivals <= r.global_plans);
+  // The motion, measured without the drift's step noise, keeps the Explorer's bounds: its
+  // speed bound (1.02 v_max, tests/explorer; 1.1 leaves room) and the scenario's yaw rate
+  // (the yaw of every trajectory is rate-limited; 1e-9: rounding of the differences).
+  CHECK(r.max_speed_ratio > 0.0);
+  CHECK(r.max_speed_ratio <= 1.1);
+  CHECK(r.max_yaw_rate <= smallMaze().scenario.yaw_rate_max * (1 + 1e-9));
+  CHECK(r.rest_time_s > 0.0);  // the start-up turn in place
+  CHECK(r.rest_time_s < r.sim_time_s);
+  CHECK(r.turn_in_place_rad > 0.0);
 }
 
 TEST_CASE("A bad task is refused with a message naming it", "[sim][simulation]") {

@@ -31,6 +31,9 @@ struct AgentStep {
   std::string trigger;          ///< why the mode changed ("" when routine)
   bool global_call = false;     ///< count this call's latency as global planning
   std::vector<Vec3> graph_path_W;  ///< a graph path that started being flown now
+  /// The flight being flown (of the mode the previous step reported) reached its goal now,
+  /// whatever `trigger` says about what follows (REAL: PlanResult::goal_reached).
+  bool goal_reached = false;
 };
 
 /// An exploration planner as the simulator drives it: REAL's Explorer, or a baseline. The
