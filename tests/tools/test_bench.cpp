@@ -61,6 +61,9 @@ int checkTableAgainstResults(const std::filesystem::path& dir, const std::vector
   struct Group {
     std::vector<double> t, rmse, known;
     int failed = 0, total = 0;
+    // The motion table: every run with metrics.
+    std::vector<double> rest, stops;
+    double max_speed_ratio = 0.0;
   };
   std::map<std::pair<std::string, std::string>, Group> groups;
   while (std::getline(csv, line)) {
@@ -68,6 +71,11 @@ int checkTableAgainstResults(const std::filesystem::path& dir, const std::vector
     REQUIRE(f.size() == header.size());
     Group& g = groups[{f[col["planner"]], f[col["v_max"]]}];
     ++g.total;
+    if (!f[col["rest_time_s"]].empty()) {
+      g.rest.push_back(std::stod(f[col["rest_time_s"]]));
+      g.stops.push_back(std::stod(f[col["stops"]]));
+      g.max_speed_ratio = std::max(g.max_speed_ratio, std::stod(f[col["max_speed_ratio"]]));
+    }
     if (f[col["status"]] != "complete" || f[col["exploration_time_s"]].empty()) {
       ++g.failed;
       continue;
@@ -78,15 +86,17 @@ int checkTableAgainstResults(const std::filesystem::path& dir, const std::vector
   }
 
   std::ifstream md(dir / "table.md");
-  std::vector<std::vector<std::string>> first, second;
-  bool in_second = false;
+  std::vector<std::vector<std::string>> first, second, motion;
+  std::vector<std::vector<std::string>>* table = &first;
   while (std::getline(md, line)) {
-    if (line.rfind("## Completed", 0) == 0) in_second = true;
+    if (line.rfind("## Completed", 0) == 0) table = &second;
+    if (line.rfind("## Motion", 0) == 0) table = &motion;
     if (line.rfind("| ", 0) != 0 || line.find(" m/s |") == std::string::npos) continue;
-    (in_second ? second : first).push_back(tableCells(line));
+    table->push_back(tableCells(line));
   }
   REQUIRE(first.size() == speeds.size());
   REQUIRE(second.size() == speeds.size() * planners.size());
+  REQUIRE(motion.size() == speeds.size() * planners.size());
   int checked = 0;
   for (std::size_t i = 0; i < speeds.size(); ++i) {
     REQUIRE(first[i].size() == 2 + 2 * planners.size());
@@ -120,6 +130,19 @@ int checkTableAgainstResults(const std::filesystem::path& dir, const std::vector
         CHECK(row[7] != "–");
         CHECK(std::abs(meanStdOf(row[7]).first - reference(g.known).first) <= 0.0501);  // known [%], one decimal
       }
+      // Motion table: how many runs, rest time and stops (one decimal), the worst speed ratio (two).
+      const auto& moved = motion[i * planners.size() + k];
+      REQUIRE(moved.size() == 12);
+      CHECK(moved[2] == planners[k]);
+      CHECK(moved[3] == std::to_string(g.rest.size()));
+      if (!g.rest.empty()) {
+        CHECK(std::abs(meanStdOf(moved[4]).first - reference(g.rest).first) <= 0.0501);
+        CHECK(std::abs(meanStdOf(moved[4]).second - reference(g.rest).second) <= 0.0501);
+        CHECK(std::abs(meanStdOf(moved[5]).first - reference(g.stops).first) <= 0.0501);
+        CHECK(std::abs(std::stod(moved[9]) - g.max_speed_ratio) <= 0.00501);
+      } else {
+        CHECK(moved[4] == "–");
+      }
       ++checked;
     }
   }
@@ -139,6 +162,9 @@ BenchRow row(const std::string& planner, double v, std::uint64_t seed, const std
   r.metrics.pose_rmse_m = rmse;
   r.metrics.coverage = 0.9;
   r.metrics.known_fraction = 0.9 + 0.01 * static_cast<double>(seed % 5);  // differs between runs
+  r.metrics.rest_time_s = 20.0 + 3.0 * static_cast<double>(seed % 4);
+  r.metrics.stops = static_cast<int>(seed % 3);
+  r.metrics.max_speed_ratio = 1.0 + 0.01 * static_cast<double>(seed);
   r.exit_status = status == "complete" ? 0 : status == "error" ? 2 : 4;
   r.run_dir = "runs/" + planner + "-v" + formatNumber(v) + "-s" + std::to_string(seed);
   return r;
@@ -183,6 +209,13 @@ TEST_CASE("results.csv has one row per run with planning_ms flattened", "[tool][
   std::getline(in, b);
   const auto h = splitCsvLine(header), fa = splitCsvLine(a), fb = splitCsvLine(b);
   CHECK(h.size() == metricsKeys().size() - 1 + 4 + 2);  // planning_ms -> 4 columns, + exit_status, run_dir
+  // The columns of older files keep their places; the motion columns follow run_dir.
+  const std::vector<std::string> motion{"rest_time_s",     "stops",           "turn_in_place_rad", "global_plans",
+                                        "global_arrivals", "max_speed_ratio", "max_yaw_rate",      "max_accel"};
+  REQUIRE(h.size() > motion.size());
+  CHECK(std::vector<std::string>(h.end() - static_cast<std::ptrdiff_t>(motion.size()), h.end()) == motion);
+  CHECK(h[h.size() - motion.size() - 1] == "run_dir");
+  CHECK(h[h.size() - motion.size() - 3] == "wall_time_s");
   REQUIRE(fa.size() == h.size());
   REQUIRE(fb.size() == h.size());
   const auto at = [&](const std::vector<std::string>& f, const std::string& name) {
@@ -195,6 +228,11 @@ TEST_CASE("results.csv has one row per run with planning_ms flattened", "[tool][
   CHECK(at(fb, "coverage").empty());
   CHECK(at(fb, "exit_status") == "2");
   CHECK(at(fb, "run_dir") == "runs/real-v1.5-s2");
+  CHECK(at(fa, "rest_time_s") == "23");  // row() gives seed 1 20 + 3 s at rest and 1 stop
+  CHECK(at(fa, "stops") == "1");
+  CHECK(at(fa, "max_speed_ratio") == "1.01");
+  CHECK(at(fb, "rest_time_s").empty());  // nothing measured
+  CHECK(at(fb, "max_accel").empty());
 }
 
 TEST_CASE("The median run is the middle one by exploration time, failures last", "[tool][bench]") {
@@ -275,6 +313,53 @@ TEST_CASE("real-explore bench with the baselines writes a table that agrees with
     }
   }
   CHECK(checkTableAgainstResults(dir / "sweep", planners, {"1.5"}) == 3);
+}
+
+// 15 s of REAL in the built-in maze: the start-up turn in place, then the first local steps.
+TEST_CASE("A short real run reports its motion in metrics.json and results.csv", "[tool][bench][sim][motion]") {
+  const auto dir = test::freshDir("bench_motion");
+  const std::vector<std::string> args{"bench",  "--world", "builtin:maze", "--bounds", "0,0,0,8,8,3", "--planners",
+                                      "real",   "--vmax",  "1.5",          "--runs",   "1",           "--max-time",
+                                      "15",     "--no-replay", "--out",    (dir / "sweep").string()};
+  const auto status = runChildren(REAL_EXPLORE_EXE, {ChildSpec{args, dir / "bench.log"}}, 1, nullptr).status;
+  INFO(std::ifstream(dir / "bench.log").rdbuf());
+  REQUIRE(status[0] == 0);
+  const RunMetrics m = readMetrics(dir / "sweep" / "runs" / "real-v1.5-s1" / "metrics.json");
+  INFO("rest " << m.rest_time_s << " s, stops " << m.stops << ", turn " << m.turn_in_place_rad << " rad, plans "
+               << m.global_plans << ", arrivals " << m.global_arrivals << ", speed ratio " << m.max_speed_ratio
+               << ", yaw rate " << m.max_yaw_rate << ", accel " << m.max_accel);
+  // The start-up turn (StartupOptions: 2 pi at the scenario's 1 rad/s) is all at rest and is
+  // measured without the drift's step noise, so it is all there; then the vehicle flies.
+  const double kTwoPi = 6.283185307179586;
+  CHECK(m.turn_in_place_rad >= kTwoPi * (1 - 1e-9));
+  CHECK(m.rest_time_s >= kTwoPi / 1.0);
+  CHECK(m.rest_time_s < m.sim_time_s);
+  CHECK(m.max_speed_ratio > 0.5);
+  CHECK(m.max_speed_ratio <= 1.1);  // the Explorer's speed bound (tests/explorer)
+  CHECK(m.max_yaw_rate <= 1.0 * (1 + 1e-9));  // its yaw-rate bound: the scenario's 1 rad/s
+  CHECK(m.global_arrivals <= m.global_plans);
+  // results.csv carries the same values in its last columns.
+  std::ifstream csv(dir / "sweep" / "results.csv");
+  std::string header, line;
+  std::getline(csv, header);
+  std::getline(csv, line);
+  const auto h = splitCsvLine(header), f = splitCsvLine(line);
+  REQUIRE(f.size() == h.size());
+  const auto at = [&](const std::string& name) {
+    const auto i = static_cast<std::size_t>(std::find(h.begin(), h.end(), name) - h.begin());
+    REQUIRE(i < f.size());
+    return std::stod(f[i]);
+  };
+  // Nine significant digits in the CSV.
+  CHECK(at("rest_time_s") == Approx(m.rest_time_s).epsilon(1e-8));
+  CHECK(at("stops") == m.stops);
+  CHECK(at("turn_in_place_rad") == Approx(m.turn_in_place_rad).epsilon(1e-8));
+  CHECK(at("global_plans") == m.global_plans);
+  CHECK(at("global_arrivals") == m.global_arrivals);
+  CHECK(at("max_speed_ratio") == Approx(m.max_speed_ratio).epsilon(1e-8));
+  CHECK(at("max_yaw_rate") == Approx(m.max_yaw_rate).epsilon(1e-8));
+  CHECK(at("max_accel") == Approx(m.max_accel).epsilon(1e-8));
+  CHECK(checkTableAgainstResults(dir / "sweep", {"real"}, {"1.5"}) == 1);
 }
 #endif
 

@@ -42,15 +42,16 @@ sim::RunRecord recordWithoutOptionals() {
 
 }  // namespace
 
-TEST_CASE("metrics.json has exactly the keys of issue 9 and null where not applicable", "[tool][report]") {
-  // The list as issue 9 states it (plus the map's error classes), typed independently of
-  // metricsKeys().
+TEST_CASE("metrics.json has exactly the keys of docs/usage.md and null where not applicable", "[tool][report]") {
+  // The list as docs/usage.md states it, typed independently of metricsKeys().
   const std::set<std::string> expected{"status", "planner", "world", "seed", "v_max", "exploration_time_s",
                                        "t90_s", "t95_s", "t99_s", "coverage", "known_fraction",
                                        "free_as_occupied", "occupied_as_free", "explorable_volume_m3",
                                        "explored_volume_m3", "path_length_m", "mean_speed_mps", "collisions",
                                        "pose_rmse_m", "loop_closures", "loop_closures_active",
-                                       "loop_closures_passive", "planning_ms", "sim_time_s", "wall_time_s"};
+                                       "loop_closures_passive", "planning_ms", "sim_time_s", "wall_time_s",
+                                       "rest_time_s", "stops", "turn_in_place_rad", "global_plans",
+                                       "global_arrivals", "max_speed_ratio", "max_yaw_rate", "max_accel"};
   const auto dir = test::freshDir("report_keys");
   writeRunOutputs(recordWithoutOptionals(), dir, "real-explore run");
   std::ifstream in(dir / "metrics.json");
@@ -82,6 +83,14 @@ TEST_CASE("metrics.json values come from the record and read back", "[tool][repo
   r.loop_closures = 7;
   r.loop_closures_active = 2;
   r.loop_closures_passive = 5;
+  r.rest_time_s = 12.5;
+  r.stops = 4;
+  r.turn_in_place_rad = 6.25;
+  r.global_plans = 9;
+  r.global_arrivals = 3;
+  r.max_speed_ratio = 1.03125;
+  r.max_yaw_rate = 0.96875;
+  r.max_accel = 2.75;
   r.local_planning_ms = {4.0, 1.0, 3.0, 2.0};  // sorted 1 2 3 4: p50 = 2.5, p99 = 3 + 0.97 = 3.97
   r.global_planning_ms = {10.0};
   const RunMetrics m = metricsOf(r);
@@ -103,6 +112,14 @@ TEST_CASE("metrics.json values come from the record and read back", "[tool][repo
   CHECK(back.loop_closures == 7);
   CHECK(back.loop_closures_active == 2);
   CHECK(back.loop_closures_passive == 5);
+  CHECK(back.rest_time_s == 12.5);
+  CHECK(back.stops == 4);
+  CHECK(back.turn_in_place_rad == 6.25);
+  CHECK(back.global_plans == 9);
+  CHECK(back.global_arrivals == 3);
+  CHECK(back.max_speed_ratio == 1.03125);
+  CHECK(back.max_yaw_rate == 0.96875);
+  CHECK(back.max_accel == 2.75);
 
   nlohmann::json j = nlohmann::json::parse(toJson(m).dump());
   j.erase("t95_s");

@@ -97,17 +97,24 @@ BenchRow benchRow(const BenchJob& job, std::optional<int> exit_status, const fs:
 }
 
 const std::vector<std::string>& resultsColumns() {
+  // The keys metrics.json has had since before the motion metrics, then exit_status and
+  // run_dir, then the later keys: a reader of older files finds every column where it was.
   static const std::vector<std::string> columns = [] {
-    std::vector<std::string> c;
+    std::vector<std::string> c, later;
+    bool past_wall_time = false;
     for (const std::string& k : metricsKeys()) {
-      if (k == "planning_ms") {
+      if (past_wall_time) {
+        later.push_back(k);
+      } else if (k == "planning_ms") {
         for (const char* p : {"local_p50", "local_p99", "global_p50", "global_p99"}) c.push_back("planning_ms_" + std::string(p));
       } else {
         c.push_back(k);
       }
+      past_wall_time = past_wall_time || k == "wall_time_s";
     }
     c.push_back("exit_status");
     c.push_back("run_dir");
+    c.insert(c.end(), later.begin(), later.end());
     return c;
   }();
   return columns;
@@ -123,6 +130,7 @@ void writeResultsCsv(const fs::path& file, const std::vector<BenchRow>& rows) {
     const RunMetrics& m = r.metrics;
     std::vector<std::string> f{csvField(m.status), csvField(m.planner), csvField(m.world),
                                std::to_string(m.seed), exactCell(m.v_max)};
+    std::vector<std::string> later;
     if (r.has_metrics) {
       for (const auto& v : {m.exploration_time_s, m.t90_s, m.t95_s, m.t99_s}) f.push_back(cell(v));
       for (double v : {m.coverage, m.known_fraction, m.free_as_occupied, m.occupied_as_free, m.explorable_volume_m3, m.explored_volume_m3, m.path_length_m, m.mean_speed_mps}) {
@@ -135,11 +143,19 @@ void writeResultsCsv(const fs::path& file, const std::vector<BenchRow>& rows) {
       for (const auto& v : {p.local_p50, p.local_p99, p.global_p50, p.global_p99}) f.push_back(cell(v));
       f.push_back(exactCell(m.sim_time_s));
       f.push_back(exactCell(m.wall_time_s));
+      // After exit_status and run_dir (resultsColumns()).
+      later = {exactCell(m.rest_time_s),         std::to_string(m.stops),
+               exactCell(m.turn_in_place_rad),   std::to_string(m.global_plans),
+               std::to_string(m.global_arrivals), exactCell(m.max_speed_ratio),
+               exactCell(m.max_yaw_rate),        exactCell(m.max_accel)};
     } else {
-      f.resize(cols.size() - 2);  // nothing measured
+      // Nothing measured: empty cells.
+      f.resize(static_cast<std::size_t>(std::find(cols.begin(), cols.end(), "exit_status") - cols.begin()));
+      later.resize(cols.size() - f.size() - 2);
     }
     f.push_back(r.exit_status ? std::to_string(*r.exit_status) : std::string());
     f.push_back(csvField(r.run_dir));
+    f.insert(f.end(), later.begin(), later.end());
     for (std::size_t i = 0; i < f.size(); ++i) out << (i ? "," : "") << f[i];
     out << '\n';
   }
@@ -247,6 +263,42 @@ std::string tableMarkdown(const std::vector<BenchRow>& rows, const std::vector<s
          << (rmse.empty() ? "–" : meanStdCell(rmse, "%.2f")) << " | " << (cov.empty() ? "–" : meanStdCell(cov, "%.1f"))
          << " | " << (known.empty() ? "–" : meanStdCell(known, "%.1f")) << " | " << (speed.empty() ? "–" : meanStdCell(speed, "%.2f")) << " | " << (why.empty() ? "none" : why)
          << " |\n";
+    }
+  }
+
+  // How the vehicle moved, over every run that wrote metrics.json (failed runs too: how a run
+  // flew is as telling when it did not complete).
+  md << "\n## Motion\n\n"
+     << "Every run with `metrics.json`, failed ones included (docs/usage.md defines each): time at rest, stops, "
+        "yaw turned at rest and global flights (plans, arrivals) as mean ± std; the largest speed / v_max, "
+        "yaw rate and acceleration of any run.\n\n"
+     << "| map | v_max | planner | runs | rest [s] | stops | turn in place [rad] | global plans | global arrivals | "
+        "max v / v_max | max ψ̇ [rad/s] | max a [m/s²] |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (double v : v_max_list) {
+    for (const auto& p : planners) {
+      std::vector<double> rest, stops, turn, plans, arrivals;
+      double speed_ratio = 0.0, yaw_rate = 0.0, accel = 0.0;
+      for (const BenchRow* r : select(rows, p, v)) {
+        if (!r->has_metrics) continue;
+        const RunMetrics& m = r->metrics;
+        rest.push_back(m.rest_time_s);
+        stops.push_back(m.stops);
+        turn.push_back(m.turn_in_place_rad);
+        plans.push_back(m.global_plans);
+        arrivals.push_back(m.global_arrivals);
+        speed_ratio = std::max(speed_ratio, m.max_speed_ratio);
+        yaw_rate = std::max(yaw_rate, m.max_yaw_rate);
+        accel = std::max(accel, m.max_accel);
+      }
+      md << "| " << world << " | " << formatNumber(v) << " m/s | " << p << " | " << rest.size() << " | ";
+      if (rest.empty()) {
+        md << "– | – | – | – | – | – | – | – |\n";
+        continue;
+      }
+      md << meanStdCell(rest, "%.1f") << " | " << meanStdCell(stops, "%.1f") << " | " << meanStdCell(turn, "%.1f")
+         << " | " << meanStdCell(plans, "%.1f") << " | " << meanStdCell(arrivals, "%.1f") << " | "
+         << fmt("%.2f", speed_ratio) << " | " << fmt("%.2f", yaw_rate) << " | " << fmt("%.1f", accel) << " |\n";
     }
   }
 

@@ -157,6 +157,16 @@ nlohmann::ordered_json toJson(const RunMetrics& m) {
                       {"global_p99", orNull(m.planning_ms.global_p99)}};
   j["sim_time_s"] = m.sim_time_s;
   j["wall_time_s"] = m.wall_time_s;
+  // How the vehicle moved (docs/usage.md): after the keys of older files, which results.csv
+  // keeps at their columns.
+  j["rest_time_s"] = m.rest_time_s;
+  j["stops"] = m.stops;
+  j["turn_in_place_rad"] = m.turn_in_place_rad;
+  j["global_plans"] = m.global_plans;
+  j["global_arrivals"] = m.global_arrivals;
+  j["max_speed_ratio"] = m.max_speed_ratio;
+  j["max_yaw_rate"] = m.max_yaw_rate;
+  j["max_accel"] = m.max_accel;
   return j;
 }
 
@@ -204,6 +214,14 @@ RunMetrics metricsFromJson(const json& j) {
   m.planning_ms.global_p99 = optionalNumber(pm, "global_p99");
   m.sim_time_s = requiredNumber(j, "sim_time_s");
   m.wall_time_s = requiredNumber(j, "wall_time_s");
+  m.rest_time_s = requiredNumber(j, "rest_time_s");
+  m.stops = static_cast<int>(requiredNumber(j, "stops"));
+  m.turn_in_place_rad = requiredNumber(j, "turn_in_place_rad");
+  m.global_plans = static_cast<int>(requiredNumber(j, "global_plans"));
+  m.global_arrivals = static_cast<int>(requiredNumber(j, "global_arrivals"));
+  m.max_speed_ratio = requiredNumber(j, "max_speed_ratio");
+  m.max_yaw_rate = requiredNumber(j, "max_yaw_rate");
+  m.max_accel = requiredNumber(j, "max_accel");
   return m;
 }
 

@@ -42,7 +42,7 @@ struct PlanningPercentiles {
   std::optional<double> local_p50, local_p99, global_p50, global_p99;
 };
 
-/// Exactly the contents of metrics.json (issue 9); nullopt is written as null: the run's
+/// Exactly the contents of metrics.json (docs/usage.md); nullopt is written as null: the run's
 /// summary, its status and the planning-time percentiles.
 struct RunMetrics : sim::RunSummary {
   /// "complete", "stuck", "collision", "timeout", "interrupted"; bench's results.csv adds
