@@ -52,8 +52,11 @@ class BankSource {
   int cols() const { return cols_(); }
   int seconds() const { return placed_.secondYawCount(); }
   double reach() const { return reach_; }
-  /// The first steps' samples grown by 1.2 l_traj, which holds the second steps (a second
-  /// step that strays further is still answered exactly, by the map: see SphereChecker).
+  /// The first steps' samples grown by 1.2 l_traj, which holds the second steps, and kept
+  /// within 4 l_traj of the start, which holds every step from a state the vehicle can fly (a
+  /// step that strays further, e.g. from a very fast start, is still answered exactly, by the
+  /// map: see SphereChecker). The second bound keeps the checker's memory set by the options,
+  /// not by the start state.
   Aabb region() const {
     Aabb box{placed_.origin_W(), placed_.origin_W()};
     for (int i = 0; i < rows_(); ++i) {
@@ -63,8 +66,10 @@ class BankSource {
         box.max = box.max.cwiseMax(samples.rowwise().maxCoeff());
       }
     }
-    const double grow = 1.2 * placed_.bank().options().trajectory_length;
-    return Aabb{box.min.array() - grow, box.max.array() + grow};
+    const double l = placed_.bank().options().trajectory_length;
+    const Vec3 reach = Vec3::Constant(4.0 * l);
+    return Aabb{(box.min.array() - 1.2 * l).max((placed_.origin_W() - reach).array()),
+                (box.max.array() + 1.2 * l).min((placed_.origin_W() + reach).array())};
   }
   detail::PointBlock first(std::size_t e) const {
     const auto block = placed_.firstSamples_W(row(e), col(e));

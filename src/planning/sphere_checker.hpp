@@ -19,16 +19,28 @@ namespace real::detail {
 /// `use_map_queries` it forwards to MapView::isSphereFree instead (the reference).
 class SphereChecker {
  public:
-  /// The local array covers the balls of radius `max_radius` centred in `region_W`; a ball
-  /// reaching beyond it is answered by MapView::isSphereFree instead.
+  /// The local array covers the balls of radius `max_radius` centred in `region_W` and in V
+  /// (map.bounds()); a ball reaching beyond it is answered by MapView::isSphereFree instead.
+  /// Clipping to V keeps the array within the map whatever the region (a bank placed at a very
+  /// fast state spans kilometres), and a region of more than kMaxCells voxels is not held at
+  /// all: every ball is then answered by the map. Either way the answers are the same.
   SphereChecker(const MapView& map, double max_radius, const Aabb& region_W, bool use_map_queries)
       : map_(map), forward_(use_map_queries) {
     if (forward_) return;
     res_ = map.resolution();
     inv_res_ = 1.0 / res_;
-    lo_ = map.voxelOf(region_W.min.array() - max_radius);
-    hi_ = map.voxelOf(region_W.max.array() + max_radius);
+    const Vec3 min_W = region_W.min.cwiseMax(map.bounds().min), max_W = region_W.max.cwiseMin(map.bounds().max);
+    if (!(min_W.array() <= max_W.array()).all()) {
+      forward_ = true;  // no centre inside V: the map answers at once (outside V is Unknown)
+      return;
+    }
+    lo_ = map.voxelOf(min_W.array() - max_radius);
+    hi_ = map.voxelOf(max_W.array() + max_radius);
     dims_ = (hi_ - lo_).array() + 1;
+    if (dims_.cast<double>().prod() > static_cast<double>(kMaxCells)) {
+      forward_ = true;
+      return;
+    }
     words_ = (dims_.x() + 63) / 64;
     const std::size_t n = static_cast<std::size_t>(words_) * dims_.y() * dims_.z();
     read_.assign(n, 0);
@@ -128,6 +140,9 @@ class SphereChecker {
     return true;
   }
 
+  /// [-] Largest local array (voxels): 2^24, 64 MiB of free_ball_ and 4 MiB of bits. A bank's
+  /// region at Table I's values holds about 3e4 voxels; 2^24 still holds one at 0.05 m voxels.
+  static constexpr double kMaxCells = 16777216.0;
   static constexpr std::size_t kOutside = ~std::size_t{0};
   struct FreeBall {
     Vec3 c_W;
