@@ -118,7 +118,12 @@ class Explorer {
   void integrate(const std::vector<Vec3>& points_W, const Vec3& o_W, double time);
 
   /// Runs the flowchart from the vehicle's state. Throws real::Error, nothing changed, on a
-  /// non-finite state, a time earlier than the previous call's, or a start inside an obstacle.
+  /// non-finite state, a time earlier than the previous call's, a state beyond
+  /// options().state_limits, a position outside the exploration volume, a start inside an
+  /// obstacle, or, after the start, a position in a voxel the map does not hold free (inside a
+  /// wall, or in space never seen): no trajectory from there keeps vehicle_radius clear, and
+  /// the Explorer hands out none. A far-off position in free space is not an error: the plan
+  /// starts from it (an estimator's jump, Trigger::Discontinuity).
   PlanResult plan(const FlatState& state);
 
   /// The trajectory to fly (empty before the first plan()).

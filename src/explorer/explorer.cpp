@@ -117,6 +117,29 @@ void Explorer::Impl::requireTime(double time, double last, const char* what) con
                                     " after " + detail::toString(last));
 }
 
+void Explorer::Impl::requireWithinLimits(const FlatState& s) const {
+  const StateLimitOptions& l = options.state_limits;
+  const auto require = [](double value, double limit, const char* field, const std::string& bound) {
+    detail::require(value <= limit, std::string("Explorer.plan state.") + field + " has norm " + detail::toString(value) +
+                                        ", beyond ExplorerOptions.state_limits." + bound);
+  };
+  const double v_limit = l.speed_ratio * options.v_max;
+  require(s.v_W.stableNorm(), v_limit, "v_W",
+          "speed_ratio " + detail::toString(l.speed_ratio) + " x v_max " + detail::toString(options.v_max) +
+              " = " + detail::toString(v_limit) + " m/s");
+  require(s.a_W.stableNorm(), l.max_acceleration, "a_W", "max_acceleration " + detail::toString(l.max_acceleration) + " m/s^2");
+  require(s.j_W.stableNorm(), l.max_jerk, "j_W", "max_jerk " + detail::toString(l.max_jerk) + " m/s^3");
+}
+
+void Explorer::Impl::requirePlannablePosition(const FlatState& s) const {
+  const std::string what = "Explorer.plan state.p_W " + detail::toString(s.p_W);
+  detail::require(map().bounds().contains(s.p_W), what + " is outside the exploration volume");
+  if (!started) return;  // the start's own test comes after the take-off ball is declared free
+  const Occupancy here = map().occupancy(map().voxelOf(s.p_W));
+  detail::require(here == Occupancy::Free, what + " is in a voxel the map holds " + toString(here) +
+                                               ": no trajectory from there keeps vehicle_radius clear");
+}
+
 void Explorer::Impl::perceived(const detail::PerceptionUpdate& update, double time) {
   f_new_since_plan.insert(f_new_since_plan.end(), update.F_new_W.begin(), update.F_new_W.end());
   changed_since_plan.insert(changed_since_plan.end(), update.changed.begin(), update.changed.end());
@@ -157,6 +180,8 @@ PlanResult Explorer::Impl::startup(const FlatState& s) {
 PlanResult Explorer::Impl::plan(const FlatState& s) {
   s.validate("Explorer.plan state");
   requireTime(s.time, last_plan_time, "Explorer.plan state");
+  requireWithinLimits(s);
+  requirePlannablePosition(s);
   const auto t0 = std::chrono::steady_clock::now();
   const double previous_plan_time = last_plan_time;
   last_plan_time = s.time;

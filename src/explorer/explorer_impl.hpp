@@ -97,6 +97,11 @@ struct Explorer::Impl {
   static Eigen::Isometry3d bodyPose(const FlatState& s);
   Eigen::Isometry3d cameraPose(const FlatState& s) const;
   void requireTime(double time, double last, const char* what) const;
+  /// Throws real::Error naming the field and value when `s` exceeds options.state_limits.
+  void requireWithinLimits(const FlatState& s) const;
+  /// Throws real::Error naming the position when it is outside V or, after the start, in a
+  /// voxel the map does not hold Free (a vehicle there is inside a wall, or its estimate is).
+  void requirePlannablePosition(const FlatState& s) const;
 
   // ---- local_exploration.cpp (III.E) ----------------------------------------------------------
   std::optional<Trajectory> localTrajectory(const FlatState& s, const PlacedPeacockBank& placed,

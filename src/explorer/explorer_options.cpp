@@ -33,6 +33,12 @@ void RecoveryOptions::validate() const {
   detail::requirePositive(bridge_view_distance, "ExplorerOptions.recovery.bridge_view_distance");
 }
 
+void StateLimitOptions::validate() const {
+  detail::requirePositive(speed_ratio, "ExplorerOptions.state_limits.speed_ratio");
+  detail::requirePositive(max_acceleration, "ExplorerOptions.state_limits.max_acceleration");
+  detail::requirePositive(max_jerk, "ExplorerOptions.state_limits.max_jerk");
+}
+
 ExplorerOptions ExplorerOptions::resolved() const {
   ExplorerOptions o = *this;
   o.map.bounds = bounds;
@@ -113,6 +119,7 @@ void ExplorerOptions::validate() const {
                                                std::to_string(max_cluster_visits));
   escape.validate();
   recovery.validate();
+  state_limits.validate();
   camera.validate();
   detail::require(T_BC.matrix().allFinite(), "ExplorerOptions.T_BC must be finite");
   startup.validate();

@@ -69,6 +69,24 @@ struct RecoveryOptions {
   void validate() const;
 };
 
+/// What Explorer::plan() accepts as the vehicle's state (beyond the paper). Every plan re-solves
+/// Peacock first steps, a brake or a graph flight from the state it is given, and their length,
+/// their samples and the map region their checks cover grow with its speed, acceleration and
+/// jerk. A state far beyond anything the vehicle flies (an estimator glitch, a unit mix-up) is
+/// refused with real::Error naming the field and the value, nothing changed; within the limits
+/// a plan's memory is set by the options (a few MB at Table I's values, some 30 MB at the
+/// limits). The defaults lie far above what the Explorer's own trajectories reach, which a host
+/// that feeds back its setpoint hands in: measured in test rooms, 1.02 v_max, 11 m/s^2 and
+/// 93 m/s^3 at v_max 1.5 m/s; 1.66 v_max, 126 m/s^2 and 1.1e4 m/s^3 at 3.5 m/s.
+struct StateLimitOptions {
+  double speed_ratio = 4.0;          ///< [-] |v| <= speed_ratio v_max
+  double max_acceleration = 1000.0;  ///< [m/s^2] |a| (about 100 g)
+  double max_jerk = 1.0e5;           ///< [m/s^3] |j|
+
+  /// Throws real::Error naming the field and its value unless each is > 0 and finite.
+  void validate() const;
+};
+
 /// Every option of the Explorer. The vehicle-wide values at the top are copied into the module
 /// options by ExplorerOptions::resolved() (they win over what the module structs hold), so a
 /// host sets v_max, the radius or r_max in one place. Defaults are the paper's Table I
@@ -163,6 +181,8 @@ struct ExplorerOptions {
   /// The recovery move when a frame labels a voxel inside the vehicle's ball occupied.
   EscapeOptions escape;
   RecoveryOptions recovery;
+  /// The states plan() accepts; a state beyond them is refused.
+  StateLimitOptions state_limits;
   LoopClosingOptions loop;            ///< enabled, r_max and v_max overwritten
 
   static PeacockOptions widePeacock() {
