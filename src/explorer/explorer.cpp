@@ -158,6 +158,11 @@ void Explorer::Impl::perceived(const detail::PerceptionUpdate& update, double ti
 
 PlanResult Explorer::Impl::startup(const FlatState& s) {
   started = true;
+  if (log && options.peacock.trajectory_length < options.trajectory_length) {
+    log("Peacock steps of " + detail::toString(options.peacock.trajectory_length) + " m, not trajectory_length " +
+        detail::toString(options.trajectory_length) + " m: two steps and the vehicle radius must fit the camera range of " +
+        detail::toString(options.camera.max_range) + " m");
+  }
   const double r0 = options.startup.free_radius.value_or(2.0 * options.vehicle_radius);
   if (r0 > 0.0) {
     const detail::PerceptionUpdate declared = perception.declareFree(s.p_W, r0, bodyPose(s), s.time);

@@ -39,6 +39,17 @@ void StateLimitOptions::validate() const {
   detail::requirePositive(max_jerk, "ExplorerOptions.state_limits.max_jerk");
 }
 
+namespace {
+
+/// [m] The longest Peacock step whose fan, two steps of it, keeps the ball of vehicle_radius at
+/// its far end within the camera's range, with one voxel for where a ray ends in it
+/// (ExplorerOptions::trajectory_length).
+double maxStepLength(double camera_range, double vehicle_radius, double resolution) {
+  return 0.5 * (camera_range - vehicle_radius - resolution);
+}
+
+}  // namespace
+
 ExplorerOptions ExplorerOptions::resolved() const {
   ExplorerOptions o = *this;
   o.map.bounds = bounds;
@@ -46,7 +57,7 @@ ExplorerOptions ExplorerOptions::resolved() const {
   o.map.max_range = max_range;
   o.camera.max_range = std::min(o.camera.max_range, max_range);
   o.peacock.v_max = v_max;
-  o.peacock.trajectory_length = trajectory_length;
+  o.peacock.trajectory_length = std::min(trajectory_length, maxStepLength(o.camera.max_range, vehicle_radius, resolution));
   o.peacock.yaw_rate_max = yaw_rate_max;
   o.peacock.fov_horizontal = camera.horizontalFov();
   o.peacock.fov_vertical = camera.verticalFov();
@@ -73,7 +84,7 @@ ExplorerOptions ExplorerOptions::resolved() const {
   o.flight.vehicle_radius = vehicle_radius;
   o.flight.yaw_rate_max = yaw_rate_max;
   o.flight.refinement.v_max = v_max;
-  o.flight.max_braking_distance = trajectory_length;
+  o.flight.max_braking_distance = o.peacock.trajectory_length;
   o.loop.enabled = loop_closing;
   o.loop.r_max = max_range;
   o.loop.v_max = v_max;
@@ -123,6 +134,11 @@ void ExplorerOptions::validate() const {
   camera.validate();
   detail::require(T_BC.matrix().allFinite(), "ExplorerOptions.T_BC must be finite");
   startup.validate();
+  const double camera_range = std::min(camera.max_range, max_range);
+  detail::require(maxStepLength(camera_range, vehicle_radius, resolution) > 0.0,
+                  "ExplorerOptions.max_range (with camera.max_range: " + detail::toString(camera_range) +
+                      " m) leaves no room for a Peacock step: it must exceed vehicle_radius + resolution = " +
+                      detail::toString(vehicle_radius + resolution) + " m");
   reanchor.validate();
   dormant_frontier.validate();
   const ExplorerOptions r = resolved();

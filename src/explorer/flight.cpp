@@ -14,7 +14,7 @@ bool Explorer::Impl::alongFlight(const FlatState& s, const Vec3& p_W) const {
   Vec3 ahead_W = trajectory.sample(end).p_W;
   for (double t = std::max(s.time, trajectory.startTime()); t < end; t += 0.1) {
     const Vec3 q_W = trajectory.sample(t).p_W;
-    if ((q_W - s.p_W).norm() >= options.trajectory_length) {
+    if ((q_W - s.p_W).norm() >= options.peacock.trajectory_length) {
       ahead_W = q_W;
       break;
     }

@@ -40,7 +40,7 @@ void Explorer::Impl::appendCruise(Trajectory& t) const {
 bool Explorer::Impl::appendBrake(Trajectory& t) const {
   const FlatState end = t.endState();  // exactly what concatenate() compares the brake with
   if (isAtRest(end)) return true;
-  const BrakingResult b = planBraking(end, options.trajectory_length, braking);
+  const BrakingResult b = planBraking(end, options.peacock.trajectory_length, braking);
   if (b.status != BrakingStatus::Found) return false;
   t.concatenate(b.trajectory);
   return true;
@@ -48,7 +48,7 @@ bool Explorer::Impl::appendBrake(Trajectory& t) const {
 
 /// A trajectory that brings the vehicle at `s` to rest, if it is clear.
 std::optional<Trajectory> Explorer::Impl::brakeFrom(const FlatState& s) const {
-  return clearBrake(map(), s, options.trajectory_length, options.vehicle_radius, 0.1, braking);
+  return clearBrake(map(), s, options.peacock.trajectory_length, options.vehicle_radius, 0.1, braking);
 }
 
 /// Local exploration (III.E). Falls through to global planning on a trigger.

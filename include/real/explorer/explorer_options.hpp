@@ -97,7 +97,14 @@ struct ExplorerOptions {
   double yaw_rate_max = 1.0;          ///< [rad/s] psi_dot_max
   double vehicle_radius = 0.4;        ///< [m] clearance kept by every trajectory
   double max_range = 6.0;             ///< [m] r_max: sensor range and longest graph edge
-  double trajectory_length = 2.5;     ///< [m] l_traj of each Peacock step
+  /// [m] l_traj of each Peacock step, as asked for. Both steps of the fan, and the clearance
+  /// at the second's end, must lie within what the camera has just seen (III.D-E): a second
+  /// step reaching into the unknown beyond the range is never clear, and without a clear entry
+  /// local exploration never moves. So the step flown (peacock.trajectory_length after
+  /// resolved(), also the braking distance) is at most
+  /// (camera range - vehicle_radius - resolution) / 2. Table I's pairs (r_max, l_traj) = (6,
+  /// 2.5) and (8, 3.5) lie within it; a 4 m camera flies 1.65 m steps, a 3 m one 1.15 m.
+  double trajectory_length = 2.5;
   double resolution = 0.3;            ///< [m] voxel edge rho_oct
   /// The depth camera. Its frame C is the optical frame (depth_image.hpp).
   PinholeCamera camera = PinholeCamera::fromFov(1.5707963267948966, 1.1780972450961724, 160, 120, 6.0);
@@ -164,7 +171,8 @@ struct ExplorerOptions {
   /// changes (on by default; beyond the paper, docs/architecture.md "Dormant frontier"). Only
   /// depth images feed it: a point cloud carries no per-pixel "surface before u".
   DormantFrontierOptions dormant_frontier;
-  /// Peacock options; v_max, trajectory_length, yaw_rate_max and the FoV are overwritten.
+  /// Peacock options; v_max, trajectory_length (the step flown, see trajectory_length),
+  /// yaw_rate_max and the FoV are overwritten.
   /// The second-step fan defaults to +-1.2 rad: second steps are only checked, never flown
   /// (III.D), so a wide fan lets the score see a corridor turning a corner ahead.
   PeacockOptions peacock = widePeacock();
@@ -175,8 +183,8 @@ struct ExplorerOptions {
   PoseGraphOptions graph;             ///< r_max, vehicle_radius overwritten
   GlobalPlannerOptions global;       ///< eq. 6 and the pairing of clusters with nodes
   /// How every graph path is flown (global, loop-closing, return home; III.H, eq. 10);
-  /// vehicle_radius, yaw_rate_max, refinement.v_max and max_braking_distance (= trajectory_length)
-  /// are overwritten.
+  /// vehicle_radius, yaw_rate_max, refinement.v_max and max_braking_distance (= the step
+  /// flown, peacock.trajectory_length) are overwritten.
   GraphFlightOptions flight;
   /// The recovery move when a frame labels a voxel inside the vehicle's ball occupied.
   EscapeOptions escape;
