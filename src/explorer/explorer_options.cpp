@@ -172,7 +172,16 @@ void ExplorerOptions::validate() const {
   requireNotOverridden(loop.v_max, loop0.v_max, r.loop.v_max, "loop.v_max", "v_max");
   r.map.validate();
   r.clusters.validate();
-  r.peacock.validate();
+  try {
+    r.peacock.validate();
+  } catch (const Error& e) {
+    if (!(r.peacock.trajectory_length < trajectory_length)) throw;
+    // "Lengthen trajectory_length" cannot help a step the camera's range has shortened.
+    throw Error(std::string(e.what()) + "; the step is " + detail::toString(r.peacock.trajectory_length) +
+                " m, not ExplorerOptions.trajectory_length " + detail::toString(trajectory_length) +
+                " m, to fit the camera range of " + detail::toString(r.camera.max_range) +
+                " m (ExplorerOptions.trajectory_length): a longer range or a lower v_max");
+  }
   r.local.validate();
   r.graph.validate();
   r.global.validate();
