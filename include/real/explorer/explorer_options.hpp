@@ -69,6 +69,24 @@ struct RecoveryOptions {
   void validate() const;
 };
 
+/// What Explorer::plan() accepts as the vehicle's state (beyond the paper). Every plan re-solves
+/// Peacock first steps, a brake or a graph flight from the state it is given, and their length,
+/// their samples and the map region their checks cover grow with its speed, acceleration and
+/// jerk. A state far beyond anything the vehicle flies (an estimator glitch, a unit mix-up) is
+/// refused with real::Error naming the field and the value, nothing changed; within the limits
+/// a plan's memory is set by the options (a few MB at Table I's values, some 30 MB at the
+/// limits). The defaults lie far above what the Explorer's own trajectories reach, which a host
+/// that feeds back its setpoint hands in: measured in test rooms, 1.02 v_max, 11 m/s^2 and
+/// 93 m/s^3 at v_max 1.5 m/s; 1.66 v_max, 126 m/s^2 and 1.1e4 m/s^3 at 3.5 m/s.
+struct StateLimitOptions {
+  double speed_ratio = 4.0;          ///< [-] |v| <= speed_ratio v_max
+  double max_acceleration = 1000.0;  ///< [m/s^2] |a| (about 100 g)
+  double max_jerk = 1.0e5;           ///< [m/s^3] |j|
+
+  /// Throws real::Error naming the field and its value unless each is > 0 and finite.
+  void validate() const;
+};
+
 /// Every option of the Explorer. The vehicle-wide values at the top are copied into the module
 /// options by ExplorerOptions::resolved() (they win over what the module structs hold), so a
 /// host sets v_max, the radius or r_max in one place. Defaults are the paper's Table I
@@ -90,7 +108,14 @@ struct ExplorerOptions {
   HeadingMode heading = HeadingMode::Lead;
   double vehicle_radius = 0.4;        ///< [m] clearance kept by every trajectory
   double max_range = 6.0;             ///< [m] r_max: sensor range and longest graph edge
-  double trajectory_length = 2.5;     ///< [m] l_traj of each Peacock step
+  /// [m] l_traj of each Peacock step, as asked for. Both steps of the fan, and the clearance
+  /// at the second's end, must lie within what the camera has just seen (III.D-E): a second
+  /// step reaching into the unknown beyond the range is never clear, and without a clear entry
+  /// local exploration never moves. So the step flown (peacock.trajectory_length after
+  /// resolved(), also the braking distance) is at most
+  /// (camera range - vehicle_radius - resolution) / 2. Table I's pairs (r_max, l_traj) = (6,
+  /// 2.5) and (8, 3.5) lie within it; a 4 m camera flies 1.65 m steps, a 3 m one 1.15 m.
+  double trajectory_length = 2.5;
   double resolution = 0.3;            ///< [m] voxel edge rho_oct
   /// The depth camera. Its frame C is the optical frame (depth_image.hpp).
   PinholeCamera camera = PinholeCamera::fromFov(1.5707963267948966, 1.1780972450961724, 160, 120, 6.0);
@@ -150,7 +175,8 @@ struct ExplorerOptions {
   /// changes (on by default; beyond the paper, docs/architecture.md "Dormant frontier"). Only
   /// depth images feed it: a point cloud carries no per-pixel "surface before u".
   DormantFrontierOptions dormant_frontier;
-  /// Peacock options; v_max, trajectory_length, yaw_rate_max and the FoV are overwritten.
+  /// Peacock options; v_max, trajectory_length (the step flown, see trajectory_length),
+  /// yaw_rate_max and the FoV are overwritten.
   /// The second-step fan defaults to +-1.2 rad: second steps are only checked, never flown
   /// (III.D), so a wide fan lets the score see a corridor turning a corner ahead.
   PeacockOptions peacock = widePeacock();
@@ -162,12 +188,14 @@ struct ExplorerOptions {
   PoseGraphOptions graph;             ///< r_max, vehicle_radius overwritten
   GlobalPlannerOptions global;       ///< eq. 6 and the pairing of clusters with nodes
   /// How every graph path is flown (global, loop-closing, return home; III.H, eq. 10);
-  /// vehicle_radius, yaw_rate_max, refinement.v_max and max_braking_distance (= trajectory_length)
-  /// are overwritten.
+  /// vehicle_radius, yaw_rate_max, refinement.v_max and max_braking_distance (= the step
+  /// flown, peacock.trajectory_length) are overwritten.
   GraphFlightOptions flight;
   /// The recovery move when a frame labels a voxel inside the vehicle's ball occupied.
   EscapeOptions escape;
   RecoveryOptions recovery;
+  /// The states plan() accepts; a state beyond them is refused.
+  StateLimitOptions state_limits;
   LoopClosingOptions loop;            ///< enabled, r_max and v_max overwritten
 
   static PeacockOptions widePeacock() {
