@@ -11,7 +11,7 @@
 
 namespace real::sim {
 
-/// Options of the run metrics (issue 8, item 7).
+/// Options of the run metrics (docs/simulation.md).
 struct MetricsOptions {
   /// [s] no progress for this long is "stuck" (IV.B: 5 min). Progress is a rise of the coverage
   /// or of the known fraction (recordCoverage): under pose drift the coverage (voxels labelled
@@ -42,7 +42,7 @@ double percentile(std::vector<double> samples, double q);
 /// count, p50, p99, mean and max of `samples_ms` (all zero for no samples).
 LatencyStats latencyStats(const std::vector<double>& samples_ms);
 
-/// Everything a run is judged by (IV.B and issue 8, item 7).
+/// Everything a run is judged by (IV.B; docs/simulation.md).
 struct Metrics {
   std::optional<double> exploration_time_s;   ///< when the planner reported finished
   std::optional<double> t90_s, t95_s, t99_s;  ///< first recorded time coverage reached 90/95/99 %
