@@ -67,9 +67,11 @@ TEST_CASE("A short-range camera explores the room instead of finishing with most
 }
 
 TEST_CASE("A fan the shortened step cannot fly says that the range shortened it", "[explorer][options]") {
-  // At a 1 m range the step is 0.15 m: even the narrowest fan turns faster than yaw_rate_max,
-  // and lengthening trajectory_length, which the Peacock message suggests, cannot help.
+  // At a 1 m range the step is 0.15 m: with the yaw on the velocity (the paper's eq. 4) even
+  // the narrowest fan turns faster than yaw_rate_max, and lengthening trajectory_length, which
+  // the Peacock message suggests, cannot help. (The leading yaw has no such limit.)
   real::ExplorerOptions o = withRange(real::Aabb{Vec3(0, 0, 0), Vec3(8, 6, 3)}, 1.0);
+  o.heading = real::HeadingMode::FollowVelocity;
   CHECK_THROWS_WITH(real::Explorer(o), Catch::Contains("above yaw_rate_max") &&
                                            Catch::Contains("the step is 0.15 m, not ExplorerOptions.trajectory_length 2.5 m, "
                                                            "to fit the camera range of 1 m"));
