@@ -120,13 +120,17 @@ void Explorer::Impl::requireTime(double time, double last, const char* what) con
 void Explorer::Impl::requireWithinLimits(const FlatState& s) const {
   const StateLimitOptions& l = options.state_limits;
   const auto require = [](double value, double limit, const char* field, const std::string& bound) {
-    detail::require(value <= limit, std::string("Explorer.plan state.") + field + " has norm " + detail::toString(value) +
+    detail::require(value <= limit, std::string("Explorer.plan state.") + field + " has magnitude " + detail::toString(value) +
                                         ", beyond ExplorerOptions.state_limits." + bound);
   };
   const double v_limit = l.speed_ratio * options.v_max;
   require(s.v_W.stableNorm(), v_limit, "v_W",
           "speed_ratio " + detail::toString(l.speed_ratio) + " x v_max " + detail::toString(options.v_max) +
               " = " + detail::toString(v_limit) + " m/s");
+  const double yaw_rate_limit = l.yaw_rate_ratio * options.yaw_rate_max;
+  require(std::abs(s.yaw_rate), yaw_rate_limit, "yaw_rate",
+          "yaw_rate_ratio " + detail::toString(l.yaw_rate_ratio) + " x yaw_rate_max " +
+              detail::toString(options.yaw_rate_max) + " = " + detail::toString(yaw_rate_limit) + " rad/s");
   require(s.a_W.stableNorm(), l.max_acceleration, "a_W", "max_acceleration " + detail::toString(l.max_acceleration) + " m/s^2");
   require(s.j_W.stableNorm(), l.max_jerk, "j_W", "max_jerk " + detail::toString(l.max_jerk) + " m/s^3");
 }

@@ -35,6 +35,7 @@ void RecoveryOptions::validate() const {
 
 void StateLimitOptions::validate() const {
   detail::requirePositive(speed_ratio, "ExplorerOptions.state_limits.speed_ratio");
+  detail::requirePositive(yaw_rate_ratio, "ExplorerOptions.state_limits.yaw_rate_ratio");
   detail::requirePositive(max_acceleration, "ExplorerOptions.state_limits.max_acceleration");
   detail::requirePositive(max_jerk, "ExplorerOptions.state_limits.max_jerk");
 }

@@ -45,6 +45,7 @@ void visitFields(ExplorerOptions& o, CameraFields& cam, F&& f) {
   f("recovery.bridge_join_distance", o.recovery.bridge_join_distance);
   f("recovery.bridge_view_distance", o.recovery.bridge_view_distance);
   f("state_limits.speed_ratio", o.state_limits.speed_ratio);
+  f("state_limits.yaw_rate_ratio", o.state_limits.yaw_rate_ratio);
   f("state_limits.max_acceleration", o.state_limits.max_acceleration);
   f("state_limits.max_jerk", o.state_limits.max_jerk);
   visitCamera("camera.", cam, f);

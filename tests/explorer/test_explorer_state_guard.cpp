@@ -3,6 +3,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include <real/explorer.hpp>
@@ -72,17 +73,21 @@ TEST_CASE("A state far beyond the vehicle's limits is refused by name, and nothi
   FlatState s = f.due;
   for (double speed : {1e5, 1e6, 1e300}) {
     s.v_W = speed * x;
-    REQUIRE_THROWS_WITH(f.explorer.plan(s), Catch::Contains("Explorer.plan state.v_W has norm " + real::detail::toString(speed)) &&
+    REQUIRE_THROWS_WITH(f.explorer.plan(s), Catch::Contains("Explorer.plan state.v_W has magnitude " + real::detail::toString(speed)) &&
                                                 Catch::Contains("state_limits.speed_ratio 4 x v_max 1 = 4 m/s"));
   }
   s = f.due;
   s.a_W = 1e7 * x;
-  REQUIRE_THROWS_WITH(f.explorer.plan(s), Catch::Contains("state.a_W has norm 1e+07") &&
+  REQUIRE_THROWS_WITH(f.explorer.plan(s), Catch::Contains("state.a_W has magnitude 1e+07") &&
                                               Catch::Contains("state_limits.max_acceleration 1000 m/s^2"));
   s = f.due;
   s.j_W = -1e9 * x;
-  REQUIRE_THROWS_WITH(f.explorer.plan(s), Catch::Contains("state.j_W has norm 1e+09") &&
+  REQUIRE_THROWS_WITH(f.explorer.plan(s), Catch::Contains("state.j_W has magnitude 1e+09") &&
                                               Catch::Contains("state_limits.max_jerk 100000 m/s^3"));
+  s = f.due;
+  s.yaw_rate = -1e6;
+  REQUIRE_THROWS_WITH(f.explorer.plan(s), Catch::Contains("state.yaw_rate has magnitude 1e+06") &&
+                                              Catch::Contains("state_limits.yaw_rate_ratio 4 x yaw_rate_max 1 = 4 rad/s"));
   CHECK(Snapshot(f.explorer) == before);
 
   // Still usable, at the very time of the refused calls (they did not count as plans): the
@@ -93,7 +98,7 @@ TEST_CASE("A state far beyond the vehicle's limits is refused by name, and nothi
 }
 
 TEST_CASE("A state at the limits is planned from, and whatever it gets is clear", "[explorer][state]") {
-  // At the limits (4 v_max, 1000 m/s^2, 1e5 m/s^3) the Peacock steps re-solved from the state
+  // At the limits (4 v_max, 1000 m/s^2, 1e5 m/s^3, 4 yaw_rate_max) the Peacock steps re-solved from the state
   // run far out of the room; the local planner's checks stay within the room's map, so the
   // plan is quick and small, and every step through unknown space is refused.
   Flown f(12.0);
@@ -102,6 +107,7 @@ TEST_CASE("A state at the limits is planned from, and whatever it gets is clear"
   s.v_W = Vec3(l.speed_ratio * f.explorer.options().v_max, 0, 0);
   s.a_W = Vec3(0, -l.max_acceleration, 0);
   s.j_W = Vec3(0, 0, l.max_jerk);
+  s.yaw_rate = l.yaw_rate_ratio * f.explorer.options().yaw_rate_max;
   const real::PlanResult r = f.explorer.plan(s);
   if (r.status == PlanStatus::NewTrajectory) {
     CHECK(real::isTrajectoryClear(f.explorer.map(), f.explorer.trajectory().from(s.time),
@@ -117,6 +123,9 @@ TEST_CASE("State limits are validated, each bad value named", "[explorer][option
   o = real::test::toyOptions(room);
   o.state_limits.max_acceleration = std::nan("");
   CHECK_THROWS_WITH(real::Explorer(o), Catch::Contains("ExplorerOptions.state_limits.max_acceleration must be > 0"));
+  o = real::test::toyOptions(room);
+  o.state_limits.yaw_rate_ratio = std::numeric_limits<double>::infinity();
+  CHECK_THROWS_WITH(real::Explorer(o), Catch::Contains("ExplorerOptions.state_limits.yaw_rate_ratio must be > 0, got inf"));
   o = real::test::toyOptions(room);
   o.state_limits.max_jerk = -1.0;
   CHECK_THROWS_WITH(real::Explorer(o), Catch::Contains("ExplorerOptions.state_limits.max_jerk must be > 0, got -1"));

@@ -77,9 +77,11 @@ struct RecoveryOptions {
 /// a plan's memory is set by the options (a few MB at Table I's values, some 30 MB at the
 /// limits). The defaults lie far above what the Explorer's own trajectories reach, which a host
 /// that feeds back its setpoint hands in: measured in test rooms, 1.02 v_max, 11 m/s^2 and
-/// 93 m/s^3 at v_max 1.5 m/s; 1.66 v_max, 126 m/s^2 and 1.1e4 m/s^3 at 3.5 m/s.
+/// 93 m/s^3 at v_max 1.5 m/s; 1.66 v_max, 126 m/s^2 and 1.1e4 m/s^3 at 3.5 m/s; yaw rates up
+/// to yaw_rate_max.
 struct StateLimitOptions {
   double speed_ratio = 4.0;          ///< [-] |v| <= speed_ratio v_max
+  double yaw_rate_ratio = 4.0;       ///< [-] |yaw_rate| <= yaw_rate_ratio yaw_rate_max
   double max_acceleration = 1000.0;  ///< [m/s^2] |a| (about 100 g)
   double max_jerk = 1.0e5;           ///< [m/s^3] |j|
 
