@@ -69,16 +69,16 @@ struct RecoveryOptions {
   void validate() const;
 };
 
-/// What Explorer::plan() accepts as the vehicle's state (beyond the paper). Every plan re-solves
-/// Peacock first steps, a brake or a graph flight from the state it is given, and their length,
-/// their samples and the map region their checks cover grow with its speed, acceleration and
-/// jerk. A state far beyond anything the vehicle flies (an estimator glitch, a unit mix-up) is
-/// refused with real::Error naming the field and the value, nothing changed; within the limits
-/// a plan's memory is set by the options (a few MB at Table I's values, some 30 MB at the
-/// limits). The defaults lie far above what the Explorer's own trajectories reach, which a host
-/// that feeds back its setpoint hands in: measured in test rooms, 1.02 v_max, 11 m/s^2 and
-/// 93 m/s^3 at v_max 1.5 m/s; 1.66 v_max, 126 m/s^2 and 1.1e4 m/s^3 at 3.5 m/s; yaw rates up
-/// to yaw_rate_max.
+/// What Explorer::plan() accepts as the vehicle's state (beyond the paper). Each plan re-solves
+/// Peacock steps, a brake or a graph flight from the state, whose length and samples grow with
+/// its speed, acceleration and jerk. A state far beyond anything the vehicle flies (an
+/// estimator glitch, a unit mix-up) is refused with real::Error naming the field and the value,
+/// nothing changed. Within the limits a plan's memory is bounded: a few MB from any state the
+/// Explorer flies, up to about 100 MB and 1 s at the limits (a fan re-solved from a 1e5 m/s^3
+/// jerk is kilometres long; lower max_jerk if that is too much). The defaults lie far above the
+/// Explorer's own trajectories, which a host feeding back its setpoint hands in: measured in
+/// test rooms, 1.02 v_max, 11 m/s^2, 93 m/s^3 at v_max 1.5 m/s; 1.66 v_max, 126 m/s^2,
+/// 1.1e4 m/s^3 at 3.5 m/s; yaw rates up to yaw_rate_max.
 struct StateLimitOptions {
   double speed_ratio = 4.0;          ///< [-] |v| <= speed_ratio v_max
   double yaw_rate_ratio = 4.0;       ///< [-] |yaw_rate| <= yaw_rate_ratio yaw_rate_max
