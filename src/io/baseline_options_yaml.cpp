@@ -148,12 +148,7 @@ void saveNearestFrontierOptions(const NearestFrontierOptions& options, const std
 }
 
 PlannerOptionsFile parsePlannerOptionsFile(const std::string& yaml, const ExplorerOptions& defaults) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml);
-  } catch (const YAML::Exception& e) {
-    throw Error("options YAML is malformed: " + e.msg);
-  }
+  YAML::Node root = loadDocument(yaml, kSource);
   PlannerOptionsFile file;
   if (root.IsMap()) {
     const auto take = [&root](const std::string& name, std::string& section) {
@@ -169,9 +164,7 @@ PlannerOptionsFile parsePlannerOptionsFile(const std::string& yaml, const Explor
     take("nbvp", file.nbvp);
     take("nearest_frontier", file.nearest_frontier);
   }
-  YAML::Emitter rest;
-  rest << root;
-  file.explorer = parseExplorerOptions(root.IsNull() ? std::string() : std::string(rest.c_str()), defaults);
+  file.explorer = explorerOptionsFrom(root, defaults);
   return file;
 }
 

@@ -50,7 +50,7 @@ void visitFields(ExplorerOptions& o, CameraFields& cam, F&& f) {
   f("peacock.pitch_samples", o.peacock.pitch_samples);
   f("peacock.pitch_spread", o.peacock.pitch_spread);
   f("peacock.yaw_samples", o.peacock.yaw_samples);
-  f("peacock.yaw_spread", o.peacock.yaw_spread);
+  f("peacock.yaw_spread", o.peacock_yaw_spread);  // unset (null): the widest fan within yaw_rate_max
   f("peacock.second_yaw_samples", o.peacock.second_yaw_samples);
   f("peacock.second_yaw_spread", o.peacock.second_yaw_spread);
   f("peacock.end_yaw_ratio", o.peacock.end_yaw_ratio);
@@ -80,8 +80,10 @@ void visitFields(ExplorerOptions& o, CameraFields& cam, F&& f) {
 
 }  // namespace
 
-ExplorerOptions parseExplorerOptions(const std::string& yaml, const ExplorerOptions& defaults) {
-  std::map<std::string, YAML::Node> flat = parseFlat(yaml);
+namespace detail::yaml {
+
+ExplorerOptions explorerOptionsFrom(const YAML::Node& root, const ExplorerOptions& defaults) {
+  std::map<std::string, YAML::Node> flat = flattenDocument(root);
   ExplorerOptions o = defaults;
   CameraFields cam = cameraFieldsOf(o.camera);
   const CameraFields cam0 = cam;
@@ -90,6 +92,12 @@ ExplorerOptions parseExplorerOptions(const std::string& yaml, const ExplorerOpti
   applyCameraFields(cam, cam0, o.camera);
   o.validate();
   return o;
+}
+
+}  // namespace detail::yaml
+
+ExplorerOptions parseExplorerOptions(const std::string& yaml, const ExplorerOptions& defaults) {
+  return explorerOptionsFrom(loadDocument(yaml, kSource), defaults);
 }
 
 ExplorerOptions loadExplorerOptions(const std::string& path, const ExplorerOptions& defaults) {

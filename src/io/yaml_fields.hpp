@@ -2,6 +2,7 @@
 // What the options documents share (private to real::yaml): one table of fields per struct,
 // walked by a Reader (YAML -> struct) and a Writer (struct -> YAML), so the two never disagree.
 
+#include <cmath>
 #include <cstdint>
 #include <fstream>
 #include <map>
@@ -14,8 +15,10 @@
 
 #include "real/core/error.hpp"
 #include "real/core/types.hpp"
+#include "real/explorer/explorer_options.hpp"
 #include "real/map/depth_image.hpp"
 #include "real/map/occupancy_map.hpp"
+#include "yaml_document.hpp"
 
 namespace real::detail::yaml {
 
@@ -63,11 +66,20 @@ void visitMap(const std::string& prefix, OccupancyMapOptions& m, F&& f) {
 
 inline std::string where(const std::string& key) { return "options key '" + key + "'"; }
 
-/// Every leaf of a mapping as "section.field" -> value.
+/// What a value is, for a message: 'text' for a scalar, else its kind.
+inline std::string describe(const YAML::Node& n) {
+  if (n.IsScalar()) return "'" + n.Scalar() + "'";
+  if (n.IsSequence()) return "a list";
+  if (n.IsMap()) return "a mapping";
+  return "nothing";
+}
+
+/// Every leaf of a mapping as "section.field" -> value. `node` must have passed checkDocument
+/// (scalar keys, bounded depth), which keeps this recursion finite.
 inline void flatten(const YAML::Node& node, const std::string& prefix, std::map<std::string, YAML::Node>& out) {
   if (node.IsMap()) {
     for (const auto& kv : node) {
-      const std::string key = kv.first.as<std::string>();
+      const std::string& key = kv.first.Scalar();
       flatten(kv.second, prefix.empty() ? key : prefix + "." + key, out);
     }
   } else {
@@ -75,20 +87,22 @@ inline void flatten(const YAML::Node& node, const std::string& prefix, std::map<
   }
 }
 
-/// The flattened document of `yaml` (empty for an empty document). Throws real::Error when the
-/// text is malformed or not a mapping.
-inline std::map<std::string, YAML::Node> parseFlat(const std::string& yaml) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml);
-  } catch (const YAML::Exception& e) {
-    throw Error("options YAML is malformed: " + e.msg);
-  }
+constexpr const char* kSource = "options YAML";
+
+/// The flattened document `root` (empty for an empty document). Throws real::Error when it is
+/// not a mapping. `root` must have passed checkDocument.
+inline std::map<std::string, YAML::Node> flattenDocument(const YAML::Node& root) {
   std::map<std::string, YAML::Node> flat;
-  if (root.IsNull()) return flat;
+  if (!root || root.IsNull()) return flat;
   require(root.IsMap(), "options YAML must be a mapping of keys to values");
   flatten(root, "", flat);
   return flat;
+}
+
+/// The flattened document of `yaml` (empty for an empty document). Throws real::Error naming
+/// the line when the text is malformed, not a mapping, repeats a key or nests too deep.
+inline std::map<std::string, YAML::Node> parseFlat(const std::string& yaml) {
+  return flattenDocument(loadDocument(yaml, kSource));
 }
 
 /// Throws real::Error naming the first key no table took.
@@ -96,7 +110,9 @@ inline void requireAllRead(const std::map<std::string, YAML::Node>& flat) {
   if (!flat.empty()) throw Error("unknown " + where(flat.begin()->first));
 }
 
-/// Takes each visited key out of `flat` and stores its value.
+/// Takes each visited key out of `flat` and stores its value. Every error names the key, the
+/// value as written and what was expected. (Not the line: the baselines' sections reach their
+/// parsers re-emitted, so a line would point into text the user never wrote.)
 struct Reader {
   std::map<std::string, YAML::Node>& flat;
 
@@ -106,32 +122,48 @@ struct Reader {
     if (it == flat.end()) return;
     const YAML::Node node = it->second;
     flat.erase(it);
-    try {
-      read(node, value, key);
-    } catch (const YAML::Exception& e) {
-      throw Error(where(key) + ": " + e.msg);
-    }
+    read(node, value, key);
   }
 
-  static void read(const YAML::Node& n, double& v, const std::string&) { v = n.as<double>(); }
-  static void read(const YAML::Node& n, int& v, const std::string&) { v = n.as<int>(); }
-  static void read(const YAML::Node& n, bool& v, const std::string&) { v = n.as<bool>(); }
-  template <typename U, std::enable_if_t<std::is_unsigned_v<U> && !std::is_same_v<U, bool>, int> = 0>
-  static void read(const YAML::Node& n, U& v, const std::string&) {
-    v = n.as<U>();  // yaml-cpp refuses a negative number for an unsigned type
+  /// `n` as a T, or real::Error "<key> must be <expected>, got <value>".
+  template <typename T>
+  static T as(const YAML::Node& n, const std::string& key, const char* expected) {
+    if (n.IsScalar()) {
+      try {
+        return n.as<T>();
+      } catch (const YAML::Exception&) {
+      }
+    }
+    throw Error(where(key) + " must be " + expected + ", got " + describe(n));
   }
-  static void read(const YAML::Node& n, std::optional<double>& v, const std::string&) {
-    if (n.IsNull()) v.reset(); else v = n.as<double>();
+  static double number(const YAML::Node& n, const std::string& key) {
+    const double v = as<double>(n, key, "a number");
+    if (!std::isfinite(v)) throw Error(where(key) + " must be a finite number, got " + describe(n));
+    return v;
+  }
+
+  static void read(const YAML::Node& n, double& v, const std::string& key) { v = number(n, key); }
+  static void read(const YAML::Node& n, int& v, const std::string& key) {
+    v = as<int>(n, key, "an integer (32-bit)");
+  }
+  static void read(const YAML::Node& n, bool& v, const std::string& key) { v = as<bool>(n, key, "true or false"); }
+  template <typename U, std::enable_if_t<std::is_unsigned_v<U> && !std::is_same_v<U, bool>, int> = 0>
+  static void read(const YAML::Node& n, U& v, const std::string& key) {
+    v = as<U>(n, key, "an integer >= 0");  // yaml-cpp refuses a negative number for an unsigned type
+  }
+  static void read(const YAML::Node& n, std::optional<double>& v, const std::string& key) {
+    if (n.IsNull()) v.reset(); else v = number(n, key);
   }
   static void read(const YAML::Node& n, InsertionMode& v, const std::string& key) {
-    const std::string name = n.as<std::string>();
+    const std::string name = as<std::string>(n, key, "'downsampled' or 'exact'");
     if (name == "downsampled") v = InsertionMode::Downsampled;
     else if (name == "exact") v = InsertionMode::Exact;
     else throw Error(where(key) + " must be 'downsampled' or 'exact', got '" + name + "'");
   }
   static void read(const YAML::Node& n, Vec3& v, const std::string& key) {
-    require(n.IsSequence() && n.size() == 3, where(key) + " must be a list of 3 numbers");
-    for (int i = 0; i < 3; ++i) v(i) = n[i].as<double>();
+    require(n.IsSequence() && n.size() == 3, where(key) + " must be a list of 3 numbers, got " +
+                                                 (n.IsSequence() ? std::to_string(n.size()) + " values" : describe(n)));
+    for (int i = 0; i < 3; ++i) v(i) = number(n[i], key + "[" + std::to_string(i) + "]");
   }
 };
 
@@ -202,5 +234,10 @@ auto loadOptionsFile(const std::string& path, Parse&& parse) {
     throw Error("options file '" + path + "': " + e.what());
   }
 }
+
+/// ExplorerOptions from a document that passed checkDocument (options_yaml.cpp); the result is
+/// validated. parsePlannerOptionsFile hands it the file's tree minus its baseline sections, so
+/// the lines yaml-cpp recorded survive into the messages.
+ExplorerOptions explorerOptionsFrom(const YAML::Node& root, const ExplorerOptions& defaults);
 
 }  // namespace real::detail::yaml
