@@ -7,7 +7,10 @@
 namespace real {
 
 void StartupOptions::validate() const {
-  if (free_radius) detail::requireNonNegative(*free_radius, "ExplorerOptions.startup.free_radius");
+  if (free_radius) {
+    detail::requireNonNegative(*free_radius, "ExplorerOptions.startup.free_radius");
+    detail::requireInRange(*free_radius, 0.0, 10.0, "ExplorerOptions.startup.free_radius", "m", true);
+  }
   detail::requireNonNegative(spin_angle, "ExplorerOptions.startup.spin_angle");
   detail::require(spin_angle <= 4.0 * 3.14159265358979323846,
                   "ExplorerOptions.startup.spin_angle must be <= 4 pi, got " + detail::toString(spin_angle));
@@ -64,10 +67,19 @@ void ExplorerOptions::validate() const {
   detail::requirePositive(max_range, "ExplorerOptions.max_range");
   detail::requirePositive(trajectory_length, "ExplorerOptions.trajectory_length");
   detail::requirePositive(resolution, "ExplorerOptions.resolution");
+  // Upper ends far beyond any multirotor and depth sensor, low enough that no product of them
+  // overflows into the NaN polynomial coefficients or unbounded sweeps they used to cause.
+  detail::requireInRange(v_max, 0.0, 20.0, "ExplorerOptions.v_max", "m/s");
+  detail::requireInRange(yaw_rate_max, 0.0, 10.0, "ExplorerOptions.yaw_rate_max", "rad/s");
+  detail::requireInRange(vehicle_radius, 0.0, 5.0, "ExplorerOptions.vehicle_radius", "m");
+  detail::requireInRange(max_range, 0.0, 100.0, "ExplorerOptions.max_range", "m");
+  detail::requireInRange(trajectory_length, 0.0, 20.0, "ExplorerOptions.trajectory_length", "m");
+  detail::requireInRange(resolution, 0.0, 5.0, "ExplorerOptions.resolution", "m");
   detail::requirePositive(tracking_tolerance, "ExplorerOptions.tracking_tolerance");
   detail::require(replan_fraction > 0.0 && replan_fraction <= 1.0,
                   "ExplorerOptions.replan_fraction must be in (0, 1], got " + detail::toString(replan_fraction));
   detail::requireNonNegative(cruise_after_step, "ExplorerOptions.cruise_after_step");
+  detail::requireInRange(cruise_after_step, 0.0, 5.0, "ExplorerOptions.cruise_after_step", "s", true);
   detail::requirePositive(global_check_period, "ExplorerOptions.global_check_period");
   detail::require(abort_new_frontier >= 1, "ExplorerOptions.abort_new_frontier must be >= 1, got " +
                                                std::to_string(abort_new_frontier));
@@ -80,6 +92,13 @@ void ExplorerOptions::validate() const {
   escape.validate();
   camera.validate();
   detail::require(T_BC.matrix().allFinite(), "ExplorerOptions.T_BC must be finite");
+  const Eigen::Matrix3d R_BC = T_BC.linear();
+  detail::require((R_BC.transpose() * R_BC - Eigen::Matrix3d::Identity()).norm() < 1e-6 && R_BC.determinant() > 0.0 &&
+                      T_BC.matrix().row(3).isApprox(Eigen::RowVector4d(0, 0, 0, 1)),
+                  "ExplorerOptions.T_BC must be rigid (an orthonormal rotation of determinant +1, last row 0 0 0 1), "
+                  "got rotation columns of length " + detail::toString(Vec3(R_BC.colwise().norm().transpose())) +
+                      ", determinant " + detail::toString(R_BC.determinant()) + ", last row " +
+                      detail::toString(Eigen::Vector4d(T_BC.matrix().row(3).transpose())));
   startup.validate();
   reanchor.validate();
   dormant_frontier.validate();
@@ -88,8 +107,10 @@ void ExplorerOptions::validate() const {
   r.clusters.validate();
   r.peacock.validate();
   r.local.validate();
-  r.graph.validate();
+  // global before graph: graph.vehicle_radius is derived from global.flight's sample spacing,
+  // and a bad spacing must be blamed on itself.
   r.global.validate();
+  r.graph.validate();
   r.loop.validate();
 }
 

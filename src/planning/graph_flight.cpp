@@ -107,8 +107,7 @@ void GraphFlightOptions::validate() const {
   detail::requirePositive(vehicle_radius, "GraphFlightOptions.vehicle_radius");
   detail::requirePositive(yaw_rate_max, "GraphFlightOptions.yaw_rate_max");
   detail::requirePositive(max_braking_distance, "GraphFlightOptions.max_braking_distance");
-  detail::require(speed_factor >= 1.0, "GraphFlightOptions.speed_factor must be >= 1, got " +
-                                           detail::toString(speed_factor));
+  detail::requireInRange(speed_factor, 1.0, 2.0, "GraphFlightOptions.speed_factor", "", true);
   detail::require(max_time_stretches >= 0, "GraphFlightOptions.max_time_stretches must be >= 0, got " +
                                                std::to_string(max_time_stretches));
   refinement.validate();

@@ -67,5 +67,17 @@ inline void requireNonNegative(double value, std::string_view what) {
   }
 }
 
+/// Requires lo < value <= hi (lo <= value <= hi with `closed_below`), finite; the message names
+/// `what`, the accepted range with its `unit` and the bad value:
+/// "ExplorerOptions.yaw_rate_max must be in (0, 10] rad/s, got 1e+300".
+inline void requireInRange(double value, double lo, double hi, std::string_view what, std::string_view unit,
+                           bool closed_below = false) {
+  const bool above = closed_below ? value >= lo : value > lo;
+  if (!(above && value <= hi)) {
+    throw Error(std::string(what) + " must be in " + (closed_below ? "[" : "(") + toString(lo) + ", " + toString(hi) +
+                "]" + (unit.empty() ? "" : " ") + std::string(unit) + ", got " + toString(value));
+  }
+}
+
 }  // namespace detail
 }  // namespace real
