@@ -14,5 +14,7 @@ if(REAL_SIM_SOURCES)
   target_link_libraries(real_sim
     PUBLIC real::real
     PRIVATE sdformat12::sdformat12 assimp::assimp embree Ceres::ceres yaml-cpp)
+  # scenario.cpp shares real::yaml's private document checks (src/io/yaml_document.hpp).
+  target_include_directories(real_sim PRIVATE "${PROJECT_SOURCE_DIR}/src")
   real_set_warnings(real_sim)
 endif()

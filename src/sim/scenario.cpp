@@ -1,11 +1,15 @@
 // scenario.yaml into a Scenario (yaml-cpp), and a scenario's world.
 #include "real/sim/scenario.hpp"
 
+#include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <set>
+#include <sstream>
 
 #include <yaml-cpp/yaml.h>
 
+#include "io/yaml_document.hpp"
 #include "real/core/error.hpp"
 #include "real/sim/builtin_worlds.hpp"
 #include "real/sim/world_loader.hpp"
@@ -30,7 +34,7 @@ class YamlReader {
   void requireKeys(const YAML::Node& map, const std::string& key, const std::set<std::string>& allowed) const {
     if (!map.IsMap()) fail(key, "must be a mapping");
     for (const auto& entry : map) {
-      const std::string name = entry.first.as<std::string>();
+      const std::string& name = entry.first.Scalar();  // checkDocument: keys are scalars
       if (allowed.count(name) == 0) {
         std::string list;
         for (const std::string& a : allowed) list += (list.empty() ? "" : ", ") + a;
@@ -41,11 +45,23 @@ class YamlReader {
 
   double number(const YAML::Node& node, const std::string& key) const {
     if (!node.IsScalar()) fail(key, "must be a number");
+    double v = 0.0;
     try {
-      return node.as<double>();
+      v = node.as<double>();
     } catch (const YAML::Exception&) {
       fail(key, "must be a number, got '" + node.Scalar() + "'");
     }
+    if (!std::isfinite(v)) fail(key, "must be a finite number, got '" + node.Scalar() + "'");
+    return v;
+  }
+
+  /// An integer >= 1 (below 2^53, where doubles stop holding every integer).
+  std::size_t count(const YAML::Node& node, const std::string& key) const {
+    const double v = number(node, key);
+    if (!(v >= 1.0 && v < 9.007199254740992e15 && v == std::floor(v))) {
+      fail(key, "must be an integer >= 1, got '" + node.Scalar() + "'");
+    }
+    return static_cast<std::size_t>(v);
   }
 
   std::vector<double> numbers(const YAML::Node& node, const std::string& key, std::size_t expected) const {
@@ -78,6 +94,7 @@ class YamlReader {
 }  // namespace
 
 void Scenario::validate() const {
+  using real::detail::requireInRange;
   real::detail::require(!world.empty(), "Scenario.world must name a world file or builtin:<name>, got an empty string");
   bounds.validate("Scenario.bounds");
   real::detail::requireFinite(start_p_W, "Scenario.start_p_W");
@@ -87,12 +104,23 @@ void Scenario::validate() const {
   real::detail::requireFinite(start_yaw, "Scenario.start_yaw");
   real::detail::require(h_fov > 0.0 && h_fov < 3.1, "Scenario.h_fov must be in (0, 3.1) rad, got " + real::detail::toString(h_fov));
   real::detail::require(v_fov > 0.0 && v_fov < 3.1, "Scenario.v_fov must be in (0, 3.1) rad, got " + real::detail::toString(v_fov));
+  // The upper ends are ExplorerOptions::validate's: the scenario's values become its options.
   real::detail::requirePositive(max_range, "Scenario.max_range");
+  requireInRange(max_range, 0.0, 100.0, "Scenario.max_range", "m");
   real::detail::requirePositive(trajectory_length, "Scenario.trajectory_length");
+  requireInRange(trajectory_length, 0.0, 20.0, "Scenario.trajectory_length", "m");
   real::detail::requirePositive(resolution, "Scenario.resolution");
+  requireInRange(resolution, 0.0, 5.0, "Scenario.resolution", "m");
   real::detail::requirePositive(yaw_rate_max, "Scenario.yaw_rate_max");
+  requireInRange(yaw_rate_max, 0.0, 10.0, "Scenario.yaw_rate_max", "rad/s");
   real::detail::require(!v_max.empty(), "Scenario.v_max must hold at least one speed, got none");
-  for (std::size_t i = 0; i < v_max.size(); ++i) real::detail::requirePositive(v_max[i], "Scenario.v_max[" + std::to_string(i) + "]");
+  for (std::size_t i = 0; i < v_max.size(); ++i) {
+    const std::string name = "Scenario.v_max[" + std::to_string(i) + "]";
+    real::detail::requirePositive(v_max[i], name);
+    requireInRange(v_max[i], 0.0, 20.0, name, "m/s");
+  }
+  limits.validate("Scenario.limits");
+  requireMapWithinLimits(bounds, resolution, limits, "Scenario");
 }
 
 Scenario loadScenario(const std::string& yaml_path) {
@@ -101,15 +129,14 @@ Scenario loadScenario(const std::string& yaml_path) {
   const fs::path file = fs::absolute(yaml_path);
   const fs::path dir = file.parent_path();
   const YamlReader r(file.string());
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(file.string());
-  } catch (const YAML::Exception& e) {
-    throw Error("scenario '" + file.string() + "': malformed YAML at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
-  }
+  std::ifstream in(file);
+  if (!in) throw Error("scenario '" + file.string() + "' cannot be read");
+  std::stringstream text;
+  text << in.rdbuf();
+  const YAML::Node root = real::detail::yaml::loadDocument(text.str(), "scenario '" + file.string() + "'");
   if (!root.IsMap()) throw Error("scenario '" + file.string() + "': must be a YAML mapping of keys");
   r.requireKeys(root, "", {"world", "model_path", "world_seed", "bounds", "start", "sensor", "trajectory_length",
-                           "resolution", "yaw_rate_max", "v_max"});
+                           "resolution", "yaw_rate_max", "v_max", "limits"});
 
   Scenario s;
   s.name = dir.filename().string();
@@ -164,6 +191,11 @@ Scenario loadScenario(const std::string& yaml_path) {
   if (root["resolution"]) s.resolution = r.number(root["resolution"], "resolution");
   if (root["yaw_rate_max"]) s.yaw_rate_max = r.number(root["yaw_rate_max"], "yaw_rate_max");
   if (root["v_max"]) s.v_max = r.numbers(root["v_max"], "v_max", 0);
+  if (const YAML::Node l = root["limits"]) {
+    r.requireKeys(l, "limits", {"max_triangles", "max_voxels"});
+    if (l["max_triangles"]) s.limits.max_triangles = r.count(l["max_triangles"], "limits.max_triangles");
+    if (l["max_voxels"]) s.limits.max_voxels = r.count(l["max_voxels"], "limits.max_voxels");
+  }
   try {
     s.validate();
   } catch (const Error& e) {
@@ -176,7 +208,7 @@ World loadScenarioWorld(const Scenario& scenario) {
   if (scenario.world.rfind(kBuiltin, 0) == 0) {
     return builtinWorld(scenario.world.substr(kBuiltin.size()), scenario.world_seed).world;
   }
-  return loadWorld(scenario.world, scenario.model_paths);
+  return loadWorld(scenario.world, scenario.model_paths, scenario.limits);
 }
 
 }  // namespace real::sim

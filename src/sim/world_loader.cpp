@@ -2,9 +2,13 @@
 #include "real/sim/world_loader.hpp"
 
 #include <cctype>
+#include <cstdint>
+#include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <sstream>
 
 #include <assimp/Importer.hpp>
@@ -120,11 +124,56 @@ void collectNode(const aiScene& scene, const aiNode& node, const aiMatrix4x4& pa
   for (unsigned c = 0; c < node.mNumChildren; ++c) collectNode(scene, *node.mChildren[c], T, out);
 }
 
-MeshData readMesh(const std::string& file, const std::string& element) {
+/// [B] what a triangle costs the simulator, for messages (docs/simulation.md, "Memory and time
+/// guards": mesh import, the world's soup, Embree's and FCL's trees, the ground truth).
+constexpr double kBytesPerTriangle = 800.0;
+
+/// The triangle count of a binary STL from its header, when the file is one (its size is then
+/// exactly 84 + 50 n bytes); nullopt for anything else.
+std::optional<std::uint64_t> binaryStlTriangles(const std::string& file) {
+  std::error_code ec;
+  const std::uintmax_t size = fs::file_size(file, ec);
+  if (ec || size < 84) return std::nullopt;
+  std::ifstream in(file, std::ios::binary);
+  char header[84];
+  if (!in.read(header, sizeof header)) return std::nullopt;
+  const auto* b = reinterpret_cast<const unsigned char*>(header + 80);
+  const std::uint64_t n = b[0] | (b[1] << 8) | (b[2] << 16) | (static_cast<std::uint64_t>(b[3]) << 24);
+  if (size != 84 + 50 * n) return std::nullopt;
+  return n;
+}
+
+/// Throws real::Error when a world already holding `held` triangles cannot take `more`.
+void requireRoom(std::size_t held, std::uint64_t more, std::size_t limit, const std::string& what) {
+  if (more <= limit && held <= limit - more) return;
+  char memory[32];
+  std::snprintf(memory, sizeof memory, "%.1f GB", static_cast<double>(held + more) * kBytesPerTriangle / 1e9);
+  throw Error("loadWorld: " + what + " brings the world to " + std::to_string(held + more) +
+              " triangles (about " + memory + " in the simulator), more than SimulationLimits.max_triangles = " +
+              std::to_string(limit) +
+              ": simplify the mesh or raise the limit (scenario limits.max_triangles, real-explore --max-triangles)");
+}
+
+/// Reads a mesh for a world that already holds `held` triangles, refusing it as soon as its size
+/// is known to break `limit`: from a binary STL's header before reading it, from the face
+/// count before assimp joins vertices (the costly step) for any other format.
+MeshData readMesh(const std::string& file, const std::string& element, std::size_t held, std::size_t limit) {
+  const std::string what = "mesh '" + file + "' of " + element;
+  if (const auto n = binaryStlTriangles(file)) requireRoom(held, *n, limit, what + " (" + std::to_string(*n) + " triangles)");
   Assimp::Importer importer;
   // Gazebo uses Collada vertices as stored, whatever <up_axis> says (../shared/worlds/README.md).
   importer.SetPropertyBool(AI_CONFIG_IMPORT_COLLADA_IGNORE_UP_DIRECTION, true);
-  const aiScene* scene = importer.ReadFile(file, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices);
+  const aiScene* scene = importer.ReadFile(file, 0);
+  if (scene == nullptr || scene->mRootNode == nullptr) {
+    throw Error("loadWorld: cannot read mesh '" + file + "' of " + element + ": " + importer.GetErrorString());
+  }
+  std::uint64_t faces = 0;  // triangles after triangulation: n - 2 per polygon of n corners
+  for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
+    const aiMesh& mesh = *scene->mMeshes[m];
+    for (unsigned f = 0; f < mesh.mNumFaces; ++f) faces += mesh.mFaces[f].mNumIndices >= 3 ? mesh.mFaces[f].mNumIndices - 2 : 0;
+  }
+  requireRoom(held, faces, limit, what + " (" + std::to_string(faces) + " triangles)");
+  scene = importer.ApplyPostProcessing(aiProcess_Triangulate | aiProcess_JoinIdenticalVertices);
   if (scene == nullptr || scene->mRootNode == nullptr) {
     throw Error("loadWorld: cannot read mesh '" + file + "' of " + element + ": " + importer.GetErrorString());
   }
@@ -136,8 +185,8 @@ MeshData readMesh(const std::string& file, const std::string& element) {
 
 class Loader {
  public:
-  Loader(std::string world_file, std::vector<std::string> model_paths)
-      : world_file_(std::move(world_file)), model_paths_(std::move(model_paths)) {}
+  Loader(std::string world_file, std::vector<std::string> model_paths, const SimulationLimits& limits)
+      : world_file_(std::move(world_file)), model_paths_(std::move(model_paths)), limits_(limits) {}
 
   World run() {
     sdf::ParserConfig config;
@@ -221,6 +270,13 @@ class Loader {
 
   void addCollision(const sdf::Collision& collision, const Eigen::Isometry3d& T_WS, const std::string& name) {
     const std::string element = "collision '" + name + "'";
+    addGeometry(collision, T_WS, name, element);
+    // A primitive adds at most a few hundred triangles: checked once it is in.
+    requireRoom(world_.triangles.size(), 0, limits_.max_triangles, "'" + world_file_ + "': " + element);
+  }
+
+  void addGeometry(const sdf::Collision& collision, const Eigen::Isometry3d& T_WS, const std::string& name,
+                   const std::string& element) {
     const sdf::Geometry* geometry = collision.Geom();
     const sdf::GeometryType type = geometry ? geometry->Type() : sdf::GeometryType::EMPTY;
     switch (type) {
@@ -260,7 +316,13 @@ class Loader {
                        const std::string& element) {
     const std::string file = resolveMeshUri(mesh, element);
     auto cached = meshes_.find(file);
-    if (cached == meshes_.end()) cached = meshes_.emplace(file, readMesh(file, "'" + world_file_ + "': " + element)).first;
+    const std::string where = "'" + world_file_ + "': " + element;
+    if (cached == meshes_.end()) {
+      cached = meshes_.emplace(file, readMesh(file, where, world_.triangles.size(), limits_.max_triangles)).first;
+    }
+    // Each use of a mesh is a copy in the world's soup.
+    requireRoom(world_.triangles.size(), cached->second.triangles.size(), limits_.max_triangles,
+                "mesh '" + file + "' of " + where + " (" + std::to_string(cached->second.triangles.size()) + " triangles)");
     const auto s = mesh.Scale();
     const Vec3 scale(s.X(), s.Y(), s.Z());
     real::detail::require(scale.allFinite() && (scale.array() != 0.0).all(),
@@ -297,12 +359,14 @@ class Loader {
   std::vector<std::string> model_paths_;
   std::vector<std::string> unresolved_;
   std::map<std::string, MeshData> meshes_;
+  SimulationLimits limits_;
   World world_;
 };
 
 }  // namespace
 
-World loadWorld(const std::string& path, const std::vector<std::string>& model_paths) {
+World loadWorld(const std::string& path, const std::vector<std::string>& model_paths, const SimulationLimits& limits) {
+  limits.validate();
   std::error_code ec;
   real::detail::require(fs::is_regular_file(path, ec), "loadWorld: world file '" + path + "' does not exist");
   std::vector<std::string> dirs;
@@ -310,7 +374,7 @@ World loadWorld(const std::string& path, const std::vector<std::string>& model_p
     real::detail::require(fs::is_directory(dir, ec), "loadWorld: model path '" + dir + "' is not a directory");
     dirs.push_back(fs::absolute(dir).string());
   }
-  return Loader(fs::absolute(path).string(), std::move(dirs)).run();
+  return Loader(fs::absolute(path).string(), std::move(dirs), limits).run();
 }
 
 }  // namespace real::sim

@@ -1,6 +1,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -152,4 +153,80 @@ TEST_CASE("The shared pittsburgh_mine scenario loads with its mesh and a free st
   std::mt19937_64 rng(3);
   std::normal_distribution<double> g;
   for (int i = 0; i < 500; ++i) CHECK_FALSE(caster.raycast(mine.start_p_W, Vec3(g(rng), g(rng), g(rng)), 0.4).hit);
+}
+
+TEST_CASE("A scenario with a repeated, complex or deeply nested key names the file and line", "[sim][scenario]") {
+  auto fails = [](const std::string& name, const std::string& yaml, const std::string& message) {
+    const std::string file = writeScenario(name, yaml);
+    INFO(yaml);
+    REQUIRE_THROWS_WITH(real::sim::loadScenario(file), "scenario '" + file + "': " + message);
+  };
+  // yaml-cpp keeps both and a lookup returns the first: 0.05 would have been silently ignored.
+  fails("dup_top", kGood + "resolution: 0.05\n", "key 'resolution' appears twice (lines 13 and 16); keep one");
+  fails("dup_nested", goodWith("  max_range: 5\n", "  max_range: 5\n  max_range: 7\n"),
+        "key 'sensor.max_range' appears twice (lines 11 and 12); keep one");
+  fails("complex", "? [1, 2]\n: 3\n", "a key at line 1 is a list; keys must be plain names");
+  std::string deep;
+  for (int i = 0; i < 3000; ++i) deep += "a: {";
+  deep += std::string(3000, '}');
+  const std::string file = writeScenario("deep", deep);
+  REQUIRE_THROWS_WITH(real::sim::loadScenario(file), Catch::StartsWith("scenario '" + file + "': nests deeper than"));
+  // A mapping that contains itself through an alias.
+  const std::string cycle = writeScenario("cycle", "world: w.world\nbounds: &b {min: *b}\n");
+  REQUIRE_THROWS_WITH(real::sim::loadScenario(cycle), Catch::Contains("an alias refers to a mapping that contains it"));
+}
+
+TEST_CASE("A scenario number that is not finite or absurdly large names the key and the range", "[sim][scenario]") {
+  auto fails = [](const std::string& name, const std::string& yaml, const std::string& message) {
+    const std::string file = writeScenario(name, yaml);
+    INFO(yaml);
+    REQUIRE_THROWS_WITH(real::sim::loadScenario(file), "scenario '" + file + "': " + message);
+  };
+  fails("nan", goodWith("resolution: 0.2", "resolution: .nan"), "key 'resolution' must be a finite number, got '.nan'");
+  fails("inf_list", goodWith("max: [10, 8, 3]", "max: [10, .inf, 3]"), "key 'bounds.max[1]' must be a finite number, got '.inf'");
+  // 1e300 used to reach the planner and fail there as NaN polynomial coefficients.
+  fails("huge_length", goodWith("trajectory_length: 2", "trajectory_length: 1e300"),
+        "Scenario.trajectory_length must be in (0, 20] m, got 1e+300");
+  fails("huge_rate", goodWith("yaw_rate_max: 0.8", "yaw_rate_max: 1e300"), "Scenario.yaw_rate_max must be in (0, 10] rad/s, got 1e+300");
+  fails("huge_range", goodWith("max_range: 5", "max_range: 1e6"), "Scenario.max_range must be in (0, 100] m, got 1e+06");
+  fails("huge_speed", goodWith("v_max: 1.25", "v_max: [1, 1e300]"), "Scenario.v_max[1] must be in (0, 20] m/s, got 1e+300");
+  fails("huge_resolution", goodWith("resolution: 0.2", "resolution: 100"), "Scenario.resolution must be in (0, 5] m, got 100");
+}
+
+TEST_CASE("A scenario whose map would exceed the voxel limit is refused with its size", "[sim][scenario]") {
+  // 10 x 8 x 3 m at 0.02 m: 500 x 400 x 150 = 30 M voxels, beyond the default 4 M.
+  const std::string fine = writeScenario("fine", goodWith("resolution: 0.2", "resolution: 0.02"));
+  REQUIRE_THROWS_WITH(real::sim::loadScenario(fine),
+                      Catch::Contains("Scenario.bounds (0, 0, 0) .. (10, 8, 3) at Scenario.resolution 0.02 m hold 30000000 voxels") &&
+                          Catch::Contains("more than SimulationLimits.max_voxels = 4000000"));
+  // The scenario's own limits raise it, and are read as integers >= 1.
+  const Scenario raised = real::sim::loadScenario(
+      writeScenario("raised", goodWith("resolution: 0.2", "resolution: 0.02") + "limits: {max_voxels: 30000000, max_triangles: 5}\n"));
+  CHECK(raised.limits.max_voxels == 30000000);
+  CHECK(raised.limits.max_triangles == 5);
+  const std::string bad = writeScenario("bad_limit", kGood + "limits: {max_voxels: 2.5}\n");
+  REQUIRE_THROWS_WITH(real::sim::loadScenario(bad), Catch::Contains("key 'limits.max_voxels' must be an integer >= 1, got '2.5'"));
+  const std::string typo = writeScenario("typo_limit", kGood + "limits: {max_voxel: 5}\n");
+  REQUIRE_THROWS_WITH(real::sim::loadScenario(typo), Catch::Contains("key 'limits.max_voxel' is unknown"));
+  // Huge bounds saturate instead of wrapping around to a small count.
+  Scenario s;
+  s.world = "builtin:maze";
+  s.bounds.max = Vec3(1e300, 1e300, 1e300);
+  REQUIRE_THROWS_WITH(s.validate(), Catch::Contains("hold more than 1.8e19 voxels"));
+  CHECK(real::sim::voxelCount(real::Aabb{Vec3(0, 0, 0), Vec3(1e300, 1e300, 1)}, 0.1) == SIZE_MAX);
+  CHECK(real::sim::voxelCount(real::Aabb{Vec3(0, 0, 0), Vec3(24, 28, 3)}, 0.3) == 80u * 93u * 10u);  // as the map counts: centres in V
+}
+
+TEST_CASE("A scenario's triangle limit reaches the world loader", "[sim][scenario]") {
+  const std::string file = writeScenario("few_triangles", kGood + "limits: {max_triangles: 11}\n");
+  const fs::path dir = fs::path(file).parent_path();
+  std::ofstream(dir / "w.world") << "<sdf version='1.6'><world name='w'><model name='m'><static>true</static><link "
+                                    "name='l'><collision name='c'><geometry><box><size>1 1 1</size></box></geometry>"
+                                    "</collision></link></model></world></sdf>";
+  const Scenario s = real::sim::loadScenario(file);
+  REQUIRE_THROWS_WITH(real::sim::loadScenarioWorld(s), Catch::Contains("brings the world to 12 triangles") &&
+                                                          Catch::Contains("SimulationLimits.max_triangles = 11"));
+  Scenario enough = s;
+  enough.limits.max_triangles = 12;
+  CHECK(real::sim::loadScenarioWorld(enough).triangles.size() == 12);
 }

@@ -1,6 +1,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 
@@ -218,4 +219,77 @@ TEST_CASE("loadWorld rejects broken worlds with a message naming the file and el
   writeFile(dir / "model_only.sdf", "<?xml version='1.0'?><sdf version='1.6'>" +
                                         staticModel("m", "0 0 0 0 0 0", "<box><size>1 1 1</size></box>") + "</sdf>");
   REQUIRE_THROWS_WITH(load("model_only.sdf"), Catch::Contains("model_only.sdf' has no <world> element"));
+}
+
+namespace {
+
+/// A binary STL of `n` copies of one triangle (84 + 50 n bytes).
+void writeBinaryStl(const fs::path& file, std::uint32_t n) {
+  fs::create_directories(file.parent_path());
+  std::ofstream out(file, std::ios::binary);
+  const char header[80] = {};
+  out.write(header, sizeof header);
+  const unsigned char count[4] = {static_cast<unsigned char>(n), static_cast<unsigned char>(n >> 8),
+                                  static_cast<unsigned char>(n >> 16), static_cast<unsigned char>(n >> 24)};
+  out.write(reinterpret_cast<const char*>(count), 4);
+  const float facet[12] = {0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 0};  // normal, then three corners
+  for (std::uint32_t i = 0; i < n; ++i) {
+    out.write(reinterpret_cast<const char*>(facet), sizeof facet);
+    out.write("\0\0", 2);
+  }
+}
+
+}  // namespace
+
+TEST_CASE("loadWorld refuses a world of more triangles than the limit before building it", "[sim][world]") {
+  const fs::path dir = tempDir("limits");
+  real::sim::SimulationLimits limits;
+  limits.max_triangles = 100;
+
+  // A binary STL is refused from its header: 101 triangles against 100.
+  writeBinaryStl(dir / "big.stl", 101);
+  writeFile(dir / "stl.world", worldWith(staticModel("floor", "0 0 0 0 0 0", "<mesh><uri>big.stl</uri></mesh>")));
+  REQUIRE_THROWS_WITH(real::sim::loadWorld((dir / "stl.world").string(), {}, limits),
+                      Catch::Contains("collision 'floor::link::c'") && Catch::Contains("(101 triangles)") &&
+                          Catch::Contains("brings the world to 101 triangles") &&
+                          Catch::Contains("more than SimulationLimits.max_triangles = 100"));
+  // At the limit it loads.
+  writeBinaryStl(dir / "ok.stl", 100);
+  writeFile(dir / "ok.world", worldWith(staticModel("floor", "0 0 0 0 0 0", "<mesh><uri>ok.stl</uri></mesh>")));
+  CHECK(real::sim::loadWorld((dir / "ok.world").string(), {}, limits).triangles.size() == 100);
+
+  // Another format is counted before post-processing: an OBJ of 60 quads is 120 triangles.
+  std::string obj;
+  for (int i = 0; i < 60; ++i) {
+    obj += "v " + std::to_string(i) + " 0 0\nv " + std::to_string(i) + " 1 0\nv " + std::to_string(i) + " 1 1\nv " +
+           std::to_string(i) + " 0 1\n";
+  }
+  for (int i = 0; i < 60; ++i) {
+    obj += "f " + std::to_string(4 * i + 1) + " " + std::to_string(4 * i + 2) + " " + std::to_string(4 * i + 3) + " " +
+           std::to_string(4 * i + 4) + "\n";
+  }
+  writeFile(dir / "quads.obj", obj);
+  writeFile(dir / "obj.world", worldWith(staticModel("q", "0 0 0 0 0 0", "<mesh><uri>quads.obj</uri></mesh>")));
+  REQUIRE_THROWS_WITH(real::sim::loadWorld((dir / "obj.world").string(), {}, limits),
+                      Catch::Contains("quads.obj") && Catch::Contains("(120 triangles)"));
+
+  // Each use of a mesh counts: two uses of the 100-triangle STL are 200.
+  writeFile(dir / "twice.world", worldWith(staticModel("a", "0 0 0 0 0 0", "<mesh><uri>ok.stl</uri></mesh>") +
+                                           staticModel("b", "5 0 0 0 0 0", "<mesh><uri>ok.stl</uri></mesh>")));
+  REQUIRE_THROWS_WITH(real::sim::loadWorld((dir / "twice.world").string(), {}, limits),
+                      Catch::Contains("collision 'b::link::c'") && Catch::Contains("brings the world to 200 triangles"));
+
+  // Primitives count too: nine boxes are 108 triangles.
+  std::string boxes;
+  for (int i = 0; i < 9; ++i) {
+    boxes += staticModel("box" + std::to_string(i), std::to_string(2 * i) + " 0 0 0 0 0", "<box><size>1 1 1</size></box>");
+  }
+  writeFile(dir / "boxes.world", worldWith(boxes));
+  REQUIRE_THROWS_WITH(real::sim::loadWorld((dir / "boxes.world").string(), {}, limits),
+                      Catch::Contains("collision 'box8::link::c'") && Catch::Contains("brings the world to 108 triangles"));
+  CHECK(real::sim::loadWorld((dir / "boxes.world").string()).triangles.size() == 108);  // the default limit takes it
+
+  limits.max_triangles = 0;
+  REQUIRE_THROWS_WITH(real::sim::loadWorld((dir / "ok.world").string(), {}, limits),
+                      "SimulationLimits.max_triangles must be >= 1, got 0");
 }

@@ -39,7 +39,9 @@ set(REAL_TOOL_BAD_ARGS
   "unknown_flag|run|--speed|2|--speed"
   "bench_runs|bench|--runs|0|--runs.*'0'"
   "bench_planners|bench|--planners|real,foo|--planners.*'foo'"
-  "bench_start_outside|bench|--start|100,2,1,0|start_p_W")
+  "bench_start_outside|bench|--start|100,2,1,0|start_p_W"
+  "max_voxels|run|--max-voxels|0|--max-voxels.*'0'"
+  "max_triangles|run|--max-triangles|1.5|--max-triangles.*'1.5'")
 set(REAL_TOOL_EXES real_explore_synthetic)
 if(TARGET real-explore)
   list(APPEND REAL_TOOL_EXES real-explore)
@@ -70,4 +72,30 @@ if(TARGET real-explore)
   add_test(NAME tool.real-explore.help
     COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:real-explore> "-DARGS=run|--help" -DEXPECT_STATUS=0
       "-DEXPECT_STDOUT=--model-path" -P ${CMAKE_CURRENT_SOURCE_DIR}/check_exit.cmake)
+endif()
+if(TARGET real-explore)
+  # Hostile options and scenario files (bad_configs/): exit status 2 with a message naming the
+  # file, and the line or the key, never an internal error, a crash or a message from deep inside.
+  # (No square brackets in these regexes: they would stop CMake splitting the list.)
+  set(REAL_TOOL_BAD_CONFIGS
+    "duplicate_key|--config|options file '.*duplicate_key.yaml': options YAML: key 'v_max' appears twice \\(lines 1 and 3\\)"
+    "complex_key|--config|complex_key.yaml': options YAML: a key at line 1 is a list"
+    "huge_trajectory_length|--config|huge_trajectory_length.yaml': ExplorerOptions.trajectory_length must be in .0, 20. m, got 1e.300"
+    "huge_cruise|--config|huge_cruise.yaml': ExplorerOptions.cruise_after_step must be in .0, 5. s, got 1e.300"
+    "infinite_sample_spacing|--config|infinite_sample_spacing.yaml': options key 'flight.sample_spacing' must be a finite number, got '.inf'"
+    "fractional_integer|--config|options key 'peacock.yaw_samples' must be an integer \\(32-bit\\), got '7.5'"
+    "nan_yaw_spread|--config|options key 'peacock.yaw_spread' must be a finite number, got '.nan'"
+    "self_alias|--config|self_alias.yaml': options YAML: key 'a(\\.b)+' nests deeper than 16 levels"
+    "fine_resolution|--config|ExplorerOptions.bounds .* at ExplorerOptions.resolution 0.02 m hold 252000000 voxels .*more than SimulationLimits.max_voxels = 4000000"
+    "fine_scenario|--scenario|fine_scenario.yaml': Scenario.bounds .* at Scenario.resolution 0.05 m hold 16128000 voxels .*more than SimulationLimits.max_voxels = 4000000")
+  foreach(case IN LISTS REAL_TOOL_BAD_CONFIGS)
+    string(REPLACE "|" ";" parts "${case}")
+    list(GET parts 0 name)
+    list(GET parts 1 flag)
+    list(GET parts 2 regex)
+    add_test(NAME tool.real-explore.bad_config.${name}
+      COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:real-explore>
+        "-DARGS=run|--max-time|1|--quiet|--out|bad_config_${name}|${flag}|${CMAKE_CURRENT_SOURCE_DIR}/bad_configs/${name}.yaml"
+        -DEXPECT_STATUS=2 "-DEXPECT_STDERR=${regex}" -P ${CMAKE_CURRENT_SOURCE_DIR}/check_exit.cmake)
+  endforeach()
 endif()

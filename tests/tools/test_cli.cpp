@@ -160,6 +160,8 @@ TEST_CASE("toRunArguments reproduces the request", "[tool][cli]") {
   r.perfect_odometry = true;
   r.odometry_frame = true;
   r.tracking_lag_s = 1.0 / 3.0;
+  r.max_triangles = 123;
+  r.max_voxels = 4567;
   r.out_dir = (dir / "out dir").string();
   r.quiet = true;
   std::vector<std::string> args = toRunArguments(r);
@@ -178,6 +180,8 @@ TEST_CASE("toRunArguments reproduces the request", "[tool][cli]") {
   CHECK(q.perfect_odometry);
   CHECK(q.odometry_frame);
   CHECK(q.tracking_lag_s == r.tracking_lag_s);
+  CHECK(q.max_triangles == r.max_triangles);
+  CHECK(q.max_voxels == r.max_voxels);
   CHECK(q.out_dir == r.out_dir);
   CHECK(q.quiet);
   CHECK_FALSE(q.scenario_path);

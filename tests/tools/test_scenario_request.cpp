@@ -80,3 +80,14 @@ TEST_CASE("A built-in world by name and a bare world file", "[tool][scenario]") 
   CHECK(f.bounds.min == Vec3(-1, -1, 0));
   CHECK(f.name == "room");
 }
+
+TEST_CASE("--max-voxels and --max-triangles override the scenario's limits", "[tool][scenario]") {
+  RunRequest r;  // the built-in maze: 24 x 28 x 3 m at 0.3 m, 74,400 voxels
+  r.max_voxels = 74400;
+  r.max_triangles = 7;
+  const sim::Scenario s = resolveScenario(r);
+  CHECK(s.limits.max_voxels == 74400);
+  CHECK(s.limits.max_triangles == 7);
+  r.max_voxels = 74399;
+  REQUIRE_THROWS_WITH(resolveScenario(r), Contains("hold 74400 voxels") && Contains("SimulationLimits.max_voxels = 74399"));
+}

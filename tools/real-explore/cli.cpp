@@ -109,7 +109,7 @@ std::string requirePlanner(const std::string& flag, const std::string& name) {
 
 /// Options of the world and vehicle, shared by run and bench; strings until validated.
 struct WorldFlags {
-  std::string scenario, world, bounds, start, max_time, config, tracking_lag;
+  std::string scenario, world, bounds, start, max_time, config, tracking_lag, max_triangles, max_voxels;
   std::vector<std::string> model_paths;
   bool perfect_odometry = false;
   bool odometry_frame = false;
@@ -120,6 +120,8 @@ struct WorldFlags {
   CLI::Option* max_time_opt = nullptr;
   CLI::Option* config_opt = nullptr;
   CLI::Option* tracking_lag_opt = nullptr;
+  CLI::Option* max_triangles_opt = nullptr;
+  CLI::Option* max_voxels_opt = nullptr;
 
   void add(CLI::App& app) {
     scenario_opt = app.add_option("--scenario", scenario, "scenario.yaml: world, bounds, start, sensor");
@@ -136,6 +138,11 @@ struct WorldFlags {
     tracking_lag_opt = app.add_option("--tracking-lag", tracking_lag,
                                       "fly the setpoints through a first-order lag of this time constant [s], yaw "
                                       "rate limited (default: exactly)");
+    max_triangles_opt = app.add_option("--max-triangles", max_triangles,
+                                       "refuse a world of more triangles (default: the scenario's limits, 1000000)");
+    max_voxels_opt = app.add_option("--max-voxels", max_voxels,
+                                    "refuse bounds holding more voxels at the resolution (default: the scenario's "
+                                    "limits, 4000000)");
   }
 
   void apply(RunRequest& r) const {
@@ -171,6 +178,12 @@ struct WorldFlags {
     r.perfect_odometry = perfect_odometry;
     r.odometry_frame = odometry_frame;
     if (tracking_lag_opt->count()) r.tracking_lag_s = parsePositive("--tracking-lag", tracking_lag);
+    if (max_triangles_opt->count()) {
+      r.max_triangles = static_cast<std::size_t>(parseInteger("--max-triangles", max_triangles, 1, "an integer >= 1"));
+    }
+    if (max_voxels_opt->count()) {
+      r.max_voxels = static_cast<std::size_t>(parseInteger("--max-voxels", max_voxels, 1, "an integer >= 1"));
+    }
   }
 };
 
@@ -338,6 +351,8 @@ std::vector<std::string> toRunArguments(const RunRequest& r) {
   if (r.perfect_odometry) a.push_back("--perfect-odometry");
   if (r.odometry_frame) a.push_back("--odometry-frame");
   if (r.tracking_lag_s) add("--tracking-lag", exact(*r.tracking_lag_s));
+  if (r.max_triangles) add("--max-triangles", std::to_string(*r.max_triangles));
+  if (r.max_voxels) add("--max-voxels", std::to_string(*r.max_voxels));
   add("--out", r.out_dir);
   if (r.quiet) a.push_back("--quiet");
   return a;

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -39,6 +40,8 @@ struct RunRequest {
   /// time constant TAU, yaw limited to the planner's yaw rate (sim::SimulationOptions::vehicle);
   /// default: exactly.
   std::optional<double> tracking_lag_s;
+  /// --max-triangles / --max-voxels: the scenario's sim::SimulationLimits, overridden.
+  std::optional<std::size_t> max_triangles, max_voxels;
   std::string out_dir;                       ///< --out, or defaultRunDir() when absent
   bool quiet = false;                        ///< --quiet: nothing but errors
 

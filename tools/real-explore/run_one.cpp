@@ -9,6 +9,7 @@
 #include "real/io/baseline_options_yaml.hpp"
 #include "real/sim/agent.hpp"
 #include "real/sim/baseline_agents.hpp"
+#include "real/sim/limits.hpp"
 #include "real/sim/scenario.hpp"
 #include "real/sim/simulation.hpp"
 
@@ -58,6 +59,8 @@ sim::RunRecord runOne(const RunRequest& request, const ProgressCallback& progres
   }
   options.v_max = request.v_max;
   options.validate();
+  // The file may change V or the resolution: the map the planner builds is held to the limits.
+  sim::requireMapWithinLimits(options.bounds, options.resolution, scenario.limits, "ExplorerOptions");
 
   // REAL, REAL without loop-closing, or a baseline on the same vehicle (docs/baselines.md).
   const sim::BaselineOptions baselines = file ? baselineOptions(*file, *request.config_path, options, request.seed)

@@ -26,6 +26,8 @@ sim::Scenario resolveScenario(const RunRequest& r) {
     s.start_p_W = r.start->p_W;
     s.start_yaw = r.start->yaw;
   }
+  if (r.max_triangles) s.limits.max_triangles = *r.max_triangles;
+  if (r.max_voxels) s.limits.max_voxels = *r.max_voxels;
   s.v_max = {r.v_max};
   s.name = worldName(r);
   s.validate();

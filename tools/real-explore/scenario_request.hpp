@@ -12,7 +12,8 @@ namespace real::tool {
 ///    a bare --world file;
 ///  - --world replaces the base's world (a file path made absolute, or builtin:NAME);
 ///  - --model-path folders come first, then the scenario's own (searched in that order);
-///  - --bounds and --start replace the base's; v_max becomes the single --vmax;
+///  - --bounds and --start replace the base's, --max-triangles and --max-voxels its limits;
+///    v_max becomes the single --vmax;
 ///  - the name is worldName(request).
 /// Throws real::Error naming the file, key or field when the scenario cannot be read or the
 /// result fails Scenario::validate() (e.g. a --start outside the scenario's bounds).

@@ -6,6 +6,7 @@
 
 #include "real/core/types.hpp"
 #include "real/map/depth_image.hpp"
+#include "real/sim/limits.hpp"
 #include "real/sim/world.hpp"
 
 namespace real::sim {
@@ -29,9 +30,12 @@ struct Scenario {
   double resolution = 0.3;                            ///< [m] map voxel edge
   double yaw_rate_max = 1.0;                          ///< [rad/s] yaw rate limit
   std::vector<double> v_max{0.75, 1.5, 2.5};          ///< [m/s] speeds to run (Table II)
+  SimulationLimits limits;                            ///< world and map size refused before building them
 
   /// Throws real::Error naming the first invalid field and its value (start outside bounds
-  /// included).
+  /// included): a field outside its range (max_range (0, 100] m, trajectory_length (0, 20] m,
+  /// resolution (0, 5] m, yaw_rate_max (0, 10] rad/s, each v_max (0, 20] m/s), or bounds at
+  /// resolution holding more than limits.max_voxels voxels.
   void validate() const;
 
   /// The scenario's depth camera at `width` x `height` px (160 x 120 by default, as
@@ -53,16 +57,17 @@ struct Scenario {
 ///     resolution: 0.3
 ///     yaw_rate_max: 1.0
 ///     v_max: [0.75, 1.5, 2.5]      # or a single number
+///     limits: {max_triangles: 1000000, max_voxels: 4000000}   # SimulationLimits
 ///
 /// `world` is required; every other key is optional and keeps Scenario's default. The name is
 /// the yaml's folder name. Throws real::Error naming the file and the key on unreadable or
-/// malformed YAML, an unknown key (a typo would otherwise be silently ignored), a value of the
-/// wrong type or size, a world file or model folder that does not exist, or a value that
-/// fails validate().
+/// malformed YAML, an unknown or repeated key (a typo or a second value would otherwise be
+/// silently ignored), a value of the wrong type or size, a NaN or infinite number, a world
+/// file or model folder that does not exist, or a value that fails validate().
 Scenario loadScenario(const std::string& yaml_path);
 
 /// The scenario's world: a built-in world generated from `world_seed` or the world file
-/// loaded with its model paths (real::Error as loadWorld / builtinWorld).
+/// loaded with its model paths and `limits` (real::Error as loadWorld / builtinWorld).
 World loadScenarioWorld(const Scenario& scenario);
 
 }  // namespace real::sim

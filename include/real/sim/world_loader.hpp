@@ -3,6 +3,7 @@
 #include <string>
 #include <vector>
 
+#include "real/sim/limits.hpp"
 #include "real/sim/world.hpp"
 
 namespace real::sim {
@@ -27,10 +28,14 @@ namespace real::sim {
 ///
 /// Throws real::Error naming the file and the element when the world file is missing or
 /// malformed, a model folder does not exist, an include cannot be resolved, a mesh cannot be
-/// found or read, or a collision has a geometry this loader does not support (capsule,
-/// ellipsoid, heightmap, polyline, empty). Thread-safe: loads are serialised because
+/// found or read, a collision has a geometry this loader does not support (capsule,
+/// ellipsoid, heightmap, polyline, empty), or the world would hold more than
+/// limits.max_triangles triangles. That last check comes before the memory is spent: a binary
+/// STL's count is read from its header before it is loaded, any other mesh's faces are counted
+/// before assimp post-processes them and before they are copied into the world. Thread-safe: loads are serialised because
 /// libsdformat resolves nested includes through a process-wide callback, which is installed
 /// only for the duration of a load and then restored.
-World loadWorld(const std::string& path, const std::vector<std::string>& model_paths = {});
+World loadWorld(const std::string& path, const std::vector<std::string>& model_paths = {},
+                const SimulationLimits& limits = {});
 
 }  // namespace real::sim

@@ -1,0 +1,2 @@
+world: builtin:maze
+resolution: 0.05

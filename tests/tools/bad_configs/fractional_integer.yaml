@@ -1,0 +1,2 @@
+peacock:
+  yaw_samples: 7.5

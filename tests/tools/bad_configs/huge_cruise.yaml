@@ -1,0 +1,1 @@
+cruise_after_step: 1e300

@@ -1,0 +1,1 @@
+trajectory_length: 1e300

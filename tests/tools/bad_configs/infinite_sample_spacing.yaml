@@ -1,0 +1,2 @@
+flight:
+  sample_spacing: .inf

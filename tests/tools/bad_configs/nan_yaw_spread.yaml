@@ -1,0 +1,2 @@
+peacock:
+  yaw_spread: .nan
