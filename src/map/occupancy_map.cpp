@@ -8,14 +8,14 @@
 #include "clearance_stencils.hpp"
 #include "depth_points.hpp"
 #include "end_voxel_table.hpp"
+#include "key_range.hpp"
 
 namespace real {
 
 namespace {
 
 constexpr float kUnknown = std::numeric_limits<float>::quiet_NaN();
-/// OctoMap keys are 16 bit around 32768: coordinates must stay inside +-32767 voxels.
-constexpr double kMaxKeyMagnitude = 32000.0;
+using detail::kMaxKeyMagnitude;
 
 void requireProbability(double p, const std::string& what) {
   if (!(p > 0.0 && p < 1.0)) {
@@ -108,6 +108,8 @@ float OccupancyMap::logOdds(const VoxelIndex& v) const {
 
 InsertResult OccupancyMap::insertPointCloud(const std::vector<Vec3>& points_W, const Vec3& o_W) {
   detail::requireFinite(o_W, "OccupancyMap::insertPointCloud o_W");
+  // Every end within r_max of the origin, and every truncated end, then has a key.
+  detail::requireInKeyRange(o_W, options_.max_range, options_.resolution, "OccupancyMap::insertPointCloud o_W");
   detail::require(points_W.size() <= options_.max_points,
                   "OccupancyMap::insertPointCloud got " + std::to_string(points_W.size()) +
                       " points, more than OccupancyMapOptions.max_points = " +
@@ -133,6 +135,7 @@ InsertResult OccupancyMap::insertDepthImage(const DepthImage& image, const Pinho
                       " depths, camera is " + std::to_string(camera.width) + " x " +
                       std::to_string(camera.height));
   const double r_max = std::min(options_.max_range, camera.max_range);
+  detail::requireInKeyRange(T_WC.translation(), r_max, options_.resolution, "OccupancyMap::insertDepthImage T_WC origin");
   if (options_.insertion == InsertionMode::Downsampled) return downsampleDepth(image, camera, T_WC, r_max);
   InsertResult result;
   scratch_points_.clear();
@@ -148,6 +151,7 @@ InsertResult OccupancyMap::insertDepthImage(const DepthImage& image, const Pinho
   }
   const std::size_t returns = scratch_points_.size();
   result.no_return = image.depth.size() - returns;
+  result.points = result.no_return;  // integrate() adds the returns: every pixel, as Downsampled counts
   if (options_.clear_no_return) {
     for (int v = 0; v < image.height; ++v) {
       for (int u = 0; u < image.width; ++u) {
@@ -184,7 +188,8 @@ InsertResult OccupancyMap::integrate(const std::vector<Vec3>& points, std::size_
       ++result.non_finite;
       continue;
     }
-    Ray ray{{float(p.x()), float(p.y()), float(p.z())}};
+    Ray ray;
+    detail::toFloatPoint(p, o_W, r_max, ray.end);
     const float d[3] = {ray.end[0] - origin[0], ray.end[1] - origin[1], ray.end[2] - origin[2]};
     const double dist = std::sqrt(double(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]));
     if (i < n_returns && dist <= r_max) {

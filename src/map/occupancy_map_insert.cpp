@@ -5,6 +5,7 @@
 
 #include "depth_points.hpp"
 #include "end_voxel_table.hpp"
+#include "key_range.hpp"
 #include "real/map/occupancy_map.hpp"
 
 namespace real {
@@ -90,7 +91,8 @@ InsertResult OccupancyMap::downsampleDepth(const DepthImage& image, const Pinhol
       // No return: a ray of length 2 r_max along the pixel, truncated to r_max.
       const double d = is_return ? double(depth) : 2.0 * r_max / std::sqrt(a_u[u] * a_u[u] + b * b + 1.0);
       const Vec3 p_W = detail::pixelPoint(column[u], row_term, o, d);
-      const float p[3] = {float(p_W.x()), float(p_W.y()), float(p_W.z())};
+      float p[3];
+      detail::toFloatPoint(p_W, o, r_max, p);
       const float dd[3] = {p[0] - origin[0], p[1] - origin[1], p[2] - origin[2]};
       const double d2 = double(dd[0] * dd[0] + dd[1] * dd[1] + dd[2] * dd[2]);
       if (!is_return || d2 > r2 * (1.0 - 1e-12)) {  // truncated, or near r_max: the full rule
@@ -129,7 +131,8 @@ InsertResult OccupancyMap::downsampleCloud(const std::vector<Vec3>& points_W, co
       ++result.non_finite;
       continue;
     }
-    const float pf[3] = {float(p.x()), float(p.y()), float(p.z())};
+    float pf[3];
+    detail::toFloatPoint(p, o_W, r_max, pf);
     addEndPoint(origin, r_max, pf, result, true);
   }
   return traceEndVoxels(o_W, std::move(result));

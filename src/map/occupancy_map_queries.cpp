@@ -8,6 +8,7 @@
 #include <octomap/OcTree.h>
 
 #include "clearance_stencils.hpp"
+#include "key_range.hpp"
 #include "real/map/occupancy_map.hpp"
 
 namespace real {
@@ -111,10 +112,13 @@ bool OccupancyMap::isCapsuleFree(const Vec3& a_W, const Vec3& b_W, double radius
 InsertResult OccupancyMap::setFreeSphere(const Vec3& c_W, double radius) {
   detail::requireFinite(c_W, "OccupancyMap::setFreeSphere c_W");
   detail::requireNonNegative(radius, "OccupancyMap::setFreeSphere radius");
+  detail::requireInKeyRange(c_W, radius, options_.resolution, "OccupancyMap::setFreeSphere c_W");
   InsertResult result;
   const double res = options_.resolution;
   VoxelIndex lo, hi;
   detail::ballVoxelRange(c_W, radius, res, lo, hi);
+  lo = lo.cwiseMax(minVoxel());  // only voxels of V are set: a ball far larger than V costs V
+  hi = hi.cwiseMin(maxVoxel());
   for (int z = lo.z(); z <= hi.z(); ++z) {
     for (int y = lo.y(); y <= hi.y(); ++y) {
       for (int x = lo.x(); x <= hi.x(); ++x) {

@@ -258,6 +258,70 @@ TEST_CASE("Pixels without a return are cleared only when clear_no_return is set"
   REQUIRE(on.occupancyAt(T_WC.translation() + 4.4 * axis) == Occupancy::Unknown);
 }
 
+TEST_CASE("Both insertion modes count every pixel of a depth frame as offered", "[map][occupancy]") {
+  // Exact mode counted only the pixels with a return in InsertResult::points, so points was
+  // smaller than hits + truncated + no_return (found by fuzz_integrate).
+  const OccupancyMapOptions opt = roomOptions(GENERATE(InsertionMode::Exact, InsertionMode::Downsampled));
+  const PinholeCamera cam = PinholeCamera::fromFov(M_PI / 2, 67.5 * M_PI / 180, 8, 6, 8.0);
+  const Eigen::Isometry3d T_WC = cameraPoseFromBody(Vec3(5.11, 5.07, 1.43), 0.3);
+  DepthImage image(8, 6);  // all NaN: no return
+  for (int u = 0; u < 8; ++u) image.at(u, 2) = 2.0f;  // a row of returns within r_max
+  image.at(1, 4) = 7.5f;                            // a return beyond the map's 6 m
+  OccupancyMap map(opt);
+  const InsertResult r = map.insertDepthImage(image, cam, T_WC);
+  CHECK(r.points == 48u);
+  CHECK(r.hits == 8u);
+  CHECK(r.truncated == 1u);
+  CHECK(r.no_return == 39u);
+  CHECK(r.hits + r.truncated + r.no_return + r.non_finite == r.points);
+}
+
+TEST_CASE("Sensor origins and balls beyond OctoMap's key range are refused, the map unchanged", "[map][occupancy]") {
+  // A finite origin 3.6e37 m away with a return beside it made the key arithmetic overflow an
+  // int (undefined behaviour, found by fuzz_integrate).
+  OccupancyMap map(roomOptions(GENERATE(InsertionMode::Exact, InsertionMode::Downsampled)));
+  const Vec3 far(3.6e37, 1.0, 1.0);
+  REQUIRE_THROWS_WITH(map.insertPointCloud({far + Vec3(1, 0, 0)}, far),
+                      Catch::StartsWith("OccupancyMap::insertPointCloud o_W (3.6e+37, 1, 1) is beyond the map's key range"));
+  Eigen::Isometry3d T_WC = cameraPoseFromBody(Vec3(5, 5, 1), 0.0);
+  T_WC.translation().x() = 1e7;  // 1e7 m: 3.3e7 voxels of 0.3 m, beyond 16-bit keys
+  const PinholeCamera cam = PinholeCamera::fromFov(M_PI / 2, 67.5 * M_PI / 180, 8, 6, 4.0);
+  DepthImage image(8, 6);
+  for (float& d : image.depth) d = 2.0f;
+  REQUIRE_THROWS_WITH(map.insertDepthImage(image, cam, T_WC), Catch::Contains("T_WC origin (1e+07, 5, 1) is beyond the map's key range"));
+  REQUIRE_THROWS_WITH(map.setFreeSphere(far, 1.0), Catch::Contains("setFreeSphere c_W (3.6e+37, 1, 1) is beyond"));
+  REQUIRE_THROWS_WITH(map.setFreeSphere(Vec3(5, 5, 1), 1e30), Catch::Contains("setFreeSphere c_W (5, 5, 1) is beyond"));
+  CHECK(map.knownCount() == 0);
+  // Within the range, a ball larger than V frees exactly V (and costs V, not the ball).
+  const InsertResult all = map.setFreeSphere(Vec3(5, 5, 1), 50.0);
+  CHECK(all.free_updates == map.grid().size());
+  CHECK(map.knownCount() == map.grid().size());
+}
+
+TEST_CASE("A return beyond float's range is a truncated free ray, not an endless traversal", "[map][occupancy]") {
+  // A depth of 3e38 through a pixel 5.8 rays wide of the axis is a point beyond FLT_MAX: its
+  // float was infinite, the ray's direction NaN, and the traversal walked the whole int range
+  // (undefined behaviour, minutes per frame; found by fuzz_integrate).
+  OccupancyMap map(roomOptions(GENERATE(InsertionMode::Exact, InsertionMode::Downsampled)));
+  const PinholeCamera cam = PinholeCamera::fromFov(2.8, 0.5, 4, 1, 8.0);
+  const Eigen::Isometry3d T_WC = cameraPoseFromBody(Vec3(5.11, 5.07, 1.43), 0.0);
+  DepthImage image(4, 1);
+  image.at(0, 0) = 3.0e38f;
+  const InsertResult r = map.insertDepthImage(image, cam, T_WC);
+  CHECK(r.truncated == 1u);
+  CHECK(r.hits == 0u);
+  CHECK(r.no_return == 3u);
+  const Vec3 along = (T_WC.linear() * cam.ray(0, 0)).normalized();
+  CHECK(map.occupancyAt(T_WC.translation() + 3.0 * along) == Occupancy::Free);  // a free ray (r_max 6 m, V ends at 4.9 m)
+  // The same for a cloud point at 1e39 m.
+  OccupancyMap cloud(roomOptions(GENERATE(InsertionMode::Exact, InsertionMode::Downsampled)));
+  const Vec3 o(5.11, 5.07, 1.43);
+  const InsertResult c = cloud.insertPointCloud({Vec3(1e39, 5.07, 1.43)}, o);
+  CHECK(c.truncated == 1u);
+  CHECK(cloud.occupancyAt(o + Vec3(5.0, 0, 0)) == Occupancy::Free);
+  CHECK(cloud.occupancyAt(o + Vec3(6.5, 0, 0)) == Occupancy::Unknown);
+}
+
 TEST_CASE("Nothing outside V is written", "[map][occupancy]") {
   OccupancyMapOptions opt;
   opt.bounds = Aabb{Vec3(0, 0, 0), Vec3(3, 3, 3)};
