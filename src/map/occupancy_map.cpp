@@ -272,6 +272,10 @@ void OccupancyMap::traverse(const float* origin, const float* end, std::uint32_t
   float dir[3] = {end[0] - origin[0], end[1] - origin[1], end[2] - origin[2]};
   const float length = float(std::sqrt(double(dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2])));
   for (float& c : dir) c /= length;
+  // An end a denormal away from the origin (a depth of 5e-38) lies in the next voxel while the
+  // float length is 0: there is no voxel between the two, and the direction (0 / 0, x / 0)
+  // would send the walk off for ever (found by fuzz_integrate).
+  if (!(std::isfinite(dir[0]) && std::isfinite(dir[1]) && std::isfinite(dir[2]))) return;
   const double res = options_.resolution;
   int step[3];
   double t_max[3], t_delta[3];

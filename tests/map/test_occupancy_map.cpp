@@ -322,6 +322,21 @@ TEST_CASE("A return beyond float's range is a truncated free ray, not an endless
   CHECK(cloud.occupancyAt(o + Vec3(6.5, 0, 0)) == Occupancy::Unknown);
 }
 
+TEST_CASE("A return a denormal away from the sensor ends its ray at once", "[map][occupancy]") {
+  // A depth of 5e-38 from a sensor at the origin: the point is in the next voxel (key -1) while
+  // the float length of the ray is 0, and the walk's direction x / 0 sent it on for ever (a
+  // segfault once the index wrapped; found by fuzz_integrate).
+  OccupancyMap map(roomOptions(GENERATE(InsertionMode::Exact, InsertionMode::Downsampled)));
+  const PinholeCamera cam = PinholeCamera::fromFov(1.2, 0.9, 4, 3, 6.0);
+  DepthImage image(4, 3);
+  image.at(0, 0) = 5.14e-38f;
+  const InsertResult r = map.insertDepthImage(image, cam, Eigen::Isometry3d::Identity());
+  CHECK(r.hits == 1u);
+  CHECK(r.free_updates == 1u);  // the sensor's own voxel, as OctoMap frees it; nothing lies between
+  const InsertResult c = map.insertPointCloud({Vec3(-1e-39, -1e-39, 1e-39)}, Vec3::Zero());
+  CHECK(c.hits == 1u);
+}
+
 TEST_CASE("Nothing outside V is written", "[map][occupancy]") {
   OccupancyMapOptions opt;
   opt.bounds = Aabb{Vec3(0, 0, 0), Vec3(3, 3, 3)};
