@@ -1,0 +1,2 @@
+world: w.world
+bounds: &b {min: *b}
