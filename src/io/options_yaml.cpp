@@ -31,10 +31,19 @@ void visitFields(ExplorerOptions& o, CameraFields& cam, F&& f) {
   f("abort_back_min_cells", o.abort_back_min_cells);
   f("min_cluster_size", o.min_cluster_size);
   f("max_cluster_visits", o.max_cluster_visits);
+  f("cluster_sight_points", o.cluster_sight_points);
   f("escape.max_distance", o.escape.max_distance);
   f("escape.step", o.escape.step);
   f("escape.headings", o.escape.headings);
   f("escape.speed", o.escape.speed);
+  f("recovery.turns_before_global", o.recovery.turns_before_global);
+  f("recovery.turn_headings", o.recovery.turn_headings);
+  f("recovery.wait_turn", o.recovery.wait_turn);
+  f("recovery.escape_margin", o.recovery.escape_margin);
+  f("recovery.graph_repairs", o.recovery.graph_repairs);
+  f("recovery.same_cluster_distance", o.recovery.same_cluster_distance);
+  f("recovery.bridge_join_distance", o.recovery.bridge_join_distance);
+  f("recovery.bridge_view_distance", o.recovery.bridge_view_distance);
   visitCamera("camera.", cam, f);
   f("startup.spin_angle", o.startup.spin_angle);
   f("startup.free_radius", o.startup.free_radius);
@@ -64,13 +73,13 @@ void visitFields(ExplorerOptions& o, CameraFields& cam, F&& f) {
   f("global.sight_radius", o.global.sight_radius);
   f("global.sight_stop_distance", o.global.sight_stop_distance);
   f("global.sight_point_nodes", o.global.sight_point_nodes);
-  // The graph flights (global, loop-closing, home) share global.flight; one dot per key.
-  f("flight.speed_factor", o.global.flight.speed_factor);
-  f("flight.max_time_stretches", o.global.flight.max_time_stretches);
-  f("flight.turn_on_approach", o.global.flight.turn_on_approach);
-  f("flight.turn_before_departure", o.global.flight.turn_before_departure);
-  f("flight.sample_spacing", o.global.flight.refinement.sample_spacing);
-  f("flight.max_repair_iterations", o.global.flight.refinement.max_repair_iterations);
+  // The graph flights (global, loop-closing, home) share ExplorerOptions::flight.
+  f("flight.speed_factor", o.flight.speed_factor);
+  f("flight.max_time_stretches", o.flight.max_time_stretches);
+  f("flight.turn_on_approach", o.flight.turn_on_approach);
+  f("flight.turn_before_departure", o.flight.turn_before_departure);
+  f("flight.sample_spacing", o.flight.refinement.sample_spacing);
+  f("flight.max_repair_iterations", o.flight.refinement.max_repair_iterations);
   f("loop.tau_slope", o.loop.tau_slope);
   f("loop.tau_offset", o.loop.tau_offset);
   f("loop.kappa_slope", o.loop.kappa_slope);

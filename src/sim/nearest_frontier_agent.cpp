@@ -1,8 +1,6 @@
 // The nearest-frontier baseline (Yamauchi 1997) as a simulator agent: fly the shortest path to
 // the nearest accessible, unvisited frontier region, sweep the sensor round, repeat.
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <vector>
 
 #include "baseline_agent.hpp"
@@ -60,7 +58,7 @@ class NearestFrontierAgent final : public detail::BaselineAgent {
     }
     if (at_end) {
       if (sweep_at_end_ && options_.sweep_on_arrival && options_.sweep_angle > 0.0) {
-        trajectory_ = spinInPlace(s.p_W, s.yaw, options_.sweep_angle, vehicle_.yaw_rate_max, s.time);
+        trajectory_ = Trajectory::spin(s.p_W, s.yaw, options_.sweep_angle, vehicle_.yaw_rate_max, s.time, 0.1);
         phase_ = Phase::Sweeping;
         return step(mode(), trajectory_.endTime(), "goal-reached");
       }
@@ -146,7 +144,7 @@ class NearestFrontierAgent final : public detail::BaselineAgent {
   /// The rest-to-rest flight along the straight, clear segments of `path` (turning towards each
   /// segment on it): slow, but exactly as clear as the segments.
   Trajectory straightPath(const FlatState& s, const std::vector<Vec3>& path, double final_yaw) const {
-    Trajectory t = hoverAt(s.p_W, s.yaw, s.time, 0.1);
+    Trajectory t = Trajectory::hover(s.p_W, s.yaw, s.time, 0.1);
     double yaw = s.yaw;
     for (std::size_t i = 1; i < path.size(); ++i) {
       const Vec3 d = path[i] - path[i - 1];
@@ -177,7 +175,7 @@ class NearestFrontierAgent final : public detail::BaselineAgent {
       return step(mode(), std::min(trajectory_.endTime(), s.time + vehicle_.check_period), trigger);
     }
     const std::optional<Trajectory> b = clearBrake(map_, s, vehicle_);
-    trajectory_ = b ? *b : hoverAt(s.p_W, s.yaw, s.time);
+    trajectory_ = b ? *b : Trajectory::hover(s.p_W, s.yaw, s.time);
     phase_ = Phase::Flying;
     sweep_at_end_ = false;
     retarget_allowed_ = false;
@@ -191,9 +189,9 @@ class NearestFrontierAgent final : public detail::BaselineAgent {
     const FrontierSearchResult found = searchNearestFrontier(map_, s.p_W, goals, options_);
     const bool rest = isAtRest(s);
     if (log_) {
-      std::fprintf(stderr, "[nearest-frontier] t %.2f at (%.2f %.2f %.2f) %s: %zu targets, search %d, goal (%.2f %.2f %.2f), %zu expanded\n",
-                   s.time, s.p_W.x(), s.p_W.y(), s.p_W.z(), trigger.c_str(), goals.size(), static_cast<int>(found.status),
-                   found.goal_W.x(), found.goal_W.y(), found.goal_W.z(), found.expanded);
+      log("[nearest-frontier] at " + real::detail::toString(s.p_W) + " " + trigger + ": " + std::to_string(goals.size()) +
+          " targets, search " + toString(found.status) + ", goal " + real::detail::toString(found.goal_W) + ", " +
+          std::to_string(found.expanded) + " expanded");
     }
     if (found.status != FrontierSearchStatus::Found) {
       if (!rest) return brake(s, trigger);
@@ -210,7 +208,7 @@ class NearestFrontierAgent final : public detail::BaselineAgent {
         return step(mode(), trajectory_.endTime(), "start-blocked");
       }
       phase_ = Phase::Finished;
-      trajectory_ = hoverAt(s.p_W, s.yaw, s.time);
+      trajectory_ = Trajectory::hover(s.p_W, s.yaw, s.time);
       AgentStep st = step("finished", s.time + 1.0, "no-reachable-frontier");
       st.finished = true;
       st.global_call = true;
@@ -232,10 +230,10 @@ class NearestFrontierAgent final : public detail::BaselineAgent {
       }
     }
     const std::vector<Vec3> waypoints(path.begin() + 1, path.end());
-    SmoothFlight smooth;
+    SmoothFlightResult smooth;
     smooth.status = SmoothFlightStatus::AlreadyThere;
     if (!waypoints.empty()) smooth = smoothFlight(map_, from, waypoints, final_yaw, vehicle_);
-    if (smooth.status == SmoothFlightStatus::Ok) {
+    if (smooth.status == SmoothFlightStatus::Found) {
       Trajectory t = lead.empty() ? smooth.trajectory : lead;
       if (!lead.empty()) t.concatenate(smooth.trajectory);
       return fly(t, path, trigger);
@@ -244,21 +242,16 @@ class NearestFrontierAgent final : public detail::BaselineAgent {
     Trajectory t = smooth.status == SmoothFlightStatus::AlreadyThere
                        ? Trajectory::hoverTurn(s.p_W, s.yaw, final_yaw, vehicle_.yaw_rate_max, s.time)
                        : straightPath(s, path, final_yaw);
-    if (t.empty()) t = hoverAt(s.p_W, s.yaw, s.time);
+    if (t.empty()) t = Trajectory::hover(s.p_W, s.yaw, s.time);
     if (!isTrajectoryClear(map_, t, vehicle_.vehicle_radius, vehicle_.sample_spacing)) {
       markVisited();  // inaccessible: Yamauchi's list of inaccessible frontiers
-      trajectory_ = hoverAt(s.p_W, s.yaw, s.time);
+      trajectory_ = Trajectory::hover(s.p_W, s.yaw, s.time);
       phase_ = Phase::Turning;
       return step(mode(), trajectory_.endTime(), "inaccessible");
     }
     return fly(t, path, trigger);
   }
 
-  // REAL_BASELINE_LOG=1 prints each search to stderr (for debugging runs, as REAL_EXPLORER_LOG).
-  bool log_ = [] {
-    const char* env = std::getenv("REAL_BASELINE_LOG");
-    return env && *env == '1';
-  }();
   NearestFrontierOptions options_;
   Frontier frontier_;
   FrontierClusters clusters_;

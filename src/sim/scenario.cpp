@@ -11,6 +11,7 @@
 
 #include "io/yaml_document.hpp"
 #include "real/core/error.hpp"
+#include "real/explorer/explorer_options.hpp"
 #include "real/sim/builtin_worlds.hpp"
 #include "real/sim/world_loader.hpp"
 
@@ -117,7 +118,7 @@ void Scenario::validate() const {
   for (std::size_t i = 0; i < v_max.size(); ++i) {
     const std::string name = "Scenario.v_max[" + std::to_string(i) + "]";
     real::detail::requirePositive(v_max[i], name);
-    requireInRange(v_max[i], 0.0, 20.0, name, "m/s");
+    requireInRange(v_max[i], 0.0, ExplorerOptions::kMaxSpeed, name, "m/s");
   }
   limits.validate("Scenario.limits");
   requireMapWithinLimits(bounds, resolution, limits, "Scenario");

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <optional>
 #include <vector>
 
@@ -10,6 +11,7 @@
 #include "real/map/depth_image.hpp"
 #include "real/sim/ground_truth.hpp"
 #include "real/sim/metrics.hpp"
+#include "real/sim/solids.hpp"
 #include "real/sim/vehicle.hpp"
 
 namespace real::sim {
@@ -69,6 +71,37 @@ HeldReference holdCurrent(const Trajectory& trajectory, const FlatState& setpoin
   return held;
 }
 
+/// The agent mode of active loop closing (REAL's ExplorerMode::LoopClosing).
+constexpr const char* kLoopClosingMode = "loop-closing";
+
+/// "0.81 m, -0.12 rad, overlap 0.74, p 0.41": the viewpoint change of a recognition query's
+/// best candidate (true poses) and its chance.
+std::string describeChance(const RecognitionQuery& q) {
+  char buf[120];
+  std::snprintf(buf, sizeof buf, "%.2f m, %.2f rad, overlap %.2f, p %.2f", q.distance, q.yaw_difference, q.overlap,
+                q.probability);
+  return buf;
+}
+
+/// "keyframe 412: best 37 at 0.81 m, -0.12 rad, overlap 0.74, p 0.41" (a missed recognition).
+std::string describeMiss(const RecognitionQuery& q) {
+  if (!q.candidate) return "keyframe " + std::to_string(q.current) + ": no earlier keyframe had a chance";
+  return "keyframe " + std::to_string(q.current) + ": best " + std::to_string(q.best) + " at " + describeChance(q);
+}
+
+/// The rays through the four image corners of `camera`, in the body frame (x forward, z up),
+/// each scaled to the camera's r_max.
+std::vector<Vec3> cameraCornersBody(const PinholeCamera& camera) {
+  const Eigen::Matrix3d R_BC = cameraPoseFromBody(Vec3::Zero(), 0.0).linear();
+  std::vector<Vec3> corners;
+  for (const auto& [u, v] : {std::pair<double, double>{0.0, 0.0}, {double(camera.width), 0.0},
+                             {double(camera.width), double(camera.height)}, {0.0, double(camera.height)}}) {
+    const Vec3 ray_C((u - camera.cx) / camera.fx, (v - camera.cy) / camera.fy, 1.0);
+    corners.push_back(camera.max_range * (R_BC * ray_C.normalized()));
+  }
+  return corners;
+}
+
 /// The true pose at one instant of a simulation step.
 struct FlownPose {
   double t = 0.0;
@@ -87,6 +120,7 @@ void SimulationOptions::validate() const {
   real::detail::requireNonNegative(stuck_progress, "SimulationOptions.stuck_progress");
   real::detail::requirePositive(body_radius, "SimulationOptions.body_radius");
   real::detail::requirePositive(clearance, "SimulationOptions.clearance");
+  real::detail::requireNonNegative(active_closure_window, "SimulationOptions.active_closure_window");
   if (vehicle) {
     try {
       vehicle->validate();
@@ -96,6 +130,7 @@ void SimulationOptions::validate() const {
   }
   camera.validate();
   estimator.validate();
+  if (replay) replay->validate();
 }
 
 SimulationTask scenarioTask(const Scenario& scenario, const World& world, double v_max) {
@@ -127,6 +162,10 @@ RunRecord simulate(const SimulationTask& task, Agent& agent, const SimulationOpt
                   "SimulationTask.start_W " + real::detail::toString(task.start_W) + " is outside the bounds");
   const auto wall0 = std::chrono::steady_clock::now();
   const World& world = *task.world;
+  if (const Shape* solid = solidContaining(world, task.start_W)) {
+    throw real::Error("SimulationTask.start_W " + real::detail::toString(task.start_W) +
+                      " is inside an obstacle: inside the solid '" + solid->name + "'");
+  }
 
   RunRecord rec;
   rec.planner = agent.name();
@@ -159,8 +198,12 @@ RunRecord simulate(const SimulationTask& task, Agent& agent, const SimulationOpt
   camera_options.seed = options.seed;
   DepthCamera camera(world, camera_options);
   const RayCaster& caster = camera.rayCaster();
-  PoseEstimator estimator(Pose4{task.start_W, task.start_yaw}, 0.0, options.seed, options.estimator,
-                          [&caster](const Vec3& a, const Vec3& b) { return caster.lineOfSight(a, b); });
+  EstimatorScene scene;
+  scene.line_of_sight = [&caster](const Vec3& a, const Vec3& b) { return caster.lineOfSight(a, b); };
+  if (options.estimator.place_recognition.rule == PlaceRecognitionRule::Model) {
+    scene.view = rayCastSceneView(caster, options.camera.camera, options.estimator.place_recognition);
+  }
+  PoseEstimator estimator(Pose4{task.start_W, task.start_yaw}, 0.0, options.seed, options.estimator, std::move(scene));
 
   // Frames: the planner flies setpoints in its frame P, planner = E o truth. The reported
   // estimate is est = C o odom (C: the loop corrections so far); P is est or odom
@@ -200,6 +243,39 @@ RunRecord simulate(const SimulationTask& task, Agent& agent, const SimulationOpt
   double t = 0.0, next_frame = 0.0, next_plan = 0.0, next_sample = 0.0;
   std::string mode = "startup";
   double path_length = 0.0;
+  bool interrupted = false;
+  // Active loop closing: the agent's mode is kLoopClosingMode, or was until less than
+  // active_closure_window metres of flight ago.
+  std::optional<double> loop_closing_ended_at;  // [m] path length when the mode last left it
+  const auto activeClosing = [&] {
+    return mode == kLoopClosingMode ||
+           (loop_closing_ended_at && path_length - *loop_closing_ended_at <= options.active_closure_window);
+  };
+
+  // The replay (options.replay) reads the agent's state after each plan() that falls on a
+  // frame time, and once at the end; without it nothing below touches the agent.
+  std::optional<ReplayRecorder> replay;
+  std::vector<Vec3> graph_path;  // of the flight being flown, for the replay
+  if (options.replay) {
+    replay.emplace(agent.map(), *options.replay);
+    rec.camera_corners_B = cameraCornersBody(options.camera.camera);
+  }
+
+  // The planner's diagnostic lines, each prefixed with the simulated time it was made at.
+  if (options.log) {
+    agent.setLogCallback([&t, log = options.log](const std::string& line) {
+      char stamp[32];
+      std::snprintf(stamp, sizeof stamp, "t %.2f ", t);
+      log(stamp + line);
+    });
+  }
+  struct DetachLog {
+    Agent& agent;
+    bool attached;
+    ~DetachLog() {
+      if (attached) agent.setLogCallback({});  // the callback refers to this call's clock
+    }
+  } detach{agent, static_cast<bool>(options.log)};
 
   const auto sampleTimeline = [&] {
     const Coverage c = truth.coverage(agent.map());
@@ -258,8 +334,17 @@ RunRecord simulate(const SimulationTask& task, Agent& agent, const SimulationOpt
                             ", mode " + step.mode + ")");
       }
       metrics.recordPlanning(step.global_call ? step.mode : std::string("local"), compute_s * 1e3);
+      if (replay) {
+        // A new flight brings its graph path; any other change of mode ends the old one.
+        if (!step.graph_path_W.empty()) {
+          graph_path = step.graph_path_W;
+        } else if (step.mode != mode) {
+          graph_path.clear();
+        }
+      }
       if (step.mode != mode) {
         rec.events.push_back(RunEvent{t, "mode", step.mode, true_pose.p_W});
+        if (mode == kLoopClosingMode) loop_closing_ended_at = path_length;
         mode = step.mode;
       }
       if (!step.trigger.empty()) rec.events.push_back(RunEvent{t, "trigger", step.trigger, true_pose.p_W});
@@ -275,7 +360,13 @@ RunRecord simulate(const SimulationTask& task, Agent& agent, const SimulationOpt
       next_plan = std::max(step.next_plan_time, t + options.step);
       if (charge_compute) next_plan = std::max(next_plan, t + compute_s);
     }
+    if (replay && t >= replay->nextTime() - 1e-9) replay->record(t, mode, agent, graph_path);
     if (t >= options.max_time) break;
+    if (options.stop && options.stop()) {
+      interrupted = true;
+      rec.events.push_back(RunEvent{t, "interrupted", "", true_pose.p_W});
+      break;
+    }
     if (metrics.stuck(t)) {
       rec.events.push_back(RunEvent{t, "stuck", "no coverage progress", true_pose.p_W});
       break;
@@ -340,19 +431,35 @@ RunRecord simulate(const SimulationTask& task, Agent& agent, const SimulationOpt
         next_plan = t;
         replan_after_correction = true;
       }
-      metrics.recordLoopClosure(t);
+      const bool active = activeClosing();
+      metrics.recordLoopClosure(t, active);
       rec.loop_closure_points.push_back(update.loop->p_true_W);
+      if (replay) {
+        replay->addLoop(ReplayLoopLink{t, update.loop->p_true_W, estimator.keyframes().at(update.loop->earlier).truth.p_W});
+      }
       rec.events.push_back(RunEvent{t, "loop_closure",
                                     "keyframe " + std::to_string(update.loop->current) + " -> " +
-                                        std::to_string(update.loop->earlier),
+                                        std::to_string(update.loop->earlier) + (active ? " active" : " passive") +
+                                        (update.query ? " at " + describeChance(*update.query) : std::string()),
                                     true_pose.p_W});
+    } else if (update.query && activeClosing()) {
+      // Why an active loop-closing flight did not close its loop: the best chance it had.
+      rec.events.push_back(RunEvent{t, "loop_missed", describeMiss(*update.query), true_pose.p_W});
     }
     const Pose4 planner_pose = estimate_frame ? update.estimate : composePose(inverse(C), update.estimate);
     E = composePose(planner_pose, inverse(true_pose));
   }
   sampleTimeline();
+  if (replay) {
+    // The last frame shows the end of the run, whenever the loop stopped.
+    if (replay->recording().frames.empty() || replay->recording().frames.back().t < t) {
+      replay->record(t, mode, agent, graph_path);
+    }
+    rec.replay = replay->take();
+  }
 
   metrics.fill(rec, t);
+  if (interrupted) rec.outcome = RunRecord::Outcome::Interrupted;
   agent.graph(rec.graph_nodes, rec.graph_edges);
   rec.wall_time_s = seconds(wall0, std::chrono::steady_clock::now());
   return rec;

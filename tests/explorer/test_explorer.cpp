@@ -142,7 +142,7 @@ TEST_CASE("Consecutive plans join continuously up to jerk and keep within v_max"
         const bool local = r.mode == real::ExplorerMode::Local;
         local_plans += local ? 1 : 0;
         bound = local ? peacock.speedLimitFrom(state.v_W.norm())
-                      : explorer.options().global.flight.speed_factor * v_max;
+                      : explorer.options().flight.speed_factor * v_max;
       }
     }
     state = explorer.trajectory().sample(t + 0.05);
@@ -248,4 +248,64 @@ TEST_CASE("A start inside an obstacle is an error naming the start", "[explorer]
   // take-off ball is only declared free where the map is unknown, so the occupied face voxels
   // inside the ball remain and the start is rejected.
   REQUIRE_THROWS_WITH(explorer.plan(s), Catch::Contains("inside an obstacle"));
+}
+
+TEST_CASE("Recovery options are validated, each bad value named", "[explorer][options]") {
+  const real::Aabb room{Vec3(0, 0, 0), Vec3(8, 6, 3)};
+  const auto rejects = [&](auto&& set, const std::string& message) {
+    real::ExplorerOptions o = optionsFor(room);
+    set(o.recovery);
+    CHECK_THROWS_WITH(real::Explorer(o), Catch::Contains(message));
+  };
+  rejects([](real::RecoveryOptions& r) { r.turns_before_global = -1; },
+          "ExplorerOptions.recovery.turns_before_global must be >= 0, got -1");
+  rejects([](real::RecoveryOptions& r) { r.turn_headings = 1; }, "ExplorerOptions.recovery.turn_headings must be >= 2, got 1");
+  rejects([](real::RecoveryOptions& r) { r.wait_turn = 0.0; }, "ExplorerOptions.recovery.wait_turn must be non-zero");
+  rejects([](real::RecoveryOptions& r) { r.wait_turn = std::nan(""); }, "ExplorerOptions.recovery.wait_turn");
+  rejects([](real::RecoveryOptions& r) { r.escape_margin = -0.01; }, "ExplorerOptions.recovery.escape_margin must be >= 0");
+  rejects([](real::RecoveryOptions& r) { r.graph_repairs = -2; }, "ExplorerOptions.recovery.graph_repairs must be >= 0, got -2");
+  rejects([](real::RecoveryOptions& r) { r.same_cluster_distance = 0.0; },
+          "ExplorerOptions.recovery.same_cluster_distance must be > 0");
+  rejects([](real::RecoveryOptions& r) { r.bridge_join_distance = -1.0; },
+          "ExplorerOptions.recovery.bridge_join_distance must be > 0");
+  real::ExplorerOptions sight = optionsFor(room);
+  sight.cluster_sight_points = 0;
+  CHECK_THROWS_WITH(real::Explorer(sight), Catch::Contains("ExplorerOptions.cluster_sight_points must be >= 1, got 0"));
+}
+
+TEST_CASE("The default first-step fan is the widest that keeps the yaw rate, found without exceptions",
+          "[explorer][options]") {
+  const real::Aabb room{Vec3(0, 0, 0), Vec3(8, 6, 3)};
+  for (double v : {0.75, 1.5, 2.5, 3.5}) {
+    real::ExplorerOptions o = optionsFor(room);
+    o.v_max = v;
+    const real::PeacockOptions p = o.resolved().peacock;
+    CAPTURE(v, p.yaw_spread);
+    CHECK(p.outermostYawRate() <= p.yaw_rate_max);
+    CHECK(p.yaw_spread <= 0.5 * p.fov_horizontal);
+    // One 0.05 rad step wider breaks the limit (or the 0.6 rad cap is reached).
+    if (p.yaw_spread < 0.6 - 1e-9) {
+      real::PeacockOptions wider = p;
+      wider.yaw_spread += 0.05;
+      CHECK((wider.outermostYawRate() > wider.yaw_rate_max || wider.yaw_spread > 0.5 * wider.fov_horizontal));
+    }
+    REQUIRE_NOTHROW(p.validate());
+  }
+}
+
+TEST_CASE("A module field the Explorer sets from a vehicle-wide value is not silently replaced",
+          "[explorer][options]") {
+  const real::Aabb room{Vec3(0, 0, 0), Vec3(8, 6, 3)};
+  real::ExplorerOptions o = optionsFor(room);
+  o.local.vehicle_radius = 0.55;  // the user meant the vehicle radius
+  CHECK_THROWS_WITH(real::Explorer(o), Catch::Contains("ExplorerOptions.local.vehicle_radius is 0.55") &&
+                                           Catch::Contains("set vehicle_radius instead"));
+  o.local.vehicle_radius = o.vehicle_radius;  // the same value is no conflict
+  CHECK_NOTHROW(real::Explorer(o));
+  real::ExplorerOptions fast = optionsFor(room);
+  fast.peacock.v_max = 2.5;
+  CHECK_THROWS_WITH(real::Explorer(fast), Catch::Contains("ExplorerOptions.peacock.v_max is 2.5"));
+  // What resolved() wrote is accepted back: the options of a running Explorer build another.
+  real::Explorer first(optionsFor(room));
+  CHECK_NOTHROW(real::Explorer(first.options()));
 }

@@ -69,11 +69,11 @@ const std::vector<std::pair<std::string, Setter>>& doubleFields() {
       {"zeta", [](O& o, double v) { o.global.zeta = v; }},
       {"sight_radius", [](O& o, double v) { o.global.sight_radius = v; }},
       {"sight_stop_distance", [](O& o, double v) { o.global.sight_stop_distance = v; }},
-      {"speed_factor", [](O& o, double v) { o.global.flight.speed_factor = v; }},
-      {"RefinementOptions.sample_spacing", [](O& o, double v) { o.global.flight.refinement.sample_spacing = v; }},
-      {"deceleration", [](O& o, double v) { o.global.flight.braking.deceleration = v; }},
-      {"min_duration", [](O& o, double v) { o.global.flight.braking.min_duration = v; }},
-      {"BrakingOptions.sample_spacing", [](O& o, double v) { o.global.flight.braking.sample_spacing = v; }},
+      {"speed_factor", [](O& o, double v) { o.flight.speed_factor = v; }},
+      {"RefinementOptions.sample_spacing", [](O& o, double v) { o.flight.refinement.sample_spacing = v; }},
+      {"deceleration", [](O& o, double v) { o.flight.braking.deceleration = v; }},
+      {"min_duration", [](O& o, double v) { o.flight.braking.min_duration = v; }},
+      {"BrakingOptions.sample_spacing", [](O& o, double v) { o.flight.braking.sample_spacing = v; }},
       {"tau_slope", [](O& o, double v) { o.loop.tau_slope = v; }},
       {"tau_offset", [](O& o, double v) { o.loop.tau_offset = v; }},
       {"kappa_slope", [](O& o, double v) { o.loop.kappa_slope = v; }},
@@ -113,23 +113,23 @@ TEST_CASE("Absurd magnitudes are rejected with the field, the value and the acce
   rejects([](auto& o) { o.cruise_after_step = 1e300; }, "ExplorerOptions.cruise_after_step must be in [0, 5] s, got 1e+300");
   rejects([](auto& o) { o.resolution = 1e300; }, "ExplorerOptions.resolution must be in (0, 5] m, got 1e+300");
   rejects([](auto& o) { o.startup.free_radius = 1e300; }, "ExplorerOptions.startup.free_radius must be in [0, 10] m, got 1e+300");
-  rejects([](auto& o) { o.global.flight.speed_factor = std::numeric_limits<double>::infinity(); },
+  rejects([](auto& o) { o.flight.speed_factor = std::numeric_limits<double>::infinity(); },
           "GraphFlightOptions.speed_factor must be in [1, 2], got inf");
-  rejects([](auto& o) { o.global.flight.speed_factor = 1e300; }, "GraphFlightOptions.speed_factor must be in [1, 2], got 1e+300");
+  rejects([](auto& o) { o.flight.speed_factor = 1e300; }, "GraphFlightOptions.speed_factor must be in [1, 2], got 1e+300");
   // The ends of each range are accepted.
   real::ExplorerOptions edge = base();
   edge.max_range = 100.0;
   edge.vehicle_radius = 5.0;
   edge.cruise_after_step = 5.0;
   edge.startup.free_radius = 0.0;
-  edge.global.flight.speed_factor = 2.0;
+  edge.flight.speed_factor = 2.0;
   CHECK_NOTHROW(edge.validate());
 }
 
 TEST_CASE("An infinite flight sample spacing is blamed on itself, not on the graph radius derived from it",
           "[explorer][options]") {
   real::ExplorerOptions o = base();
-  o.global.flight.refinement.sample_spacing = std::numeric_limits<double>::infinity();
+  o.flight.refinement.sample_spacing = std::numeric_limits<double>::infinity();
   REQUIRE_THROWS_WITH(o.validate(), "RefinementOptions.sample_spacing must be > 0, got inf");
 }
 

@@ -6,7 +6,7 @@
 
 #include <catch2/catch.hpp>
 
-#include <real/map/dormant_frontier.hpp>
+#include <real/map/detail/dormant_frontier.hpp>
 #include <real/map/frontier.hpp>
 #include <real/map/frontier_clusters.hpp>
 #include <real/map/grid_map.hpp>
@@ -14,7 +14,7 @@
 #include "voxel_sets.hpp"
 
 using real::DepthImage;
-using real::DormantFrontier;
+using real::detail::DormantFrontier;
 using real::DormantFrontierOptions;
 using real::Frontier;
 using real::GridMap;
@@ -130,7 +130,7 @@ TEST_CASE("The count goes on while the surface voxel flips to occupied, and a fr
         std::set<Key>{{7, 4, 4}});
 }
 
-TEST_CASE("A change wakes a dormant cell; a change of u itself restarts u's count", "[map][frontier][dormant]") {
+TEST_CASE("A change wakes a dormant cell, and a change of u itself restarts u's count", "[map][frontier][dormant]") {
   Scene s;
   Frontier frontier(s.map);
   real::FrontierClusters clusters(frontier);

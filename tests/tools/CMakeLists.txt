@@ -23,6 +23,14 @@ if(TARGET real-explore)
   target_compile_definitions(real_tool_tests PRIVATE REAL_EXPLORE_EXE="$<TARGET_FILE:real-explore>")
   add_dependencies(real_tool_tests real-explore)
 endif()
+# GNU parallel (a test-only dependency, scripts/install-deps): the sweep that --list-jobs hands
+# to another engine is checked against bench's own.
+find_program(REAL_PARALLEL_EXE parallel)
+if(REAL_PARALLEL_EXE)
+  target_compile_definitions(real_tool_tests PRIVATE REAL_PARALLEL_EXE="${REAL_PARALLEL_EXE}")
+else()
+  message(STATUS "GNU parallel not found: the --list-jobs | parallel test is left out (scripts/install-deps installs it)")
+endif()
 real_set_warnings(real_tool_tests)
 catch_discover_tests(real_tool_tests)
 
@@ -40,6 +48,17 @@ set(REAL_TOOL_BAD_ARGS
   "bench_runs|bench|--runs|0|--runs.*'0'"
   "bench_planners|bench|--planners|real,foo|--planners.*'foo'"
   "bench_start_outside|bench|--start|100,2,1,0|start_p_W"
+  "replay_rate|run|--replay-rate|0|--replay-rate.*'0'"
+  # Absurd numbers are named at the flag, not deep in the planner.
+  "vmax_huge|run|--vmax|1e300|--vmax must be a number in .0, 20. m/s, got '1e300'"
+  "max_time_huge|run|--max-time|1e300|--max-time.*'1e300'"
+  "tracking_lag_huge|run|--tracking-lag|1e300|--tracking-lag.*'1e300'"
+  "bounds_huge|run|--bounds|0,0,0,1e300,8,3|--bounds.*'0,0,0,1e300,8,3'"
+  "start_yaw_huge|run|--start|2,2,1,1e300|--start.*'2,2,1,1e300'"
+  "bench_vmax_huge|bench|--vmax|1,1e300|--vmax.*'1e300'"
+  "bench_vmax_repeated|bench|--vmax|1.5,1.5|--vmax must be a list without repetitions.*'1.5,1.5'"
+  "bench_resume_missing|bench|--resume|/nonexistent/sweep|--resume names no folder: '/nonexistent/sweep'"
+  "out_root|run|--out|/|--out '/' is the root folder"
   "max_voxels|run|--max-voxels|0|--max-voxels.*'0'"
   "max_triangles|run|--max-triangles|1.5|--max-triangles.*'1.5'")
 set(REAL_TOOL_EXES real_explore_synthetic)
@@ -68,7 +87,15 @@ if(TARGET real-explore)
       -P ${CMAKE_CURRENT_SOURCE_DIR}/check_exit.cmake)
 endif()
 if(TARGET real-explore)
-  # Until the lead replaces the placeholder loop, a run reports it and exits with status 2.
+  # A --log file that cannot be written is found before the simulation, with the reason.
+  add_test(NAME tool.real-explore.log_unwritable
+    COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:real-explore>
+      "-DARGS=run|--max-time|1|--quiet|--no-replay|--out|log_unwritable|--log|/nonexistent/folder/planner.log"
+      -DEXPECT_STATUS=2 "-DEXPECT_STDERR=--log '/nonexistent/folder/planner.log' cannot be written: No such file"
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/check_exit.cmake)
+endif()
+if(TARGET real-explore)
+  # run --help lists the run flags and exits 0.
   add_test(NAME tool.real-explore.help
     COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:real-explore> "-DARGS=run|--help" -DEXPECT_STATUS=0
       "-DEXPECT_STDOUT=--model-path" -P ${CMAKE_CURRENT_SOURCE_DIR}/check_exit.cmake)

@@ -81,7 +81,7 @@ TEST_CASE("A built-in world by name and a bare world file", "[tool][scenario]") 
   CHECK(f.name == "room");
 }
 
-TEST_CASE("--max-voxels and --max-triangles override the scenario's limits", "[tool][scenario]") {
+TEST_CASE("The scenario's limits give way to --max-voxels and --max-triangles", "[tool][scenario]") {
   RunRequest r;  // the built-in maze: 24 x 28 x 3 m at 0.3 m, 74,400 voxels
   r.max_voxels = 74400;
   r.max_triangles = 7;

@@ -1,15 +1,19 @@
 // The simulation loop behind `real-explore run`: scenario -> world -> planner -> simulate().
 #include "real-explore/run_one.hpp"
 
+#include <cerrno>
+#include <cstring>
+#include <fstream>
+#include <iostream>
 #include <memory>
 #include <optional>
 
 #include "real-explore/scenario_request.hpp"
+#include "real-explore/signals.hpp"
 #include "real/explorer.hpp"
 #include "real/io/baseline_options_yaml.hpp"
 #include "real/sim/agent.hpp"
 #include "real/sim/baseline_agents.hpp"
-#include "real/sim/limits.hpp"
 #include "real/sim/scenario.hpp"
 #include "real/sim/simulation.hpp"
 
@@ -19,7 +23,7 @@ namespace {
 
 /// The file's `nbvp:` and `nearest_frontier:` sections on top of the vehicle the Explorer's
 /// options give (both parsed whatever the planner, so a typo never waits for another run);
-/// --vmax and --seed keep the last word.
+/// the run's v_max (plannerOptions(): --vmax when given) and --seed keep the last word.
 sim::BaselineOptions baselineOptions(const PlannerOptionsFile& file, const std::string& path,
                                      const ExplorerOptions& options, std::uint64_t seed) {
   const auto section = [&path](const std::string& name, auto&& parse) {
@@ -50,17 +54,10 @@ sim::RunRecord runOne(const RunRequest& request, const ProgressCallback& progres
   const sim::Scenario scenario = resolveScenario(request);
   const sim::World world = sim::loadScenarioWorld(scenario);
 
-  // Planner options: the scenario's Table I values, then the --config file, then --vmax.
-  ExplorerOptions options = sim::scenarioExplorerOptions(scenario);
-  std::optional<PlannerOptionsFile> file;
-  if (request.config_path) {
-    file = loadPlannerOptionsFile(*request.config_path, options);
-    options = file->explorer;
-  }
-  options.v_max = request.v_max;
-  options.validate();
-  // The file may change V or the resolution: the map the planner builds is held to the limits.
-  sim::requireMapWithinLimits(options.bounds, options.resolution, scenario.limits, "ExplorerOptions");
+  // Planner options: the scenario's Table I values and speed, then the --config file, then --vmax.
+  const PlannerChoice choice = plannerOptions(request, scenario);
+  const ExplorerOptions& options = choice.explorer;
+  const std::optional<PlannerOptionsFile>& file = choice.file;
 
   // REAL, REAL without loop-closing, or a baseline on the same vehicle (docs/baselines.md).
   const sim::BaselineOptions baselines = file ? baselineOptions(*file, *request.config_path, options, request.seed)
@@ -71,6 +68,8 @@ sim::RunRecord runOne(const RunRequest& request, const ProgressCallback& progres
   sim_options.max_time = request.max_time_s;
   sim_options.seed = request.seed;
   sim_options.estimator.perfect_odometry = request.perfect_odometry;
+  sim_options.estimator.place_recognition.rule = sim::placeRecognitionRuleFromString(request.place_recognition);
+  sim_options.stop = [] { return interruptSignal() != 0; };
   if (request.odometry_frame) sim_options.planner_frame = sim::PlannerFrame::Odometry;
   if (request.tracking_lag_s) {
     sim::VehicleOptions vehicle;
@@ -78,6 +77,20 @@ sim::RunRecord runOne(const RunRequest& request, const ProgressCallback& progres
     vehicle.time_constant = *request.tracking_lag_s;
     vehicle.yaw_rate_max = options.yaw_rate_max;
     sim_options.vehicle = vehicle;
+  }
+  std::ofstream log_file;
+  if (request.log_path && *request.log_path != "-") {
+    log_file.open(*request.log_path, std::ios::trunc);  // before the run: a bad path loses no simulation
+    if (!log_file) throw Error("--log '" + *request.log_path + "' cannot be written: " + std::strerror(errno));
+  }
+  if (request.log_path) {
+    std::ostream& out = *request.log_path == "-" ? std::cerr : log_file;
+    sim_options.log = [&out](const std::string& line) { out << line << '\n'; };
+  }
+  if (request.replay) {
+    sim::ReplayOptions replay;
+    replay.rate = request.replay_rate_hz;
+    sim_options.replay = replay;
   }
   const sim::SimulationTask task = sim::scenarioTask(scenario, world, options.v_max);
 

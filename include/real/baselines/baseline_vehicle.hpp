@@ -46,13 +46,6 @@ struct BaselineVehicle {
   void validate(const std::string& what) const;
 };
 
-/// Hovering at p_W with `yaw` for `duration` [s] from `time`.
-Trajectory hoverAt(const Vec3& p_W, double yaw, double time, double duration = 0.5);
-
-/// Turning in place by `angle` [rad] (either sign, any size) at the yaw-rate limit, in legs of
-/// at most 2.5 rad (a single smooth turn takes the short way round).
-Trajectory spinInPlace(const Vec3& p_W, double yaw, double angle, double yaw_rate_max, double time);
-
 /// The rest-to-rest flight along the straight segment a_W -> b_W: a minimum-snap segment with
 /// zero v, a, j at both ends stays on the segment, so it is exactly as clear as the segment.
 /// Yaw turns smoothly from yaw_a to yaw_b over the same time. The duration is the longer of
@@ -67,9 +60,21 @@ Trajectory straightFlight(const Vec3& a_W, double yaw_a, const Vec3& b_W, double
 double peakYawRate(const Trajectory& trajectory, double dt, double min_speed);
 
 /// Why smoothFlight returned no trajectory.
-enum class SmoothFlightStatus { Ok, PathBlocked, RepairFailed, NotClear, AlreadyThere };
+enum class SmoothFlightStatus { Found, PathBlocked, RepairFailed, NotClear, AlreadyThere };
 
-struct SmoothFlight {
+/// The value's name, e.g. "found" (static storage).
+inline const char* toString(SmoothFlightStatus value) {
+  switch (value) {
+    case SmoothFlightStatus::Found: return "found";
+    case SmoothFlightStatus::PathBlocked: return "path-blocked";
+    case SmoothFlightStatus::RepairFailed: return "repair-failed";
+    case SmoothFlightStatus::NotClear: return "not-clear";
+    case SmoothFlightStatus::AlreadyThere: return "already-there";
+  }
+  return "unknown";
+}
+
+struct SmoothFlightResult {
   SmoothFlightStatus status = SmoothFlightStatus::NotClear;
   Trajectory trajectory;  ///< empty unless Ok
 };
@@ -79,16 +84,11 @@ struct SmoothFlight {
 /// place to `final_yaw`. The heading follows the velocity; where that turns faster than
 /// yaw_rate_max the whole trajectory is re-solved slower (speed scaled by limit / peak, at most
 /// halved per attempt, four times; still too fast is RepairFailed), so the vehicle limits hold. The result is checked with isTrajectoryClear.
-SmoothFlight smoothFlight(const MapView& map, const FlatState& start, const std::vector<Vec3>& waypoints_W,
+SmoothFlightResult smoothFlight(const MapView& map, const FlatState& start, const std::vector<Vec3>& waypoints_W,
                           double final_yaw, const BaselineVehicle& vehicle);
 
 /// A stop from `start` (planBraking within trajectory_length) if it is clear; nullopt otherwise.
 /// At rest: a short hover.
 std::optional<Trajectory> clearBrake(const MapView& map, const FlatState& start, const BaselineVehicle& vehicle);
-
-/// |v|, |a| and |j| are (numerically) zero.
-inline bool isAtRest(const FlatState& s) {
-  return s.v_W.norm() < 1e-3 && s.a_W.norm() < 1e-3 && s.j_W.norm() < 1e-2;
-}
 
 }  // namespace real

@@ -3,7 +3,7 @@
 #include <Eigen/Geometry>
 
 #include "real/core/types.hpp"
-#include "real/map/anchored_submaps.hpp"
+#include "real/map/map_reanchoring.hpp"
 #include "real/map/depth_image.hpp"
 #include "real/map/dormant_frontier.hpp"
 #include "real/map/frontier.hpp"
@@ -11,6 +11,7 @@
 #include "real/map/occupancy_map.hpp"
 #include "real/planning/escape.hpp"
 #include "real/planning/global_planner.hpp"
+#include "real/planning/graph_flight.hpp"
 #include "real/planning/local_planner.hpp"
 #include "real/planning/loop_closing.hpp"
 #include "real/planning/pose_graph.hpp"
@@ -37,13 +38,48 @@ struct StartupOptions {
   void validate() const;
 };
 
+/// What the Explorer does where the paper's flowchart (Fig. 2) has no next step; all of it is
+/// beyond the paper (docs/architecture.md, "Data flow" and "Abort of a global flight").
+struct RecoveryOptions {
+  /// [-] turns in place towards open space in a row (at rest, no clear local step) before the
+  /// global planner is asked.
+  int turns_before_global = 2;
+  /// [-] headings the Peacock fan is tried at for that turn, evenly round the current one.
+  int turn_headings = 8;
+  /// [rad] the turn in place made while waiting for the map to change (no reachable cluster,
+  /// a graph cut off from the vehicle, a flight with nothing clear).
+  double wait_turn = 1.0;
+  /// [m] clearance above vehicle_radius an escape move aims for: more than the 0.0515 m that
+  /// isTrajectoryClear adds at its 0.1 m sample spacing, so trajectories from its end pass.
+  double escape_margin = 0.06;
+  /// [-] global plans in a row that may repair the graph (re-join it towards clusters paired
+  /// with nodes out of reach, or bridge to a view of clusters no node sees) before "no
+  /// reachable cluster" is believed.
+  int graph_repairs = 3;
+  /// [m] two cluster centres this close are the same cluster for max_cluster_visits.
+  double same_cluster_distance = 1.5;
+  /// [m] the graph bridge (a search of the map for a bent way between parts of the graph) stops
+  /// at a voxel with a clear edge of at most this length to a node of the part it looks for.
+  double bridge_join_distance = 2.0;
+  /// [m] the bridge to a view of clusters no node sees stops at a voxel that sees one of their
+  /// cells at most this far away (through the global planner's sight_radius).
+  double bridge_view_distance = 2.0;
+
+  /// Throws real::Error naming the field and its value.
+  void validate() const;
+};
+
 /// Every option of the Explorer. The vehicle-wide values at the top are copied into the module
 /// options by ExplorerOptions::resolved() (they win over what the module structs hold), so a
 /// host sets v_max, the radius or r_max in one place. Defaults are the paper's Table I
 /// (small-scale map).
 struct ExplorerOptions {
+  /// [m/s] the largest v_max validate() accepts, far beyond any multirotor; a scenario's speeds
+  /// and real-explore's --vmax are held to it as well.
+  static constexpr double kMaxSpeed = 20.0;
+
   Aabb bounds;                        ///< [m] the exploration volume V (required)
-  double v_max = 1.5;                 ///< [m/s] v_max
+  double v_max = 1.5;                 ///< [m/s] v_max, in (0, kMaxSpeed]
   double yaw_rate_max = 1.0;          ///< [rad/s] psi_dot_max
   double vehicle_radius = 0.4;        ///< [m] clearance kept by every trajectory
   double max_range = 6.0;             ///< [m] r_max: sensor range and longest graph edge
@@ -93,6 +129,10 @@ struct ExplorerOptions {
   /// 23/24 at 727.6 +- 100.4 s with 8, 23/24 at 757.2 +- 109.2 s with 4; known at the end
   /// 98.75, 98.92 and 98.94 % on average, coverage 86.4, 86.8 and 87.2 %.
   int min_cluster_size = 12;
+  /// [-] about how many of a cluster's cells, spread over it, are handed to the global planner
+  /// as sight points (FrontierTarget::sight_points_W) for pairing a cluster whose centre no
+  /// node sees.
+  int cluster_sight_points = 12;
   /// A cluster whose paired node was reached this many times (or whose path had no clear
   /// trajectory) is given up (its frontier cannot be seen from the graph), until the graph has
   /// a node at least graph.node_spacing nearer to it than at the last visit: then it is a
@@ -119,11 +159,14 @@ struct ExplorerOptions {
   std::optional<double> peacock_yaw_spread;
   LocalPlannerOptions local;          ///< vehicle_radius, yaw_rate_max overwritten
   PoseGraphOptions graph;             ///< r_max, vehicle_radius overwritten
-  /// flight.vehicle_radius, yaw_rate_max, refinement.v_max and max_braking_distance
-  /// (= trajectory_length) are overwritten; the loop-closing and home flights use it too.
-  GlobalPlannerOptions global;
+  GlobalPlannerOptions global;       ///< eq. 6 and the pairing of clusters with nodes
+  /// How every graph path is flown (global, loop-closing, return home; III.H, eq. 10);
+  /// vehicle_radius, yaw_rate_max, refinement.v_max and max_braking_distance (= trajectory_length)
+  /// are overwritten.
+  GraphFlightOptions flight;
   /// The recovery move when a frame labels a voxel inside the vehicle's ball occupied.
   EscapeOptions escape;
+  RecoveryOptions recovery;
   LoopClosingOptions loop;            ///< enabled, r_max and v_max overwritten
 
   static PeacockOptions widePeacock() {

@@ -18,9 +18,10 @@ struct SimulationLimits {
   /// more. A triangle costs about 0.8 kB across the simulator (mesh import, the world's soup,
   /// Embree's and FCL's trees, the ground-truth voxelisation) and 20 us of start-up.
   std::size_t max_triangles = 1000000;
-  /// [voxels] largest exploration volume V at the map resolution (voxelCount). The planner's map mirrors V densely and the ground truth holds every
-  /// voxel of it, and a run's compute grows faster than the voxel count: the small maze at
-  /// 0.1 m (2.0 M voxels) runs about 2.5x faster than real time, at 0.075 m (4.8 M) slower.
+  /// [voxels] largest exploration volume V at the map resolution (voxelCount). The planner's
+  /// map mirrors V densely and the ground truth holds every voxel of it, and a run's compute
+  /// grows faster than the voxel count: the small maze at 0.1 m (2.0 M voxels) runs about 2.5x
+  /// faster than real time, at 0.075 m (4.8 M) slower.
   std::size_t max_voxels = 4000000;
 
   /// Throws real::Error naming `what` ("Scenario.limits") and the bad field (each must be >= 1).

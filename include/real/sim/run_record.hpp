@@ -9,6 +9,7 @@
 
 #include "real/core/types.hpp"
 #include "real/map/map_view.hpp"
+#include "real/sim/replay.hpp"
 
 namespace real::sim {
 
@@ -64,6 +65,10 @@ struct RunSummary {
   int collisions = 0;
   std::optional<double> pose_rmse_m;
   int loop_closures = 0;
+  /// Of loop_closures: recognised during active loop closing (the planner's "loop-closing"
+  /// mode, or within SimulationOptions::active_closure_window of flight after it), and not.
+  int loop_closures_active = 0;
+  int loop_closures_passive = 0;
   double sim_time_s = 0.0;
   double wall_time_s = 0.0;
 };
@@ -71,7 +76,8 @@ struct RunSummary {
 /// Everything one exploration run produces: filled by the simulation loop, written out by
 /// real-explore (metrics.json, TUM trajectories, events.csv, pictures).
 struct RunRecord : RunSummary {
-  enum class Outcome { Complete, Stuck, Collision, Timeout };
+  /// Interrupted: SimulationOptions::stop asked the run to end before any other outcome.
+  enum class Outcome { Complete, Stuck, Collision, Timeout, Interrupted };
 
   Aabb bounds;  ///< exploration volume V
   Outcome outcome = Outcome::Timeout;
@@ -88,6 +94,12 @@ struct RunRecord : RunSummary {
   std::vector<std::pair<int, int>> graph_edges;  ///< indices into graph_nodes
   std::vector<Vec3> loop_closure_points;        ///< true positions where loop closures happened
 
+  /// The frames of replay.html (SimulationOptions::replay); none when the run was not recorded.
+  std::optional<ReplayRecording> replay;
+  /// The camera's view for the replay's frustum: the four image corners' rays in the body
+  /// frame (x forward, z up), each scaled to r_max [m].
+  std::vector<Vec3> camera_corners_B;
+
   /// The planner's map at the end of the run, for topdown.png and map.bt; null writes neither.
   std::shared_ptr<const MapView> map;
 };
@@ -98,6 +110,7 @@ inline const char* toString(RunRecord::Outcome o) {
     case RunRecord::Outcome::Stuck: return "stuck";
     case RunRecord::Outcome::Collision: return "collision";
     case RunRecord::Outcome::Timeout: return "timeout";
+    case RunRecord::Outcome::Interrupted: return "interrupted";
   }
   return "timeout";
 }

@@ -9,6 +9,7 @@
 #include "real/sim/collision.hpp"
 #include "real/sim/depth_camera.hpp"
 #include "real/sim/pose_estimator.hpp"
+#include "real/sim/replay.hpp"
 #include "real/sim/run_record.hpp"
 #include "real/sim/scenario.hpp"
 #include "real/sim/vehicle.hpp"
@@ -63,6 +64,9 @@ struct SimulationOptions {
   /// The compute time recorded as planning latency and, under TimeMode::ChargeCompute, charged
   /// to simulated time; empty: the measured wall time of each plan() call.
   ComputeTime compute_time;
+  /// Where the agent's diagnostic lines go, each prefixed with the simulated time ("t 12.30
+  /// [explorer] ..."); empty (default): nowhere. The simulator never prints.
+  std::function<void(const std::string&)> log;
   PlannerFrame planner_frame = PlannerFrame::Estimate;
   /// How the true vehicle follows the agent's setpoints. Empty (default): exactly, position
   /// and yaw, at every `step`. Set: a Vehicle with these options (tracking lag, yaw-rate
@@ -72,8 +76,19 @@ struct SimulationOptions {
   double body_radius = 0.3;       ///< [m] physical body sphere for ground-truth collision
   double clearance = 0.4;         ///< [m] planner clearance: defines the explorable volume
   std::uint64_t seed = 1;         ///< seeds the estimator drift and the depth noise
+  /// [m] of flight after a loop-closing flight ends (the agent's mode leaves "loop-closing")
+  /// within which a loop closure still counts as active (docs/usage.md, loop_closures_active):
+  /// two keyframe spacings, so the keyframe taken on arrival counts.
+  double active_closure_window = 2.0;
   DepthCameraOptions camera;      ///< the simulated sensor (its PinholeCamera must be the planner's)
   PoseEstimatorOptions estimator;  ///< drift and loop closures; perfect_odometry switches them off
+  /// Asked once per `step`; when it returns true the run ends there as Outcome::Interrupted,
+  /// with everything measured until then (a host's Ctrl-C). Empty: never. It must not change
+  /// anything else, so an uninterrupted run is the same with or without it.
+  std::function<bool()> stop;
+  /// Record the frames of a replay (RunRecord::replay) at replay->rate; none: no recording,
+  /// and nothing of it runs.
+  std::optional<ReplayOptions> replay;
   /// Throws real::Error naming the first invalid field.
   void validate() const;
 };
@@ -118,6 +133,10 @@ using ProgressCallback = std::function<void(const Progress&)>;
 /// estimator's correction and hands the correction to Agent::correctPoses(); the agent must
 /// then replan from the corrected setpoint (real::Error otherwise). Ground-truth collision of
 /// the true (flown) path ends the run as "collision" at the time of first contact.
+///
+/// Throws real::Error before simulating when the start is outside the bounds, too close to the
+/// world for the clearance or the body, or inside a solid of the world (solidContaining(): the
+/// centre of a thick block is far from every surface, yet no place to start).
 RunRecord simulate(const SimulationTask& task, Agent& agent, const SimulationOptions& options,
                    const ProgressCallback& progress = {});
 

@@ -7,7 +7,7 @@
 #include "real/map/map_view.hpp"
 #include "real/planning/pose_graph.hpp"
 
-namespace real {
+namespace real::detail {
 
 /// Options of the graph bridge (recovery, not in the paper).
 ///
@@ -37,6 +37,16 @@ enum class GraphBridgeStatus {
                      ///< bridgeToView: no cell was given)
   NotConnected,      ///< the map has no such way from the start
 };
+
+/// The value's name, e.g. "bridged" (static storage).
+inline const char* toString(GraphBridgeStatus value) {
+  switch (value) {
+    case GraphBridgeStatus::Bridged: return "bridged";
+    case GraphBridgeStatus::AlreadyConnected: return "already-connected";
+    case GraphBridgeStatus::NotConnected: return "not-connected";
+  }
+  return "unknown";
+}
 
 struct GraphBridgeResult {
   GraphBridgeStatus status = GraphBridgeStatus::NotConnected;
@@ -91,4 +101,4 @@ GraphBridgeResult bridgeToView(const MapView& map, PoseGraph& graph, const Vec3&
                                const std::vector<Vec3>& cells_W, double time,
                                const GraphBridgeOptions& options = {});
 
-}  // namespace real
+}  // namespace real::detail
