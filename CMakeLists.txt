@@ -11,7 +11,7 @@ option(REAL_BUILD_EXAMPLES "Build the examples" ${PROJECT_IS_TOP_LEVEL})
 option(REAL_BUILD_BENCHMARKS "Build the Google Benchmark executable real_benchmarks" ${PROJECT_IS_TOP_LEVEL})
 option(REAL_BUILD_SIM "Build the headless simulator real::sim and the real-explore tool" ${PROJECT_IS_TOP_LEVEL})
 option(REAL_WARNINGS_AS_ERRORS "Treat warnings in real's own targets as errors (CI)" OFF)
-option(REAL_BUILD_FUZZERS "Build the libFuzzer targets under fuzz/ (clang only; the fuzz preset)" OFF)
+option(REAL_BUILD_FUZZERS "Build the libFuzzer targets under fuzz/ (clang only; the asan preset)" OFF)
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(RealWarnings)

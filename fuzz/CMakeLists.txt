@@ -1,8 +1,9 @@
-# libFuzzer targets (docs/reliability.md), built by the `fuzz` preset: clang with
-# -fsanitize=fuzzer-no-link,address,undefined on all of real's code (coverage feedback and the
-# sanitizers), -fsanitize=fuzzer on the targets (libFuzzer's main). scripts/run-fuzz runs them.
+# libFuzzer targets (docs/reliability.md), built in the `asan` preset's tree next to the tests:
+# clang with -fsanitize=fuzzer-no-link,address,undefined on all of real's code (coverage
+# feedback and the sanitizers), -fsanitize=fuzzer on the targets (libFuzzer's main).
+# scripts/run-fuzz runs them.
 if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
-  message(FATAL_ERROR "REAL_BUILD_FUZZERS needs clang (libFuzzer is part of clang): use `cmake --preset fuzz`")
+  message(FATAL_ERROR "REAL_BUILD_FUZZERS needs clang (libFuzzer is part of clang): use `cmake --preset asan`")
 endif()
 if(NOT TARGET real::sim)
   message(FATAL_ERROR "REAL_BUILD_FUZZERS needs REAL_BUILD_SIM (the scenario and world loaders live in real::sim)")
@@ -23,7 +24,7 @@ real_add_fuzzer(fuzz_world real::sim)
 real_add_fuzzer(fuzz_integrate real::real)
 real_add_fuzzer(fuzz_explorer real::real)
 
-# The seed corpora, generated (never stored): build/fuzz/fuzz/corpus/<target>/.
+# The seed corpora, generated (never stored): build/asan/fuzz/corpus/<target>/.
 add_executable(real_fuzz_seeds make_seeds.cpp)
 target_link_libraries(real_fuzz_seeds PRIVATE real::yaml real::sim assimp::assimp)
 target_include_directories(real_fuzz_seeds PRIVATE "${PROJECT_SOURCE_DIR}/tests/explorer")

@@ -30,8 +30,10 @@ list(LENGTH config_files config_count)
 if(config_count LESS 2)
   message(FATAL_ERROR "expected realConfig.cmake and realTargets.cmake under ${prefix}, found: ${config_files}")
 endif()
+# The consumer is built by the compiler that built real: the sanitizer presets' flags are the
+# compiler's own (clang's -fsanitize=fuzzer-no-link in asan), and so are their runtimes.
 run_step(${CMAKE_COMMAND} -S "${REAL_CONSUMER_SOURCE}" -B "${REAL_WORK_DIR}/build"
-  -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_BUILD_TYPE=Release
+  -DCMAKE_CXX_COMPILER=${REAL_CXX_COMPILER} -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_BUILD_TYPE=Release
   "-DCMAKE_CXX_FLAGS=${REAL_CXX_FLAGS}" "-DCMAKE_EXE_LINKER_FLAGS=${REAL_EXE_LINKER_FLAGS}")
 run_step(${CMAKE_COMMAND} --build "${REAL_WORK_DIR}/build")
 run_step("${REAL_WORK_DIR}/build/real_consumer")
