@@ -102,9 +102,12 @@ NbvTree growNbvTree(const MapView& map, const FlatState& root, const std::vector
          (static_cast<int>(tree.nodes.size()) < o.initial_nodes || !gainFound())) {
     if (tree.samples >= budget) break;
     ++tree.samples;
-    const Vec3 s(V.min.x() + sampler.uniform() * (V.max.x() - V.min.x()),
-                 V.min.y() + sampler.uniform() * (V.max.y() - V.min.y()),
-                 V.min.z() + sampler.uniform() * (V.max.z() - V.min.z()));
+    // One draw per declaration, z first: a call's arguments are evaluated in an unspecified
+    // order (GCC right to left, clang left to right), and the samples must not depend on the
+    // compiler; z, y, x is GCC's order, the one the published runs used.
+    const double uz = sampler.uniform(), uy = sampler.uniform(), ux = sampler.uniform();
+    const Vec3 s(V.min.x() + ux * (V.max.x() - V.min.x()), V.min.y() + uy * (V.max.y() - V.min.y()),
+                 V.min.z() + uz * (V.max.z() - V.min.z()));
     const double yaw = wrapAngle((2.0 * sampler.uniform() - 1.0) * kPi);
     int nearest = 0;
     double best_d = std::numeric_limits<double>::infinity();

@@ -89,8 +89,13 @@ PoseUpdate PoseEstimator::update(double time, const Pose4& truth_in) {
                          o.position_noise_per_radian * o.position_noise_per_radian * turned;
     const double var_yaw = o.yaw_noise_per_metre * o.yaw_noise_per_metre * distance +
                            o.yaw_noise_per_radian * o.yaw_noise_per_radian * turned;
-    // Always four draws per update, so the random sequence does not depend on the motion.
-    const Vec3 dp(rng_.normal(), rng_.normal(), rng_.normal());
+    // Always four draws per update, so the random sequence does not depend on the motion. One
+    // draw per declaration, z first: the order in which a call's arguments are evaluated is
+    // unspecified (GCC goes right to left, clang left to right), so Vec3(normal(), normal(),
+    // normal()) drifted differently with each compiler; z, y, x is GCC's order, the one every
+    // published run used.
+    const double dz = rng_.normal(), dy = rng_.normal(), dx = rng_.normal();
+    const Vec3 dp(dx, dy, dz);
     const double dyaw = rng_.normal();
     const Pose4 measured{motion.p_W + std::sqrt(var_p) * dp, motion.yaw + std::sqrt(var_yaw) * dyaw};
     estimate_ = composePose(estimate_, measured);
@@ -116,7 +121,8 @@ PoseUpdate PoseEstimator::update(double time, const Pose4& truth_in) {
     if (found) {
       const Keyframe& old = keyframes_[found->earlier];
       Pose4 measured = relativePose(old.truth, truth);
-      measured.p_W += options_.loop_position_noise * Vec3(rng_.normal(), rng_.normal(), rng_.normal());
+      const double nz = rng_.normal(), ny = rng_.normal(), nx = rng_.normal();  // z first, as above
+      measured.p_W += options_.loop_position_noise * Vec3(nx, ny, nz);
       measured.yaw = wrapAngle(measured.yaw + options_.loop_yaw_noise * rng_.normal());
       edges_.push_back(PoseGraphEdge{found->earlier, current.id, measured, options_.loop_position_noise,
                                      options_.loop_yaw_noise});

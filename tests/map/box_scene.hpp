@@ -55,8 +55,14 @@ inline std::vector<Aabb> roomScene(unsigned seed, int n_obstacles) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> x(1.0, 11.0), y(1.0, 9.0), s(0.3, 1.5), h(0.5, 2.5);
   for (int i = 0; i < n_obstacles; ++i) {
-    const Vec3 c(x(rng), y(rng), 0.0);
-    const Vec3 half(s(rng) * 0.5, s(rng) * 0.5, 0.0);
+    // One draw per statement: the order of a call's arguments is unspecified (GCC draws them
+    // right to left, clang left to right), and the scene must be the same with every compiler.
+    // This is the order GCC used, so the scenes are the ones the tests' bounds and the
+    // benchmarks' figures (docs/performance.md) were measured on.
+    const double cy = y(rng), cx = x(rng);
+    const double hy = s(rng) * 0.5, hx = s(rng) * 0.5;
+    const Vec3 c(cx, cy, 0.0);
+    const Vec3 half(hx, hy, 0.0);
     boxes.push_back({c - half, c + half + Vec3(0, 0, h(rng))});
   }
   return boxes;

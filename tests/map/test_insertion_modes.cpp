@@ -140,7 +140,10 @@ TEST_CASE("Downsampled integration stays within a thin rim of plain insertPointC
     std::mt19937 rng(seed);
     std::uniform_real_distribution<double> x(1.5, 10.5), y(1.5, 8.5), z(0.8, 2.2), yaw(-3.1, 3.1), pitch(-0.3, 0.3);
     for (int i = 0; i < 8; ++i) {
-      const Eigen::Isometry3d T_WC = cameraPoseFromBody(Vec3(x(rng), y(rng), z(rng)), yaw(rng), pitch(rng));
+      // One draw per declaration, in the order GCC evaluated the former single call (right to
+      // left; clang goes left to right), so the poses are the same with every compiler.
+      const double pitch_i = pitch(rng), yaw_i = yaw(rng), z_i = z(rng), y_i = y(rng), x_i = x(rng);
+      const Eigen::Isometry3d T_WC = cameraPoseFromBody(Vec3(x_i, y_i, z_i), yaw_i, pitch_i);
       const DepthImage image = test::renderBoxes(boxes, cam, T_WC);
       const std::vector<Vec3> cloud = backProjectDepth(image, cam, T_WC);
       if (i % 2) map.insertDepthImage(image, cam, T_WC); else map.insertPointCloud(cloud, T_WC.translation());
@@ -160,7 +163,10 @@ TEST_CASE("Downsampled integration traces one ray per distinct end voxel and hit
   std::uniform_real_distribution<double> px(-1.0, 13.0), py(-1.0, 11.0), pz(-1.0, 4.0);
   const Vec3 o(5.13, 4.87, 1.52);
   std::vector<Vec3> cloud;
-  for (int i = 0; i < 20000; ++i) cloud.emplace_back(px(rng), py(rng), pz(rng));
+  for (int i = 0; i < 20000; ++i) {
+    const double z = pz(rng), y = py(rng), x = px(rng);  // GCC's order of the former emplace_back's arguments
+    cloud.emplace_back(x, y, z);
+  }
   for (int i = 0; i < 5000; ++i) cloud.push_back(cloud[i]);  // repeated points share their voxel
   const float of[3] = {float(o.x()), float(o.y()), float(o.z())};
   std::set<Key> hit_keys, hit_keys_in_V, truncated_keys;

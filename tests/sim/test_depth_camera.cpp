@@ -114,9 +114,16 @@ TEST_CASE("DepthCamera matches a brute-force ray-box reference from random poses
   std::uniform_real_distribution<double> uni(-1.0, 1.0);
   for (int i = 0; i < 12; ++i) {
     Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-    T.linear() = Eigen::Quaterniond(uni(rng), uni(rng), uni(rng), uni(rng)).normalized().toRotationMatrix();
-    T.translation() = Vec3(3 * uni(rng), 3 * uni(rng), 2 * uni(rng));
-    const Vec3 size(0.5 + 2 * std::abs(uni(rng)), 0.5 + 2 * std::abs(uni(rng)), 0.5 + 2 * std::abs(uni(rng)));
+    // One draw per declaration, last argument first: the order in which a call's arguments are
+    // evaluated is unspecified (GCC right to left, clang left to right), and the scene must not
+    // depend on the compiler. This is GCC's order, in which the test's bounds were measured.
+    const double qz = uni(rng), qy = uni(rng), qx = uni(rng), qw = uni(rng);
+    T.linear() = Eigen::Quaterniond(qw, qx, qy, qz).normalized().toRotationMatrix();
+    const double tz = 2 * uni(rng), ty = 3 * uni(rng), tx = 3 * uni(rng);
+    T.translation() = Vec3(tx, ty, tz);
+    const double sz = 0.5 + 2 * std::abs(uni(rng)), sy = 0.5 + 2 * std::abs(uni(rng));
+    const double sx = 0.5 + 2 * std::abs(uni(rng));
+    const Vec3 size(sx, sy, sz);
     real::sim::addBox(world, "b" + std::to_string(i), T, size);
     boxes.emplace_back(T, size);
   }
@@ -127,7 +134,8 @@ TEST_CASE("DepthCamera matches a brute-force ray-box reference from random poses
     // On a circle of radius 7 around the cluster, looking roughly at its centre.
     const double bearing = kPi * uni(rng);
     const Vec3 p(7 * std::cos(bearing), 7 * std::sin(bearing), 2 * uni(rng));
-    const Eigen::Isometry3d T_WC = real::cameraPoseFromBody(p, bearing + kPi + 0.3 * uni(rng), 0.3 * uni(rng));
+    const double pitch = 0.3 * uni(rng), yaw = bearing + kPi + 0.3 * uni(rng);  // GCC's order, as above
+    const Eigen::Isometry3d T_WC = real::cameraPoseFromBody(p, yaw, pitch);
     const real::DepthImage image = camera.render(T_WC);
     for (int v = 0; v < cam.height; ++v) {
       for (int u = 0; u < cam.width; ++u) {

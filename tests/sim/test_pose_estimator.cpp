@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "flights.hpp"
+#include "real/sim/detail/random.hpp"
 #include "real/sim/pose_estimator.hpp"
 
 using real::Vec3;
@@ -66,6 +67,20 @@ double mean(const std::vector<double>& v) {
 }
 
 }  // namespace
+
+TEST_CASE("One update's drift is the same random draws with every compiler", "[sim][pose_estimator]") {
+  // The drift of 1 m at 1 m/sqrt(m) is the first three normals of the seed's sequence, z first
+  // (the order the published runs drew them in). Written as Vec3(normal(), normal(), normal())
+  // the order was the compiler's: clang's build drifted differently from GCC's.
+  PoseEstimatorOptions o = noDrift();
+  o.position_noise_per_metre = 1.0;
+  PoseEstimator est(Pose4{}, 0.0, 7, o);
+  est.update(1.0, Pose4{Vec3(1, 0, 0), 0.0});
+  real::sim::detail::Rng rng(7);
+  const double z = rng.normal(), y = rng.normal(), x = rng.normal();
+  // composePose(identity, motion + dp) adds dp to the true motion: a rounding of the sum only.
+  CHECK((est.estimate().p_W - Vec3(1 + x, y, z)).norm() < 1e-12);
+}
 
 TEST_CASE("Position drift variance grows linearly with distance at the documented rate", "[sim][pose_estimator]") {
   PoseEstimatorOptions o = noDrift();
