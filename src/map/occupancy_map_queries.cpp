@@ -162,6 +162,10 @@ void OccupancyMap::save(const std::string& path) const {
   syncOctree();
   std::ofstream out(path, std::ios_base::out | std::ios_base::binary);
   detail::require(out.is_open(), "OccupancyMap::save cannot open '" + path + "' for writing");
+  // OctoMap writes the header's "res" line with the stream's precision, 6 digits by default:
+  // a resolution such as 0.1 + 0.5 / 255 m came back as 0.101961 and load() refused the file
+  // (found by fuzz_integrate). 17 digits give the double back exactly.
+  out.precision(17);
   detail::require(tree_->writeBinaryConst(out) && out.good(),
                   "OccupancyMap::save failed writing '" + path + "'");
 }

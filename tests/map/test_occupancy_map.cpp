@@ -429,6 +429,22 @@ TEST_CASE("save and load round-trip a .bt file, and bad files are named", "[map]
   std::remove(junk.c_str());
 }
 
+TEST_CASE("save and load round-trip a map whose resolution needs more than six digits", "[map][occupancy]") {
+  // 0.1 + 0.5 / 255 m: OctoMap's header printed it as 0.101961, which load() then refused as a
+  // different resolution (fuzz/regressions/integrate/saved_resolution_digits).
+  OccupancyMapOptions opt = roomOptions();
+  opt.resolution = 0.1 + 0.5 / 255.0;
+  OccupancyMap map(opt);
+  map.insertPointCloud({Vec3(3.0, 2.0, 1.0), Vec3(5.0, 4.0, 1.5)}, Vec3(1.0, 1.0, 1.0));
+  REQUIRE(map.knownCount() > 0);
+  const std::string path = std::string(REAL_SOURCE_DIR) + "/build/test_map_digits.bt";
+  map.save(path);
+  OccupancyMap loaded(opt);
+  REQUIRE_NOTHROW(loaded.load(path));
+  CHECK(loaded.denseStates() == map.denseStates());
+  std::remove(path.c_str());
+}
+
 TEST_CASE("setFreeSphere frees the unknown voxels the take-off ball touches and nothing else",
           "[map][occupancy]") {
   const OccupancyMapOptions opt = roomOptions();
