@@ -18,7 +18,7 @@ function(real_add_fuzzer name)
   real_set_warnings(${name})
 endfunction()
 
-real_add_fuzzer(fuzz_options_yaml real::yaml)
+real_add_fuzzer(fuzz_options_yaml real::yaml real::baselines)
 real_add_fuzzer(fuzz_scenario real::sim)
 real_add_fuzzer(fuzz_world real::sim)
 real_add_fuzzer(fuzz_integrate real::real)
@@ -26,7 +26,7 @@ real_add_fuzzer(fuzz_explorer real::real)
 
 # The seed corpora, generated (never stored): build/asan/fuzz/corpus/<target>/.
 add_executable(real_fuzz_seeds make_seeds.cpp)
-target_link_libraries(real_fuzz_seeds PRIVATE real::yaml real::sim assimp::assimp)
+target_link_libraries(real_fuzz_seeds PRIVATE real::yaml real::baselines real::sim assimp::assimp)
 target_include_directories(real_fuzz_seeds PRIVATE "${PROJECT_SOURCE_DIR}/tests/explorer")
 real_set_warnings(real_fuzz_seeds)
 set(REAL_FUZZ_CORPUS "${CMAKE_CURRENT_BINARY_DIR}/corpus")

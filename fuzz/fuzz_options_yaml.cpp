@@ -1,13 +1,13 @@
-// libFuzzer target: the planner options file of `real-explore --config` (real::yaml): the
-// Explorer's keys, the `nbvp:` and `nearest_frontier:` sections, and the baseline vehicle
-// document. Properties: only real::Error escapes, and whatever is accepted dumps to a document
+// libFuzzer target: the planner options file of `real-explore --config` (real::yaml and
+// real::baselines): the Explorer's keys, the `nbvp:` and `nearest_frontier:` sections, and the
+// baseline vehicle document. Properties: only real::Error escapes, and whatever is accepted dumps to a document
 // that reads back to the same dump (nothing lost or changed on the way).
 #include <cstddef>
 #include <cstdint>
 #include <string>
 
 #include "fuzz_common.hpp"
-#include "real/io/baseline_options_yaml.hpp"
+#include "real/baselines/options_yaml.hpp"
 #include "real/io/options_yaml.hpp"
 
 namespace {

@@ -27,7 +27,7 @@
 #include "fuzz_bytes.hpp"
 #include "fuzz_explorer_input.hpp"
 #include "fuzz_files.hpp"
-#include "real/io/baseline_options_yaml.hpp"
+#include "real/baselines/options_yaml.hpp"
 #include "real/io/options_yaml.hpp"
 #include "real/sim/builtin_worlds.hpp"
 #include "real/sim/depth_camera.hpp"

@@ -8,8 +8,14 @@ target_link_libraries(real_catch_main PUBLIC Catch2::Catch2)
 
 file(GLOB_RECURSE REAL_TEST_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cpp")
 list(FILTER REAL_TEST_SOURCES EXCLUDE REGEX "/tests/(sim|tools)/|catch_main.cpp$")
+if(NOT TARGET real::baselines)  # built with the simulator only
+  list(FILTER REAL_TEST_SOURCES EXCLUDE REGEX "/tests/baselines/|test_baseline_options_yaml.cpp$|test_to_string.cpp$")
+endif()
 add_executable(real_tests ${REAL_TEST_SOURCES})
 target_link_libraries(real_tests PRIVATE real::real real::yaml real_catch_main)
+if(TARGET real::baselines)
+  target_link_libraries(real_tests PRIVATE real::baselines)
+endif()
 target_compile_definitions(real_tests PRIVATE
   REAL_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
   REAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -22,7 +28,7 @@ catch_discover_tests(real_tests)
 file(GLOB_RECURSE REAL_PUBLIC_HEADERS CONFIGURE_DEPENDS RELATIVE "${PROJECT_SOURCE_DIR}/include"
   "${PROJECT_SOURCE_DIR}/include/real/*.hpp")
 if(NOT TARGET real::sim)
-  list(FILTER REAL_PUBLIC_HEADERS EXCLUDE REGEX "^real/sim/")
+  list(FILTER REAL_PUBLIC_HEADERS EXCLUDE REGEX "^real/(sim|baselines)/")
 endif()
 set(REAL_HEADER_CHECK_SOURCES)
 foreach(header IN LISTS REAL_PUBLIC_HEADERS)
@@ -35,7 +41,7 @@ add_library(real_header_check OBJECT ${REAL_HEADER_CHECK_SOURCES})
 set_target_properties(real_header_check PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON CXX_EXTENSIONS OFF)
 target_link_libraries(real_header_check PRIVATE real::real real::yaml)
 if(TARGET real::sim)
-  target_link_libraries(real_header_check PRIVATE real::sim)
+  target_link_libraries(real_header_check PRIVATE real::sim real::baselines)
 endif()
 real_set_warnings(real_header_check)
 

@@ -18,6 +18,7 @@
 #include "real/explorer/explorer_options.hpp"
 #include "real/map/depth_image.hpp"
 #include "real/map/occupancy_map.hpp"
+#include "real/trajectory/peacock_bank.hpp"
 #include "yaml_document.hpp"
 
 namespace real::detail::yaml {
@@ -160,6 +161,12 @@ struct Reader {
     else if (name == "exact") v = InsertionMode::Exact;
     else throw Error(where(key) + " must be 'downsampled' or 'exact', got '" + name + "'");
   }
+  static void read(const YAML::Node& n, HeadingMode& v, const std::string& key) {
+    const std::string name = as<std::string>(n, key, "'lead' or 'follow-velocity'");
+    if (name == toString(HeadingMode::Lead)) v = HeadingMode::Lead;
+    else if (name == toString(HeadingMode::FollowVelocity)) v = HeadingMode::FollowVelocity;
+    else throw Error(where(key) + " must be 'lead' or 'follow-velocity', got '" + name + "'");
+  }
   static void read(const YAML::Node& n, Vec3& v, const std::string& key) {
     require(n.IsSequence() && n.size() == 3, where(key) + " must be a list of 3 numbers, got " +
                                                  (n.IsSequence() ? std::to_string(n.size()) + " values" : describe(n)));
@@ -178,6 +185,8 @@ struct Writer {
       v = YAML::Node(YAML::NodeType::Sequence);
       v.SetStyle(YAML::EmitterStyle::Flow);
       for (int i = 0; i < 3; ++i) v.push_back(value(i));
+    } else if constexpr (std::is_same_v<T, HeadingMode>) {
+      v = YAML::Node(std::string(toString(value)));
     } else if constexpr (std::is_same_v<T, InsertionMode>) {
       v = YAML::Node(std::string(value == InsertionMode::Exact ? "exact" : "downsampled"));
     } else if constexpr (std::is_same_v<T, std::optional<double>>) {

@@ -29,6 +29,7 @@ const std::vector<std::pair<std::string, Setter>>& doubleFields() {
       {"bounds.max", [](O& o, double v) { o.bounds.max.z() = v; }},
       {"v_max", [](O& o, double v) { o.v_max = v; }},
       {"yaw_rate_max", [](O& o, double v) { o.yaw_rate_max = v; }},
+      {"yaw_acceleration_max", [](O& o, double v) { o.yaw_acceleration_max = v; }},
       {"vehicle_radius", [](O& o, double v) { o.vehicle_radius = v; }},
       {"max_range", [](O& o, double v) { o.max_range = v; }},
       {"trajectory_length", [](O& o, double v) { o.trajectory_length = v; }},
@@ -106,6 +107,8 @@ TEST_CASE("Absurd magnitudes are rejected with the field, the value and the acce
   };
   rejects([](auto& o) { o.yaw_rate_max = 1e300; }, "ExplorerOptions.yaw_rate_max must be in (0, 10] rad/s, got 1e+300");
   rejects([](auto& o) { o.v_max = 1e300; }, "ExplorerOptions.v_max must be in (0, 20] m/s, got 1e+300");
+  rejects([](auto& o) { o.yaw_acceleration_max = 1e300; },
+          "ExplorerOptions.yaw_acceleration_max must be in (0, 100] rad/s^2, got 1e+300");
   rejects([](auto& o) { o.vehicle_radius = 1e300; }, "ExplorerOptions.vehicle_radius must be in (0, 5] m, got 1e+300");
   rejects([](auto& o) { o.max_range = 1e300; }, "ExplorerOptions.max_range must be in (0, 100] m, got 1e+300");
   // These two used to fail deep in the planner as NaN polynomial coefficients or isSphereFree.
@@ -119,6 +122,7 @@ TEST_CASE("Absurd magnitudes are rejected with the field, the value and the acce
   // The ends of each range are accepted.
   real::ExplorerOptions edge = base();
   edge.max_range = 100.0;
+  edge.yaw_acceleration_max = 100.0;
   edge.vehicle_radius = 5.0;
   edge.cruise_after_step = 5.0;
   edge.startup.free_radius = 0.0;
