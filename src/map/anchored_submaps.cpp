@@ -162,8 +162,14 @@ void detail::AnchoredSubmaps::fuseInto(const Submap& s, const Eigen::Isometry3d&
     tlo = tlo.cwiseMin(q);
     thi = thi.cwiseMax(q);
   }
-  const VoxelIndex a = map_->voxelOf(tlo).cwiseMax(grid.lowest());
-  const VoxelIndex b = map_->voxelOf(thi).cwiseMin(grid.lowest() + grid.dims() - VoxelIndex::Ones());
+  // Clipped to the grid in metres before any voxel index is taken: a correction may move the
+  // box arbitrarily far, and the index of a point 1e12 m away does not fit an int (found by
+  // fuzz_explorer). A box moved off the grid contributes nothing.
+  const Vec3 grid_lo_W = grid.lowest().cast<double>() * res;
+  const Vec3 grid_hi_W = (grid.lowest() + grid.dims()).cast<double>() * res;
+  if (!((thi.array() >= grid_lo_W.array()).all() && (tlo.array() <= grid_hi_W.array()).all())) return;
+  const VoxelIndex a = map_->voxelOf(tlo.cwiseMax(grid_lo_W)).cwiseMax(grid.lowest());
+  const VoxelIndex b = map_->voxelOf(thi.cwiseMin(grid_hi_W)).cwiseMin(grid.lowest() + grid.dims() - VoxelIndex::Ones());
   if ((b.array() < a.array()).any()) return;
   const VoxelIndex tdims = (b - a).array() + 1;
   scratch.assign(static_cast<std::size_t>(tdims.prod()), kNone);

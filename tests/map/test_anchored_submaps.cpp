@@ -127,6 +127,25 @@ TEST_CASE("A translated anchor carries its frames: the wall lands where the corr
   CHECK(map.knownCount() == reference.knownCount());
 }
 
+TEST_CASE("An anchor moved far outside V takes its frames out of the map", "[map][reanchor]") {
+  // 1e12 m: a voxel index there does not fit an int, and converting one was undefined
+  // behaviour (fuzz/regressions/explorer/far_reanchor). The frame's voxels leave V; a frame
+  // fixed in W stays.
+  OccupancyMap map(hallOptions());
+  AnchoredSubmaps submaps(map);
+  const Eigen::Isometry3d A_then = pose(Vec3(1.07, 4.53, 1.46), 0.0);
+  submaps.record(map.insertPointCloud(wall(6.07), Vec3(1.07, 4.53, 1.46)), 0, A_then);
+  OccupancyMap fixed(hallOptions());
+  const InsertResult kept = fixed.insertPointCloud(wall(3.07), Vec3(1.5, 4.5, 1.0));
+  submaps.record(map.insertPointCloud(wall(3.07), Vec3(1.5, 4.5, 1.0)), std::nullopt, Eigen::Isometry3d::Identity());
+  REQUIRE(!kept.changed.empty());
+  for (const double far : {1e12, -1e12}) {
+    const auto gone = [&](std::size_t) { return pose(Vec3(far, 4.53, 1.46), 0.0); };
+    map.replaceLogOdds(submaps.fuse(gone));
+    CHECK(map.denseStates() == fixed.denseStates());
+  }
+}
+
 TEST_CASE("A rotated anchor keeps every wall voxel and leaves no hole in the free space it carries",
           "[map][reanchor]") {
   // A yaw correction of 0.1 rad about the anchor: nearest-neighbour resampling cannot equal the
