@@ -38,8 +38,10 @@ foreach(private_dir sim baselines)
     message(FATAL_ERROR "include/real/${private_dir} was installed, though its library is not: ${leaked}")
   endif()
 endforeach()
+# The consumer is built by the compiler that built real: the sanitizer presets' flags are the
+# compiler's own (clang's -fsanitize=fuzzer-no-link in asan), and so are their runtimes.
 run_step(${CMAKE_COMMAND} -S "${REAL_CONSUMER_SOURCE}" -B "${REAL_WORK_DIR}/build"
-  -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_BUILD_TYPE=Release
+  -DCMAKE_CXX_COMPILER=${REAL_CXX_COMPILER} -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_BUILD_TYPE=Release
   "-DCMAKE_CXX_FLAGS=${REAL_CXX_FLAGS}" "-DCMAKE_EXE_LINKER_FLAGS=${REAL_EXE_LINKER_FLAGS}")
 run_step(${CMAKE_COMMAND} --build "${REAL_WORK_DIR}/build")
 run_step("${REAL_WORK_DIR}/build/real_consumer")

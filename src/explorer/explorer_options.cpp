@@ -9,7 +9,10 @@
 namespace real {
 
 void StartupOptions::validate() const {
-  if (free_radius) detail::requireNonNegative(*free_radius, "ExplorerOptions.startup.free_radius");
+  if (free_radius) {
+    detail::requireNonNegative(*free_radius, "ExplorerOptions.startup.free_radius");
+    detail::requireInRange(*free_radius, 0.0, 10.0, "ExplorerOptions.startup.free_radius", "m", true);
+  }
   detail::requireNonNegative(spin_angle, "ExplorerOptions.startup.spin_angle");
   detail::require(spin_angle <= 4.0 * 3.14159265358979323846,
                   "ExplorerOptions.startup.spin_angle must be <= 4 pi, got " + detail::toString(spin_angle));
@@ -68,10 +71,11 @@ ExplorerOptions ExplorerOptions::resolved() const {
     o.peacock.yaw_spread = *peacock_yaw_spread;
   } else if (heading == HeadingMode::Lead) {
     o.peacock.yaw_spread = std::min(kLeadYawSpread, 0.5 * o.peacock.fov_horizontal);
-  } else {
+  } else if (std::isfinite(o.peacock.pitch_spread) && std::isfinite(o.peacock.end_yaw_ratio)) {
     // The widest first-step fan (up to 0.6 rad, in 0.05 rad steps) within half the camera's
     // horizontal FoV whose outermost step keeps yaw_rate_max; the narrowest tried otherwise
-    // (validate() then says why it fails).
+    // (validate() then says why it fails). Without a finite pitch spread and end-yaw ratio
+    // there is no outermost step to fly: validate() names the field instead.
     for (double spread = 0.6; spread > 0.04; spread -= 0.05) {
       o.peacock.yaw_spread = spread;
       if (spread <= 0.5 * o.peacock.fov_horizontal && o.peacock.outermostYawRate() <= o.peacock.yaw_rate_max) break;
@@ -119,10 +123,20 @@ void ExplorerOptions::validate() const {
   detail::requirePositive(max_range, "ExplorerOptions.max_range");
   detail::requirePositive(trajectory_length, "ExplorerOptions.trajectory_length");
   detail::requirePositive(resolution, "ExplorerOptions.resolution");
+  // Upper ends far beyond any multirotor and depth sensor, low enough that no product of them
+  // overflows into the NaN polynomial coefficients or unbounded sweeps they used to cause.
+  detail::requireInRange(v_max, 0.0, kMaxSpeed, "ExplorerOptions.v_max", "m/s");
+  detail::requireInRange(yaw_rate_max, 0.0, 10.0, "ExplorerOptions.yaw_rate_max", "rad/s");
+  detail::requireInRange(yaw_acceleration_max, 0.0, 100.0, "ExplorerOptions.yaw_acceleration_max", "rad/s^2");
+  detail::requireInRange(vehicle_radius, 0.0, 5.0, "ExplorerOptions.vehicle_radius", "m");
+  detail::requireInRange(max_range, 0.0, 100.0, "ExplorerOptions.max_range", "m");
+  detail::requireInRange(trajectory_length, 0.0, 20.0, "ExplorerOptions.trajectory_length", "m");
+  detail::requireInRange(resolution, 0.0, 5.0, "ExplorerOptions.resolution", "m");
   detail::requirePositive(tracking_tolerance, "ExplorerOptions.tracking_tolerance");
   detail::require(replan_fraction > 0.0 && replan_fraction <= 1.0,
                   "ExplorerOptions.replan_fraction must be in (0, 1], got " + detail::toString(replan_fraction));
   detail::requireNonNegative(cruise_after_step, "ExplorerOptions.cruise_after_step");
+  detail::requireInRange(cruise_after_step, 0.0, 5.0, "ExplorerOptions.cruise_after_step", "s", true);
   detail::requirePositive(global_check_period, "ExplorerOptions.global_check_period");
   detail::require(abort_new_frontier >= 1, "ExplorerOptions.abort_new_frontier must be >= 1, got " +
                                                std::to_string(abort_new_frontier));
@@ -139,6 +153,13 @@ void ExplorerOptions::validate() const {
   state_limits.validate();
   camera.validate();
   detail::require(T_BC.matrix().allFinite(), "ExplorerOptions.T_BC must be finite");
+  const Eigen::Matrix3d R_BC = T_BC.linear();
+  detail::require((R_BC.transpose() * R_BC - Eigen::Matrix3d::Identity()).norm() < 1e-6 && R_BC.determinant() > 0.0 &&
+                      T_BC.matrix().row(3).isApprox(Eigen::RowVector4d(0, 0, 0, 1)),
+                  "ExplorerOptions.T_BC must be rigid (an orthonormal rotation of determinant +1, last row 0 0 0 1), "
+                  "got rotation columns of length " + detail::toString(Vec3(R_BC.colwise().norm().transpose())) +
+                      ", determinant " + detail::toString(R_BC.determinant()) + ", last row " +
+                      detail::toString(Eigen::Vector4d(T_BC.matrix().row(3).transpose())));
   startup.validate();
   const double camera_range = std::min(camera.max_range, max_range);
   detail::require(maxStepLength(camera_range, vehicle_radius, resolution) > 0.0,
@@ -194,9 +215,11 @@ void ExplorerOptions::validate() const {
                 " m (ExplorerOptions.trajectory_length): a longer range or a lower v_max");
   }
   r.local.validate();
-  r.graph.validate();
   r.global.validate();
+  // flight before graph: graph.vehicle_radius is derived from flight's sample spacing, and a bad
+  // spacing must be blamed on itself.
   r.flight.validate();
+  r.graph.validate();
   r.loop.validate();
 }
 

@@ -258,6 +258,85 @@ TEST_CASE("Pixels without a return are cleared only when clear_no_return is set"
   REQUIRE(on.occupancyAt(T_WC.translation() + 4.4 * axis) == Occupancy::Unknown);
 }
 
+TEST_CASE("Both insertion modes count every pixel of a depth frame as offered", "[map][occupancy]") {
+  // Exact mode counted only the pixels with a return in InsertResult::points, so points was
+  // smaller than hits + truncated + no_return (found by fuzz_integrate).
+  const OccupancyMapOptions opt = roomOptions(GENERATE(InsertionMode::Exact, InsertionMode::Downsampled));
+  const PinholeCamera cam = PinholeCamera::fromFov(M_PI / 2, 67.5 * M_PI / 180, 8, 6, 8.0);
+  const Eigen::Isometry3d T_WC = cameraPoseFromBody(Vec3(5.11, 5.07, 1.43), 0.3);
+  DepthImage image(8, 6);  // all NaN: no return
+  for (int u = 0; u < 8; ++u) image.at(u, 2) = 2.0f;  // a row of returns within r_max
+  image.at(1, 4) = 7.5f;                            // a return beyond the map's 6 m
+  OccupancyMap map(opt);
+  const InsertResult r = map.insertDepthImage(image, cam, T_WC);
+  CHECK(r.points == 48u);
+  CHECK(r.hits == 8u);
+  CHECK(r.truncated == 1u);
+  CHECK(r.no_return == 39u);
+  CHECK(r.hits + r.truncated + r.no_return + r.non_finite == r.points);
+}
+
+TEST_CASE("Sensor origins and balls beyond OctoMap's key range are refused, the map unchanged", "[map][occupancy]") {
+  // A finite origin 3.6e37 m away with a return beside it made the key arithmetic overflow an
+  // int (undefined behaviour, found by fuzz_integrate).
+  OccupancyMap map(roomOptions(GENERATE(InsertionMode::Exact, InsertionMode::Downsampled)));
+  const Vec3 far(3.6e37, 1.0, 1.0);
+  REQUIRE_THROWS_WITH(map.insertPointCloud({far + Vec3(1, 0, 0)}, far),
+                      Catch::StartsWith("OccupancyMap::insertPointCloud o_W (3.6e+37, 1, 1) is beyond the map's key range"));
+  Eigen::Isometry3d T_WC = cameraPoseFromBody(Vec3(5, 5, 1), 0.0);
+  T_WC.translation().x() = 1e7;  // 1e7 m: 3.3e7 voxels of 0.3 m, beyond 16-bit keys
+  const PinholeCamera cam = PinholeCamera::fromFov(M_PI / 2, 67.5 * M_PI / 180, 8, 6, 4.0);
+  DepthImage image(8, 6);
+  for (float& d : image.depth) d = 2.0f;
+  REQUIRE_THROWS_WITH(map.insertDepthImage(image, cam, T_WC), Catch::Contains("T_WC origin (1e+07, 5, 1) is beyond the map's key range"));
+  REQUIRE_THROWS_WITH(map.setFreeSphere(far, 1.0), Catch::Contains("setFreeSphere c_W (3.6e+37, 1, 1) is beyond"));
+  REQUIRE_THROWS_WITH(map.setFreeSphere(Vec3(5, 5, 1), 1e30), Catch::Contains("setFreeSphere c_W (5, 5, 1) is beyond"));
+  CHECK(map.knownCount() == 0);
+  // Within the range, a ball larger than V frees exactly V (and costs V, not the ball).
+  const InsertResult all = map.setFreeSphere(Vec3(5, 5, 1), 50.0);
+  CHECK(all.free_updates == map.grid().size());
+  CHECK(map.knownCount() == map.grid().size());
+}
+
+TEST_CASE("A return beyond float's range is a truncated free ray, not an endless traversal", "[map][occupancy]") {
+  // A depth of 3e38 through a pixel 5.8 rays wide of the axis is a point beyond FLT_MAX: its
+  // float was infinite, the ray's direction NaN, and the traversal walked the whole int range
+  // (undefined behaviour, minutes per frame; found by fuzz_integrate).
+  OccupancyMap map(roomOptions(GENERATE(InsertionMode::Exact, InsertionMode::Downsampled)));
+  const PinholeCamera cam = PinholeCamera::fromFov(2.8, 0.5, 4, 1, 8.0);
+  const Eigen::Isometry3d T_WC = cameraPoseFromBody(Vec3(5.11, 5.07, 1.43), 0.0);
+  DepthImage image(4, 1);
+  image.at(0, 0) = 3.0e38f;
+  const InsertResult r = map.insertDepthImage(image, cam, T_WC);
+  CHECK(r.truncated == 1u);
+  CHECK(r.hits == 0u);
+  CHECK(r.no_return == 3u);
+  const Vec3 along = (T_WC.linear() * cam.ray(0, 0)).normalized();
+  CHECK(map.occupancyAt(T_WC.translation() + 3.0 * along) == Occupancy::Free);  // a free ray (r_max 6 m, V ends at 4.9 m)
+  // The same for a cloud point at 1e39 m.
+  OccupancyMap cloud(roomOptions(GENERATE(InsertionMode::Exact, InsertionMode::Downsampled)));
+  const Vec3 o(5.11, 5.07, 1.43);
+  const InsertResult c = cloud.insertPointCloud({Vec3(1e39, 5.07, 1.43)}, o);
+  CHECK(c.truncated == 1u);
+  CHECK(cloud.occupancyAt(o + Vec3(5.0, 0, 0)) == Occupancy::Free);
+  CHECK(cloud.occupancyAt(o + Vec3(6.5, 0, 0)) == Occupancy::Unknown);
+}
+
+TEST_CASE("A return a denormal away from the sensor ends its ray at once", "[map][occupancy]") {
+  // A depth of 5e-38 from a sensor at the origin: the point is in the next voxel (key -1) while
+  // the float length of the ray is 0, and the walk's direction x / 0 sent it on for ever (a
+  // segfault once the index wrapped; found by fuzz_integrate).
+  OccupancyMap map(roomOptions(GENERATE(InsertionMode::Exact, InsertionMode::Downsampled)));
+  const PinholeCamera cam = PinholeCamera::fromFov(1.2, 0.9, 4, 3, 6.0);
+  DepthImage image(4, 3);
+  image.at(0, 0) = 5.14e-38f;
+  const InsertResult r = map.insertDepthImage(image, cam, Eigen::Isometry3d::Identity());
+  CHECK(r.hits == 1u);
+  CHECK(r.free_updates == 1u);  // the sensor's own voxel, as OctoMap frees it; nothing lies between
+  const InsertResult c = map.insertPointCloud({Vec3(-1e-39, -1e-39, 1e-39)}, Vec3::Zero());
+  CHECK(c.hits == 1u);
+}
+
 TEST_CASE("Nothing outside V is written", "[map][occupancy]") {
   OccupancyMapOptions opt;
   opt.bounds = Aabb{Vec3(0, 0, 0), Vec3(3, 3, 3)};
@@ -348,6 +427,22 @@ TEST_CASE("save and load round-trip a .bt file, and bad files are named", "[map]
   REQUIRE(loaded.denseStates() == map.denseStates());  // failed loads left it unchanged
   std::remove(path.c_str());
   std::remove(junk.c_str());
+}
+
+TEST_CASE("save and load round-trip a map whose resolution needs more than six digits", "[map][occupancy]") {
+  // 0.1 + 0.5 / 255 m: OctoMap's header printed it as 0.101961, which load() then refused as a
+  // different resolution (fuzz/regressions/integrate/saved_resolution_digits).
+  OccupancyMapOptions opt = roomOptions();
+  opt.resolution = 0.1 + 0.5 / 255.0;
+  OccupancyMap map(opt);
+  map.insertPointCloud({Vec3(3.0, 2.0, 1.0), Vec3(5.0, 4.0, 1.5)}, Vec3(1.0, 1.0, 1.0));
+  REQUIRE(map.knownCount() > 0);
+  const std::string path = std::string(REAL_SOURCE_DIR) + "/build/test_map_digits.bt";
+  map.save(path);
+  OccupancyMap loaded(opt);
+  REQUIRE_NOTHROW(loaded.load(path));
+  CHECK(loaded.denseStates() == map.denseStates());
+  std::remove(path.c_str());
 }
 
 TEST_CASE("setFreeSphere frees the unknown voxels the take-off ball touches and nothing else",

@@ -100,8 +100,8 @@ TEST_CASE("Bad values name the flag and the value", "[tool][cli]") {
       {{"bench", "--planners", "real,foo"}, {"--planners", "'foo'"}},
       {{"bench", "--planners", "real,real"}, {"--planners", "'real,real'"}},
       // Ranges at the flag: an absurd number never reaches the planner.
-      {{"run", "--vmax", "1e300"}, {"--vmax must be a number in (0, 100] m/s", "'1e300'"}},
-      {{"run", "--vmax", "101"}, {"--vmax", "'101'"}},
+      {{"run", "--vmax", "1e300"}, {"--vmax must be a number in (0, 20] m/s", "'1e300'"}},
+      {{"run", "--vmax", "21"}, {"--vmax", "'21'"}},
       {{"run", "--max-time", "1e300"}, {"--max-time", "'1e300'"}},
       {{"run", "--tracking-lag", "1e300"}, {"--tracking-lag", "'1e300'"}},
       {{"run", "--bounds", "0,0,0,1e300,8,3"}, {"--bounds", "'0,0,0,1e300,8,3'", "100000"}},
@@ -205,6 +205,8 @@ TEST_CASE("toRunArguments reproduces the request", "[tool][cli]") {
   r.perfect_odometry = true;
   r.odometry_frame = true;
   r.tracking_lag_s = 1.0 / 3.0;
+  r.max_triangles = 123;
+  r.max_voxels = 4567;
   r.place_recognition = "always";
   r.out_dir = (dir / "out dir").string();
   r.quiet = true;
@@ -224,6 +226,8 @@ TEST_CASE("toRunArguments reproduces the request", "[tool][cli]") {
   CHECK(q.perfect_odometry);
   CHECK(q.odometry_frame);
   CHECK(q.tracking_lag_s == r.tracking_lag_s);
+  CHECK(q.max_triangles == r.max_triangles);
+  CHECK(q.max_voxels == r.max_voxels);
   CHECK(q.place_recognition == "always");
   CHECK(q.out_dir == r.out_dir);
   CHECK(q.quiet);

@@ -68,9 +68,9 @@ TEST_CASE("v_max comes from the scenario, then the config file, then --vmax when
   // Within --vmax's range, beyond what the paper's velocity-following yaw can turn at.
   std::ofstream(dir / "paper.yaml") << "v_max: 0.9\nheading: follow-velocity\n";
   r.config_path = (dir / "paper.yaml").string();
-  r.v_max = 60.0;
+  r.v_max = 15.0;
   REQUIRE_THROWS_WITH(plannerOptions(r, resolveScenario(r)),
-                      Catch::StartsWith("planner options at v_max 60 m/s (from --vmax): PeacockOptions"));
+                      Catch::StartsWith("planner options at v_max 15 m/s (from --vmax): PeacockOptions"));
 
   // bench sweeps the same way: --vmax, else the file's v_max, else the scenario's list.
   BenchRequest b;

@@ -12,6 +12,7 @@
 #include <CLI/CLI.hpp>
 
 #include "real/core/error.hpp"
+#include "real/explorer/explorer_options.hpp"
 #include "real/sim/builtin_worlds.hpp"
 
 namespace real::tool {
@@ -55,7 +56,7 @@ double parsePositive(const std::string& flag, const std::string& text, double ma
 
 // The flags' ranges (docs/usage.md, "run flags"): far beyond any sensible run, small enough that
 // nothing downstream overflows or runs for ever.
-constexpr double kMaxSpeed = 100.0;          // [m/s] --vmax
+constexpr double kMaxSpeed = ExplorerOptions::kMaxSpeed;  // [m/s] --vmax, the planner's own limit
 constexpr double kMaxSimTime = 1e6;          // [s] --max-time, 11.6 simulated days
 constexpr double kMaxTrackingLag = 10.0;     // [s] --tracking-lag
 constexpr double kMaxCoordinate = 1e5;       // [m] |x|, |y|, |z| of --bounds and --start
@@ -139,7 +140,8 @@ std::string requirePlanner(const std::string& flag, const std::string& name) {
 
 /// Options of the world, the vehicle and the replay, shared by run and bench; strings until validated.
 struct WorldFlags {
-  std::string scenario, world, bounds, start, max_time, config, tracking_lag, place_recognition = "model", replay_rate;
+  std::string scenario, world, bounds, start, max_time, config, tracking_lag, max_triangles, max_voxels,
+      place_recognition = "model", replay_rate;
   std::vector<std::string> model_paths;
   bool perfect_odometry = false;
   bool odometry_frame = false;
@@ -151,6 +153,8 @@ struct WorldFlags {
   CLI::Option* max_time_opt = nullptr;
   CLI::Option* config_opt = nullptr;
   CLI::Option* tracking_lag_opt = nullptr;
+  CLI::Option* max_triangles_opt = nullptr;
+  CLI::Option* max_voxels_opt = nullptr;
   CLI::Option* replay_rate_opt = nullptr;
 
   void add(CLI::App& app) {
@@ -168,6 +172,11 @@ struct WorldFlags {
     tracking_lag_opt = app.add_option("--tracking-lag", tracking_lag,
                                       "fly the setpoints through a first-order lag of this time constant [s], yaw "
                                       "rate limited (default: exactly)");
+    max_triangles_opt = app.add_option("--max-triangles", max_triangles,
+                                       "refuse a world of more triangles (default: the scenario's limits, 1000000)");
+    max_voxels_opt = app.add_option("--max-voxels", max_voxels,
+                                    "refuse bounds holding more voxels at the resolution (default: the scenario's "
+                                    "limits, 4000000)");
     app.add_option("--place-recognition", place_recognition,
                    "which revisits close a loop: model (bag-of-words recall falling with the viewpoint change, "
                    "default) or always (every revisit within 1.5 m and 0.5 rad, the former rule)");
@@ -178,7 +187,8 @@ struct WorldFlags {
 
   /// The first of these flags the command line gave, "" when none.
   std::string firstGiven() const {
-    for (const CLI::Option* o : {scenario_opt, world_opt, bounds_opt, start_opt, max_time_opt, config_opt, tracking_lag_opt}) {
+    for (const CLI::Option* o : {scenario_opt, world_opt, bounds_opt, start_opt, max_time_opt, config_opt, tracking_lag_opt,
+                                 max_triangles_opt, max_voxels_opt}) {
       if (o->count()) return o->get_name();
     }
     if (!model_paths.empty()) return "--model-path";
@@ -227,6 +237,12 @@ struct WorldFlags {
     r.odometry_frame = odometry_frame;
     if (tracking_lag_opt->count()) {
       r.tracking_lag_s = parsePositive("--tracking-lag", tracking_lag, kMaxTrackingLag, "s");
+    }
+    if (max_triangles_opt->count()) {
+      r.max_triangles = static_cast<std::size_t>(parseInteger("--max-triangles", max_triangles, 1, "an integer >= 1"));
+    }
+    if (max_voxels_opt->count()) {
+      r.max_voxels = static_cast<std::size_t>(parseInteger("--max-voxels", max_voxels, 1, "an integer >= 1"));
     }
     if (place_recognition != "model" && place_recognition != "always") {
       bad("--place-recognition", "model or always", place_recognition);
@@ -454,6 +470,8 @@ std::vector<std::string> worldArguments(const RunRequest& r) {
   if (r.perfect_odometry) a.push_back("--perfect-odometry");
   if (r.odometry_frame) a.push_back("--odometry-frame");
   if (r.tracking_lag_s) add("--tracking-lag", exact(*r.tracking_lag_s));
+  if (r.max_triangles) add("--max-triangles", std::to_string(*r.max_triangles));
+  if (r.max_voxels) add("--max-voxels", std::to_string(*r.max_voxels));
   add("--place-recognition", r.place_recognition);
   if (r.replay) {
     add("--replay-rate", exact(r.replay_rate_hz));

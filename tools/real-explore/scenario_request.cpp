@@ -5,6 +5,7 @@
 #include "real/core/error.hpp"
 #include "real/sim/agent.hpp"
 #include "real/sim/builtin_worlds.hpp"
+#include "real/sim/limits.hpp"
 
 namespace real::tool {
 
@@ -28,6 +29,8 @@ sim::Scenario resolveScenario(const RunRequest& r) {
     s.start_p_W = r.start->p_W;
     s.start_yaw = r.start->yaw;
   }
+  if (r.max_triangles) s.limits.max_triangles = *r.max_triangles;
+  if (r.max_voxels) s.limits.max_voxels = *r.max_voxels;
   if (r.v_max) s.v_max = {*r.v_max};
   s.name = worldName(r);
   s.validate();
@@ -62,6 +65,8 @@ PlannerChoice plannerOptions(const RunRequest& request, const sim::Scenario& sce
     throw Error("planner options at v_max " + formatNumber(options.v_max) + " m/s (from " + choice.v_max_from +
                 "): " + e.what());
   }
+  // The file may change V or the resolution: the map the planner builds is held to the limits.
+  sim::requireMapWithinLimits(options.bounds, options.resolution, scenario.limits, "ExplorerOptions");
   return choice;
 }
 

@@ -18,7 +18,8 @@ namespace real::tool {
 ///    a bare --world file;
 ///  - --world replaces the base's world (a file path made absolute, or builtin:NAME);
 ///  - --model-path folders come first, then the scenario's own (searched in that order);
-///  - --bounds and --start replace the base's; v_max becomes the single --vmax when given;
+///  - --bounds and --start replace the base's, --max-triangles and --max-voxels its limits;
+///    v_max becomes the single --vmax when given;
 ///  - the name is worldName(request).
 /// Throws real::Error naming the file, key or field when the scenario cannot be read or the
 /// result fails Scenario::validate() (e.g. a --start outside the scenario's bounds).
@@ -35,7 +36,8 @@ struct PlannerChoice {
 /// the scenario's Table I values (real::sim::scenarioExplorerOptions) and its v_max when it
 /// lists exactly one speed (a list is the speeds bench sweeps); then the --config file; then
 /// --vmax, only when given. Throws real::Error naming the file, or the source of v_max, when
-/// the options are invalid (e.g. a speed the Peacock bank's yaw rate cannot follow).
+/// the options are invalid (e.g. a speed the Peacock bank's yaw rate cannot follow), and when
+/// their bounds hold more voxels at their resolution than the scenario's limits allow.
 PlannerChoice plannerOptions(const RunRequest& request, const sim::Scenario& scenario);
 
 /// The speeds `bench` sweeps, in the same order of precedence: --vmax when given; else the

@@ -94,10 +94,14 @@ struct StateLimitOptions {
 /// host sets v_max, the radius or r_max in one place. Defaults are the paper's Table I
 /// (small-scale map).
 struct ExplorerOptions {
+  /// [m/s] the largest v_max validate() accepts, far beyond any multirotor; a scenario's speeds
+  /// and real-explore's --vmax are held to it as well.
+  static constexpr double kMaxSpeed = 20.0;
   /// [rad] the default first-step yaw spread with HeadingMode::Lead, if half the FoV allows.
   static constexpr double kLeadYawSpread = 0.6;
+
   Aabb bounds;                        ///< [m] the exploration volume V (required)
-  double v_max = 1.5;                 ///< [m/s] v_max
+  double v_max = 1.5;                 ///< [m/s] v_max, in (0, kMaxSpeed]
   double yaw_rate_max = 1.0;          ///< [rad/s] psi_dot_max
   /// [rad/s^2] yaw acceleration limit of the local steps' leading yaw (HeadingMode::Lead); the
   /// hover turn's 3.75 rad/s^2 (Trajectory::hoverTurn)
