@@ -98,9 +98,19 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
           h.plan(h.state);
           break;
         case 2: {  // plan from a perturbed state (an estimator correction, a tracking error)
-          FlatState s = real::fuzz::perturbedState(in, h.state, session.options.v_max);
+          FlatState s = real::fuzz::perturbedState(in, h.state, h.explorer.options());
           s.time = h.t;
-          h.plan(s);
+          // A refused state leaves the trajectory the host flies as it was.
+          const real::Trajectory before = h.explorer.trajectory();
+          try {
+            h.plan(s);
+          } catch (const real::Error&) {
+            const real::Trajectory& after = h.explorer.trajectory();
+            check(before.empty() == after.empty() && (before.empty() || (before.duration() == after.duration() &&
+                                                                         before.sample(s.time).p_W == after.sample(s.time).p_W)),
+                  "a refused plan() changed the trajectory");
+            throw;
+          }
           break;
         }
         case 3: {  // a frame of arbitrary depths at an arbitrary (maybe non-rigid) pose

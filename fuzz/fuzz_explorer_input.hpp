@@ -76,16 +76,31 @@ inline ExplorerSession readExplorerSession(ByteReader& in) {
 }
 
 /// `s` moved by up to 1 m, with a velocity of up to 2 v_max, acceleration up to 10 m/s^2 and
-/// jerk up to 50 m/s^3 in any direction, and any yaw. The magnitudes are limited on purpose:
-/// plan() from |v| = 1e5 m/s allocates gigabytes inside the planner (reported, being fixed
-/// there); widen these once plan() bounds its allocations by the options.
-inline FlatState perturbedState(ByteReader& in, FlatState s, double v_max) {
+/// jerk up to 50 m/s^3 in any direction, and any yaw: an estimator correction or a tracking
+/// error. One state in eight is wild instead: each of speed, yaw rate, acceleration and jerk up
+/// to 1.25 times its ExplorerOptions::state_limits bound, so plan() is fed states on both sides
+/// of the limits (refused by name beyond them, its memory bounded within them).
+inline FlatState perturbedState(ByteReader& in, FlatState s, const real::ExplorerOptions& o) {
   const auto vec = [&in](double r) { return vec3([&] { return in.range(-r, r); }); };
+  // A direction times a magnitude, so the norm (what the limits bound) spans [0, r].
+  const auto wild = [&in, &vec](double r) {
+    Vec3 d = vec(1.0);
+    if (d.norm() < 1e-6) d = Vec3::UnitX();
+    return Vec3(d.normalized() * in.range(0.0, r));
+  };
   s.p_W += vec(1.0);
-  s.v_W = vec(2.0 * v_max);
+  s.yaw = in.range(-7.0, 7.0);
+  if (in.pick(8) == 0) {
+    const real::StateLimitOptions& l = o.state_limits;
+    s.v_W = wild(1.25 * l.speed_ratio * o.v_max);
+    s.a_W = wild(1.25 * l.max_acceleration);
+    s.j_W = wild(1.25 * l.max_jerk);
+    s.yaw_rate = in.range(-1.25, 1.25) * l.yaw_rate_ratio * o.yaw_rate_max;
+    return s;
+  }
+  s.v_W = vec(2.0 * o.v_max);
   s.a_W = vec(10.0);
   s.j_W = vec(50.0);
-  s.yaw = in.range(-7.0, 7.0);
   s.yaw_rate = in.range(-2.0, 2.0);
   return s;
 }
