@@ -93,7 +93,10 @@ LocalPlanResult scoreBank(const LocalPlannerOptions& options, const MapView& map
   for (int i = 0; i < rows; ++i) {
     for (int j = 0; j < cols; ++j) {
       const std::size_t e = static_cast<std::size_t>(i * cols + j);
-      if (bank.peakYawRate(e) > options.yaw_rate_max) {
+      // A relative 1e-6 over the limit is rounding: a start taken from a hover turn at
+      // yaw_rate_max reads 1 + 1e-14 of it, and a leading yaw continuing that turn peaks a
+      // few 1e-8 above its start between leadYaw's instants.
+      if (bank.peakYawRate(e) > options.yaw_rate_max * (1.0 + 1e-6)) {
         result.states[e] = EntryState::YawRateExceeded;
         continue;
       }

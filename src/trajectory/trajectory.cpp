@@ -77,6 +77,12 @@ PolynomialSegment<1> smoothYaw(double yaw_from, double yaw_to, double duration, 
 
 namespace {
 constexpr double kLeadYawMargin = 0.99;
+/// [-] a start rate up to this multiple of yaw_rate_max is the limit with rounding (a hover
+/// turn's cruise), kept rather than held to kLeadYawMargin.
+constexpr double kLeadStartRateTolerance = 1.0 + 1e-6;
+/// Instants of the dense check of a profile held to its start's rate: between them a profile
+/// peaks less than 1e-6 relative above (its rate's curvature is ~1 rad/s^3 at the defaults).
+constexpr int kDenseInstants = 4096;
 }  // namespace
 
 PolynomialSegment<1> leadYaw(double yaw_from, double yaw_rate_from, double yaw_to, double duration,
@@ -95,14 +101,20 @@ PolynomialSegment<1> leadYaw(double yaw_from, double yaw_rate_from, double yaw_t
   double lo = 0.0, hi = 1.0;
   bool feasible = true;
   constexpr int kInstants = 64;
-  for (int k = 0; k <= kInstants && feasible; ++k) {
+  // From k = 1: at t = 0 the rate and acceleration are the start's, whatever s is.
+  for (int k = 1; k <= kInstants && feasible; ++k) {
     const double t = duration * k / kInstants;
     for (int order = 1; order <= 2; ++order) {
       const double a = turn.evaluate(t, order)(0) * delta;  // per unit s
       const double b = settle.evaluate(t, order)(0);
       // 1 % below the limits: between the instants a profile that touches a limit at one of
-      // them peaks a little higher, and the local planner's own check must still pass.
-      const double limit = kLeadYawMargin * (order == 1 ? yaw_rate_max : yaw_acceleration_max);
+      // them peaks a little higher, and the local planner's own check must still pass. A
+      // start already turning faster than that (the cruise of a hover turn, at yaw_rate_max)
+      // may keep its own rate: held to 99 %, no profile would fit, and the camera would stop
+      // turning mid-turn.
+      const double limit =
+          order == 1 ? std::max(kLeadYawMargin * yaw_rate_max, std::min(std::abs(yaw_rate_from), kLeadStartRateTolerance * yaw_rate_max))
+                     : kLeadYawMargin * yaw_acceleration_max;
       // |a s + b| <= limit
       if (std::abs(a) < 1e-12) {
         if (std::abs(b) > limit) feasible = false;
@@ -115,8 +127,24 @@ PolynomialSegment<1> leadYaw(double yaw_from, double yaw_rate_from, double yaw_t
     }
     if (lo > hi) feasible = false;
   }
-  const double s = feasible ? hi : 0.0;
-  return yawPiece(yaw_from, yaw_rate_from, yaw_from + s * delta, 0.0, duration);
+  double s = feasible ? hi : 0.0;
+  PolynomialSegment<1> profile = yawPiece(yaw_from, yaw_rate_from, yaw_from + s * delta, 0.0, duration);
+  // Held to its own rate at the instants, a start at the limit can peak ~1e-3 above it between
+  // them (no 1 % margin is left to absorb that): shrink the turn until a dense check keeps the
+  // start's rate. s = 0 keeps it exactly (the settle only slows the rate down).
+  const double start_rate = std::abs(yaw_rate_from);
+  if (s > 0.0 && start_rate > kLeadYawMargin * yaw_rate_max) {
+    const auto peak = [&](const PolynomialSegment<1>& p) {
+      double m = 0.0;
+      for (int k = 1; k <= kDenseInstants; ++k) m = std::max(m, std::abs(p.evaluate(duration * k / kDenseInstants, 1)(0)));
+      return m;
+    };
+    for (int round = 0; round < 40 && peak(profile) > start_rate; ++round) {
+      s = round == 39 ? 0.0 : 0.9 * s;
+      profile = yawPiece(yaw_from, yaw_rate_from, yaw_from + s * delta, 0.0, duration);
+    }
+  }
+  return profile;
 }
 
 double smoothYawDuration(double yaw_from, double yaw_to, double yaw_rate_max) {

@@ -137,3 +137,52 @@ TEST_CASE("FollowVelocity keeps the paper's fan limit; Lead lifts it", "[traject
   CHECK(std::string(real::toString(real::HeadingMode::Lead)) == "lead");
   CHECK(std::string(real::toString(real::HeadingMode::FollowVelocity)) == "follow-velocity");
 }
+
+TEST_CASE("A leading yaw from a hover turn at the yaw-rate limit goes on turning within it",
+          "[trajectory][lead][peacock]") {
+  // The cruise of a hover turn is at yaw_rate_max (read back with rounding, 1 + 1e-14 of it).
+  // Held to 99 % of the limit from such a start no profile fits; the step must not then stop
+  // the turn the camera is making (it used to: every entry kept only the rate's settle, or was
+  // refused by the local planner's rate check, so no step could be planned mid-turn).
+  const real::Trajectory turn = real::Trajectory::hoverTurn(Vec3(0.0, 0.0, 1.0), 0.0, 3.0, 1.0, 0.0);
+  const FlatState s = turn.sample(0.5 * turn.endTime());
+  REQUIRE(s.yaw_rate == Approx(1.0).epsilon(1e-12));
+  for (const double to : {1.2, -1.2}) {
+    const real::PolynomialSegment<1> p = real::leadYaw(s.yaw, s.yaw_rate, s.yaw + to, 1.6667, 1.0, 3.75);
+    CAPTURE(to);
+    const YawPeaks peaks = densePeaks(p);
+    CHECK(peaks.rate <= 1.0 * (1.0 + 1e-6));
+    CHECK(peaks.accel <= 3.75);
+    const double turned = p.evaluate(p.duration())(0) - s.yaw;
+    // Onwards: most of the way (0.86 rad of the 1.2); back: the turn is reversed as far as the
+    // acceleration limit allows after braking the rate.
+    if (to > 0) CHECK(turned > 0.8);
+    if (to < 0) CHECK(turned < -0.2);
+  }
+  // Much faster than the limit is not rounding: no turn is added, the rate is brought to rest.
+  const real::PolynomialSegment<1> fast = real::leadYaw(0.0, 1.01, 1.2, 1.6667, 1.0, 3.75);
+  CHECK(fast.evaluate(1.6667)(0) == Approx(real::leadYaw(0.0, 1.01, -1.2, 1.6667, 1.0, 3.75).evaluate(1.6667)(0)));
+
+  // A Lead bank placed at that state: every first step keeps the limit the local planner checks.
+  real::PeacockOptions o;
+  o.heading = real::HeadingMode::Lead;
+  o.yaw_spread = 0.6;
+  const real::PeacockBank bank(o);
+  const real::PlacedPeacockBank placed = bank.placeFrom(s);
+  int turning_on = 0;
+  for (int i = 0; i < placed.pitchCount(); ++i) {
+    for (int j = 0; j < placed.yawCount(); ++j) {
+      const real::Trajectory t = placed.firstStepTrajectory(i, j, 0.0);
+      const YawPeaks peaks = densePeaks(t.piece(0).yaw.profile);
+      CHECK(peaks.rate <= o.yaw_rate_max * (1.0 + 1e-6));
+      CHECK(peaks.accel <= o.yaw_acceleration_max);
+      const double want = real::wrapAngle(placed.endHeading(i, j) - s.yaw);
+      const double turned = t.piece(0).yaw.profile.evaluate(t.piece(0).yaw.profile.duration())(0) - s.yaw;
+      if (want > 0.1) {  // the way the vehicle is turning: it keeps turning, most of the way
+        CHECK(turned > 0.5 * want);
+        ++turning_on;
+      }
+    }
+  }
+  CHECK(turning_on >= placed.pitchCount() * 2);
+}

@@ -62,9 +62,12 @@ PolynomialSegment<1> smoothYaw(double yaw_from, double yaw_to, double duration,
 /// end) that turns the largest fraction s in [0, 1] of the short way to `yaw_to` while keeping
 /// |yaw rate| <= yaw_rate_max and |yaw acceleration| <= yaw_acceleration_max (both held to 99 %
 /// at 65 instants, so that the whole profile keeps them).
-/// Rate and acceleration are affine in s, so s is solved for, not searched. When even s = 0
-/// breaks a limit (a start already turning faster than yaw_rate_max), s = 0: the profile then
-/// only brings the rate to rest. The start's yaw acceleration is taken as zero.
+/// Rate and acceleration are affine in s, so s is solved for, not searched. A start turning
+/// faster than 99 % of yaw_rate_max (a hover turn's cruise is at it) is held to its own rate
+/// instead, so the turn goes on (peaking up to ~1e-7 relative above that rate between the
+/// instants). When even s = 0 breaks a limit (a start turning faster than the acceleration
+/// limit lets it stop within `duration`), s = 0: the profile then only brings the rate to
+/// rest. The start's yaw acceleration is taken as zero.
 PolynomialSegment<1> leadYaw(double yaw_from, double yaw_rate_from, double yaw_to, double duration,
                              double yaw_rate_max, double yaw_acceleration_max);
 
