@@ -7,6 +7,7 @@
 #include <vector>
 
 #include <real/map/grid_map.hpp>
+#include <real/planning/astar.hpp>
 #include <real/planning/pose_graph.hpp>
 
 #include "fixtures.hpp"
@@ -252,4 +253,48 @@ TEST_CASE("Pose graph rejects bad input and leaves its state intact", "[planning
   REQUIRE_THROWS_WITH(g.node(2), Catch::Contains("PoseGraph.node index must be < 2"));
   REQUIRE_THROWS_WITH(g.revalidateRegion(map, real::Aabb{Vec3(1, 1, 1), Vec3(0, 2, 2)}),
                       Catch::Contains("PoseGraph.revalidateRegion region.max must exceed .min"));
+}
+
+TEST_CASE("observe keeps a path flown round a wall end connected, where chords cut the corner",
+          "[planning][graph]") {
+  // A wall ends at x = 5.1; the vehicle flies east along its south side, round its end on a
+  // half circle of radius 0.9 m about (5.1, 4.95) (0.45 m from the wall's corners, clear by the
+  // 0.4 m radius) and back west along the north side, observed every quarter node spacing as
+  // the Explorer does. Nodes one spacing apart on that half circle are joined by chords that
+  // pass within 0.32 m of a corner: without a node in between, the north half was cut off.
+  real::GridMap map(real::Aabb{Vec3(0, 0, 0), Vec3(10, 10, 3)}, 0.3);
+  map.fill(Occupancy::Free);
+  map.setBox(real::Aabb{Vec3(0.0, 4.5, 0.0), Vec3(5.1, 5.4, 3.0)}, Occupancy::Occupied);
+  const Vec3 centre(5.1, 4.95, 1.5);
+  const double radius = 0.9;
+  std::vector<Vec3> path;
+  for (double x = 2.0; x < centre.x(); x += 0.25) path.emplace_back(x, centre.y() - radius, 1.5);
+  const double kPi = 3.14159265358979323846;
+  for (double a = -0.5 * kPi; a <= 0.5 * kPi + 1e-9; a += 0.25 / radius) {
+    path.push_back(centre + radius * Vec3(std::cos(a), std::sin(a), 0.0));
+  }
+  for (double x = centre.x(); x > 2.0; x -= 0.25) path.emplace_back(x, centre.y() + radius, 1.5);
+  for (std::size_t k = 1; k < path.size(); ++k) REQUIRE(map.isCapsuleFree(path[k - 1], path[k], 0.4));
+
+  for (const double phase : {0.0, 0.1, 0.2}) {  // where along the path the first node falls
+    CAPTURE(phase);
+    real::PoseGraph g(real::PoseGraphOptions{});
+    real::FlatState s;
+    s.p_W = path.front() - Vec3(phase, 0.0, 0.0);
+    g.observe(map, s);
+    for (std::size_t k = 0; k < path.size(); ++k) {
+      s.p_W = path[k];
+      s.time = 0.1 * static_cast<double>(k + 1);
+      g.observe(map, s);
+    }
+    REQUIRE(g.size() >= 8);
+    int north = 0;
+    for (std::size_t k = 0; k < g.size(); ++k) {
+      CHECK(map.isSphereFree(g.node(k).p_W, 0.4));  // every node is a flown position
+      if (g.node(k).p_W.y() < 5.4) continue;
+      ++north;
+      CHECK(real::findPath(g, 0, k).status == real::PathStatus::Found);
+    }
+    CHECK(north >= 3);
+  }
 }

@@ -100,14 +100,33 @@ class PoseGraph {
                        [b](const PoseEdge& e) { return e.to == b; });
   }
 
-  /// Feeds the vehicle's state during local exploration. Adds a node (and returns its index)
-  /// for the first state and whenever the path length travelled since the last node reaches
-  /// options().node_spacing. Throws real::Error on a non-finite state, with nothing changed.
+  /// Feeds the vehicle's state along its flown path (the states must follow the path closely,
+  /// as flown positions a fraction of node_spacing apart do). Adds a node (and returns its
+  /// index) for the first state and whenever the path length travelled since the last node
+  /// reaches options().node_spacing. On a curve round a wall end the chord from the last node
+  /// can cut the corner although the path did not: then the newest state observed since the
+  /// last node whose chord from it is clear becomes a node first, so the nodes of a flown path
+  /// stay joined. Throws real::Error on a non-finite state, with nothing changed.
   std::optional<std::size_t> observe(const MapView& map, const FlatState& state) {
     state.validate("PoseGraph.observe state");
     if (last_observed_) travelled_ += (state.p_W - *last_observed_).norm();
     last_observed_ = state.p_W;
-    if (!empty() && travelled_ < options_.node_spacing) return std::nullopt;
+    if (!empty() && travelled_ < options_.node_spacing) {
+      if (since_node_.size() == kMaxSinceNode) since_node_.erase(since_node_.begin());
+      since_node_.push_back(state);
+      return std::nullopt;
+    }
+    if (!empty()) {
+      const Vec3& last = nodes_.back().p_W;
+      if (!map.isCapsuleFree(last, state.p_W, options_.vehicle_radius)) {
+        for (auto it = since_node_.rbegin(); it != since_node_.rend(); ++it) {
+          if ((it->p_W - last).norm() > 1e-6 && map.isCapsuleFree(last, it->p_W, options_.vehicle_radius)) {
+            addNode(map, it->p_W, it->yaw, it->time);
+            break;
+          }
+        }
+      }
+    }
     return addNode(map, state.p_W, state.yaw, state.time);
   }
 
@@ -126,6 +145,7 @@ class PoseGraph {
     for (std::size_t j : near) tryConnect(map, k, j);
     travelled_ = 0.0;
     last_observed_ = p_W;
+    since_node_.clear();
     return k;
   }
 
@@ -316,6 +336,9 @@ class PoseGraph {
   detail::SpatialHash hash_;
   double travelled_ = 0.0;           ///< [m] path length since the last node
   std::optional<Vec3> last_observed_;
+  /// States observed since the last node (the newest kMaxSinceNode), for observe()'s corner rule.
+  static constexpr std::size_t kMaxSinceNode = 64;
+  std::vector<FlatState> since_node_;
 };
 
 }  // namespace real
