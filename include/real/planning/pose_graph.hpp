@@ -229,6 +229,7 @@ class PoseGraph {
   GraphUpdateResult updateNodePoses(const MapView& map,
                                     const std::vector<NodePoseCorrection>& corrections) {
     validateCorrections(corrections);
+    since_node_.clear();  // observed in the frame before the correction
     std::vector<std::size_t> moved;
     for (const NodePoseCorrection& c : corrections) {
       PoseNode& n = nodes_[c.index];
