@@ -4,6 +4,8 @@
 // own log of every network request it made.
 #include <catch2/catch.hpp>
 
+#include <cmath>
+
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
@@ -127,7 +129,7 @@ TEST_CASE("replay.html draws the map and the path in headless Chromium and loads
                                        << ", voxels only " << voxels_only.notBackground() << "; path pixels: early "
                                        << path_early << ", end " << path_end);
   CHECK(voxels_only.count(kTruth[0], kTruth[1], kTruth[2], 40) == 0);
-  CHECK(path_end > 1000);                // 60 s of path, 0.12 m wide at ~35 px/m
+  CHECK(path_end > 1000);                // ~60 s of path, 0.12 m wide at ~35 px/m
   CHECK(path_end > 3 * path_early + 100);
   CHECK(voxels_only.notBackground() > area / 20);  // walls and floor fill much of the view
   CHECK(end.notBackground() > 2 * early.notBackground());
@@ -144,7 +146,11 @@ TEST_CASE("replay.html draws the map and the path in headless Chromium and loads
   CHECK(drawn.at("webgl_error") == 0);
   CHECK(drawn.at("voxels_drawn").get<int>() > 300);
   CHECK(drawn.at("nodes").get<int>() > 3);
-  CHECK(drawn.at("frames").get<int>() >= 60);  // 1 Hz over 60 s
+  // 1 Hz over the simulated time, up to 60 s (the run may finish the small room sooner).
+  const nlohmann::json metrics = nlohmann::json::parse(fileText(dir / "run" / "metrics.json"));
+  const double simulated = metrics.at("sim_time_s").get<double>();
+  CHECK(simulated > 20.0);
+  CHECK(drawn.at("frames").get<int>() >= static_cast<int>(std::floor(simulated)));
   CHECK(dom.find("Uncaught") == std::string::npos);
   CHECK(dom.find("Content Security Policy") == std::string::npos);
   const auto requests = pageRequests(net_log);
