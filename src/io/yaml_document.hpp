@@ -15,10 +15,12 @@
 
 #include <cstddef>
 #include <map>
+#include <sstream>
 #include <string>
 #include <vector>
 
 #include <yaml-cpp/depthguard.h>
+#include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
 #include "real/core/error.hpp"
@@ -87,22 +89,53 @@ inline void checkDocument(const YAML::Node& root, const std::string& source, con
   document::check(root, "", 0, visited, limits, source);
 }
 
+namespace document {
+
+/// Records where each document starts; the content is read by YAML::Load afterwards.
+struct DocumentStarts final : YAML::EventHandler {
+  std::vector<YAML::Mark> starts;
+  void OnDocumentStart(const YAML::Mark& mark) override { starts.push_back(mark); }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t, const std::string&) override {}
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnMapEnd() override {}
+};
+
+/// Documents counted at most; more are reported as "this many or more".
+constexpr int kMaxDocuments = 16;
+
+}  // namespace document
+
 /// Parses `text` and checks it (checkDocument). Throws real::Error naming `source` and the line
-/// on malformed YAML (yaml-cpp's own nesting limit included).
+/// on malformed YAML (yaml-cpp's own nesting limit included) and on more than one document.
+/// The documents are counted with yaml-cpp's event parser, at most kMaxDocuments of them:
+/// YAML::LoadAll, which would read them all, never ends on some malformed input (yaml-cpp 0.7
+/// produces empty documents without end from a 64-byte file; found by fuzzing,
+/// fuzz/regressions/options_yaml/endless_documents.yaml).
 inline YAML::Node loadDocument(const std::string& text, const std::string& source, const DocumentLimits& limits = {}) {
-  std::vector<YAML::Node> documents;
+  YAML::Node root;
+  document::DocumentStarts documents;
   try {
-    documents = YAML::LoadAll(text);  // YAML::Load would read the first and drop the rest unseen
+    std::istringstream in(text);
+    YAML::Parser parser(in);
+    for (int n = 0; n < document::kMaxDocuments && parser.HandleNextDocument(documents); ++n) {
+    }
+    if (documents.starts.size() == 1) root = YAML::Load(text);
   } catch (const YAML::DeepRecursion& e) {
     throw Error(source + ": nests deeper than " + std::to_string(e.depth() - 1) + " levels" + atLine(e.mark));
   } catch (const YAML::Exception& e) {
     throw Error(source + ": malformed YAML" + atLine(e.mark) + ": " + e.msg);
   }
-  if (documents.size() > 1) {
-    throw Error(source + ": holds " + std::to_string(documents.size()) + " YAML documents (separated by ---" +
-                atLine(documents[1].Mark()) + "); it must be one");
+  if (documents.starts.size() > 1) {
+    const std::size_t n = documents.starts.size();
+    const std::string count = n >= static_cast<std::size_t>(document::kMaxDocuments) ? std::to_string(n) + " or more" : std::to_string(n);
+    throw Error(source + ": holds " + count + " YAML documents (separated by ---" + atLine(documents.starts[1]) +
+                "); it must be one");
   }
-  const YAML::Node root = documents.empty() ? YAML::Node() : documents.front();
   checkDocument(root, source, limits);
   return root;
 }

@@ -96,9 +96,13 @@ TEST_CASE("A key written twice is an error naming it and both lines", "[io]") {
 
 TEST_CASE("A second YAML document in the file is an error, not silently dropped", "[io]") {
   REQUIRE_THROWS_WITH(real::parseExplorerOptions("v_max: 1.0\n---\nv_max: 2.0\n", base()),
-                      "options YAML: holds 2 YAML documents (separated by --- at line 3); it must be one");
+                      "options YAML: holds 2 YAML documents (separated by --- at line 2); it must be one");
   CHECK(real::parseExplorerOptions("---\nv_max: 1.0\n", base()).v_max == 1.0);  // one document, marked
   CHECK(real::parseExplorerOptions("", base()).v_max == base().v_max);          // none: the defaults
+  // yaml-cpp 0.7 reads endless empty documents from these 64 bytes (found by fuzzing: reading
+  // them all took gigabytes); they are counted up to 16 and refused.
+  const std::string endless("# A plan/A:\n  lambdstartup:\n , freedra: -1aZ_iu\ns: ~\np\x9b\x9e" "coctartu", 64);
+  REQUIRE_THROWS_WITH(real::parseExplorerOptions(endless, base()), Catch::Contains("holds 16 or more YAML documents"));
 }
 
 TEST_CASE("A key that is not a plain name is an error naming its line, not an internal one", "[io]") {

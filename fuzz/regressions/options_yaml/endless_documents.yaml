@@ -1,0 +1,5 @@
+# A plan/A:
+  lambdstartup:
+ , freedra: -1aZ_iu
+s: ~
+p›žcoctartu
