@@ -174,6 +174,9 @@ TEST_CASE("A scenario with a repeated, complex or deeply nested key names the fi
   // A mapping that contains itself through an alias.
   const std::string cycle = writeScenario("cycle", "world: w.world\nbounds: &b {min: *b}\n");
   REQUIRE_THROWS_WITH(real::sim::loadScenario(cycle), Catch::Contains("an alias refers to a mapping that contains it"));
+  // Two bytes from which yaml-cpp 0.7 reads endless empty documents (found by fuzzing: it ran
+  // out of memory before): counted to 16 and refused.
+  fails("endless", ",\n", "holds 16 or more YAML documents (separated by --- at line 1); it must be one");
 }
 
 TEST_CASE("A scenario number that is not finite or absurdly large names the key and the range", "[sim][scenario]") {
