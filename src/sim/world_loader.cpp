@@ -1,11 +1,14 @@
 // Gazebo SDF worlds into a World: libsdformat 12 for the SDF tree, assimp for mesh files.
 #include "real/sim/world_loader.hpp"
 
+#include <algorithm>
 #include <cctype>
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <mutex>
 #include <optional>
@@ -157,9 +160,52 @@ void requireRoom(std::size_t held, std::uint64_t more, std::size_t limit, const 
 /// Reads a mesh for a world that already holds `held` triangles, refusing it as soon as its size
 /// is known to break `limit`: from a binary STL's header before reading it, from the face
 /// count before assimp joins vertices (the costly step) for any other format.
+/// Whether `file` ends in .dae (any case).
+bool isCollada(const std::string& file) {
+  std::string ext = fs::path(file).extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return ext == ".dae";
+}
+
+/// Throws real::Error naming the element and its line unless every number list of a Collada
+/// file (<p>, <vcount>, <v>, <int_array>, <float_array>) holds only numbers. assimp 5.2 misreads
+/// an index list with a stray character ("114[115": one byte changed in a 12 kB file, found by
+/// fuzzing) and allocates 3 GB; refused here first.
+void requireColladaNumberLists(const std::string& file, const std::string& what) {
+  std::ifstream in(file, std::ios::binary);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  struct List {
+    const char* tag;
+    const char* allowed;  // besides digits and white space
+  };
+  static const List kLists[] = {{"p", "-"}, {"vcount", "-"}, {"v", "-"}, {"int_array", "-"}, {"float_array", "+-.eE"}};
+  for (const List& list : kLists) {
+    const std::string open = std::string("<") + list.tag;
+    const std::string close = std::string("</") + list.tag + ">";
+    for (std::size_t at = text.find(open); at != std::string::npos; at = text.find(open, at + 1)) {
+      const std::size_t after = at + open.size();
+      if (after >= text.size() || (text[after] != '>' && !std::isspace(static_cast<unsigned char>(text[after])))) continue;
+      const std::size_t begin = text.find('>', after);
+      if (begin == std::string::npos) break;
+      if (text[begin - 1] == '/') continue;  // <p/>: empty
+      const std::size_t end = text.find(close, begin);
+      if (end == std::string::npos) break;  // assimp reports the unclosed element
+      for (std::size_t k = begin + 1; k < end; ++k) {
+        const unsigned char c = static_cast<unsigned char>(text[k]);
+        if (std::isdigit(c) || std::isspace(c) || std::strchr(list.allowed, c) != nullptr) continue;
+        const std::size_t line = 1 + static_cast<std::size_t>(std::count(text.begin(), text.begin() + static_cast<long>(k), '\n'));
+        throw Error("loadWorld: " + what + ": the Collada <" + list.tag + "> list at line " + std::to_string(line) +
+                    " holds '" + std::string(1, static_cast<char>(c)) + "', which is not part of a number");
+      }
+      at = end;
+    }
+  }
+}
+
 MeshData readMesh(const std::string& file, const std::string& element, std::size_t held, std::size_t limit) {
   const std::string what = "mesh '" + file + "' of " + element;
   if (const auto n = binaryStlTriangles(file)) requireRoom(held, *n, limit, what + " (" + std::to_string(*n) + " triangles)");
+  if (isCollada(file)) requireColladaNumberLists(file, what);
   Assimp::Importer importer;
   // Gazebo uses Collada vertices as stored, whatever <up_axis> says (../shared/worlds/README.md).
   importer.SetPropertyBool(AI_CONFIG_IMPORT_COLLADA_IGNORE_UP_DIRECTION, true);

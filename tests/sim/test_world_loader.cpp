@@ -293,3 +293,41 @@ TEST_CASE("loadWorld refuses a world of more triangles than the limit before bui
   REQUIRE_THROWS_WITH(real::sim::loadWorld((dir / "ok.world").string(), {}, limits),
                       "SimulationLimits.max_triangles must be >= 1, got 0");
 }
+
+namespace {
+
+/// One triangle as Collada, its index list `p` (a valid one is "0 1 2").
+std::string colladaTriangle(const std::string& p) {
+  return "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
+         "<COLLADA xmlns=\"http://www.collada.org/2005/11/COLLADASchema\" version=\"1.4.1\">\n"
+         "  <asset><unit meter=\"1\"/><up_axis>Z_UP</up_axis></asset>\n"
+         "  <library_geometries><geometry id=\"g\"><mesh>\n"
+         "    <source id=\"g-pos\"><float_array id=\"g-pos-a\" count=\"9\">0 0 0 1 0 0 0 1 0</float_array>\n"
+         "      <technique_common><accessor source=\"#g-pos-a\" count=\"3\" stride=\"3\">\n"
+         "        <param name=\"X\" type=\"float\"/><param name=\"Y\" type=\"float\"/><param name=\"Z\" type=\"float\"/>\n"
+         "      </accessor></technique_common></source>\n"
+         "    <vertices id=\"g-v\"><input semantic=\"POSITION\" source=\"#g-pos\"/></vertices>\n"
+         "    <triangles count=\"1\"><input semantic=\"VERTEX\" source=\"#g-v\" offset=\"0\"/>\n"
+         "      <p>" + p + "</p></triangles>\n"
+         "  </mesh></geometry></library_geometries>\n"
+         "  <library_visual_scenes><visual_scene id=\"s\"><node id=\"n\"><instance_geometry url=\"#g\"/></node></visual_scene></library_visual_scenes>\n"
+         "  <scene><instance_visual_scene url=\"#s\"/></scene>\n"
+         "</COLLADA>\n";
+}
+
+}  // namespace
+
+TEST_CASE("A Collada mesh whose number lists hold a stray character is refused before assimp reads it",
+          "[sim][world]") {
+  // assimp misreads such a list and allocated 3 GB for a 12 kB file (found by fuzzing).
+  const fs::path dir = tempDir("collada_lists");
+  const std::vector<std::string> models{(dir / "models").string()};
+  writeFile(dir / "models" / "tri" / "good.dae", colladaTriangle("0 1 2"));
+  writeFile(dir / "models" / "tri" / "bad.dae", colladaTriangle("0 1[2"));
+  writeFile(dir / "good.world", worldWith(staticModel("t", "0 0 0 0 0 0", "<mesh><uri>model://tri/good.dae</uri></mesh>")));
+  writeFile(dir / "bad.world", worldWith(staticModel("t", "0 0 0 0 0 0", "<mesh><uri>model://tri/bad.dae</uri></mesh>")));
+  const real::sim::World good = real::sim::loadWorld((dir / "good.world").string(), models);
+  CHECK(good.triangles.size() == 1);  // the check passes a well-formed file
+  REQUIRE_THROWS_WITH(real::sim::loadWorld((dir / "bad.world").string(), models),
+                      Catch::Contains("bad.dae") && Catch::Contains("the Collada <p> list at line 11 holds '['"));
+}
