@@ -82,6 +82,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     return 0;  // options the Explorer refuses (e.g. a fan its yaw-rate limit cannot fly)
   }
   host->state.time = host->t;
+  bool wild_left = true;  // one wild state per input (perturbedState)
   for (int op = 0; op < 40 && !in.empty(); ++op) {  // 40 calls: a few plans' worth, ~0.1 s
     Host& h = *host;
     try {
@@ -98,7 +99,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
           h.plan(h.state);
           break;
         case 2: {  // plan from a perturbed state (an estimator correction, a tracking error)
-          FlatState s = real::fuzz::perturbedState(in, h.state, h.explorer.options());
+          FlatState s = real::fuzz::perturbedState(in, h.state, h.explorer.options(), wild_left);
           s.time = h.t;
           // A refused state leaves the trajectory the host flies as it was.
           const real::Trajectory before = h.explorer.trajectory();

@@ -77,10 +77,12 @@ inline ExplorerSession readExplorerSession(ByteReader& in) {
 
 /// `s` moved by up to 1 m, with a velocity of up to 2 v_max, acceleration up to 10 m/s^2 and
 /// jerk up to 50 m/s^3 in any direction, and any yaw: an estimator correction or a tracking
-/// error. One state in eight is wild instead: each of speed, yaw rate, acceleration and jerk up
-/// to 1.25 times its ExplorerOptions::state_limits bound, so plan() is fed states on both sides
-/// of the limits (refused by name beyond them, its memory bounded within them).
-inline FlatState perturbedState(ByteReader& in, FlatState s, const real::ExplorerOptions& o) {
+/// error. One state in eight is wild instead, at most one per input (`wild_left`): each of
+/// speed, yaw rate, acceleration and jerk up to 1.25 times its ExplorerOptions::state_limits
+/// bound, so plan() is fed states on both sides of the limits (refused by name beyond them, its
+/// memory bounded within them; a plan near the limits takes seconds under ASan, so one per input
+/// keeps an input within the fuzzer's timeout).
+inline FlatState perturbedState(ByteReader& in, FlatState s, const real::ExplorerOptions& o, bool& wild_left) {
   const auto vec = [&in](double r) { return vec3([&] { return in.range(-r, r); }); };
   // A direction times a magnitude, so the norm (what the limits bound) spans [0, r].
   const auto wild = [&in, &vec](double r) {
@@ -90,7 +92,8 @@ inline FlatState perturbedState(ByteReader& in, FlatState s, const real::Explore
   };
   s.p_W += vec(1.0);
   s.yaw = in.range(-7.0, 7.0);
-  if (in.pick(8) == 0) {
+  if (in.pick(8) == 0 && wild_left) {
+    wild_left = false;
     const real::StateLimitOptions& l = o.state_limits;
     s.v_W = wild(1.25 * l.speed_ratio * o.v_max);
     s.a_W = wild(1.25 * l.max_acceleration);
