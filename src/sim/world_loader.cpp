@@ -12,6 +12,8 @@
 #include <map>
 #include <mutex>
 #include <optional>
+#include <regex>
+#include <set>
 #include <sstream>
 
 #include <assimp/Importer.hpp>
@@ -69,6 +71,51 @@ std::string findModelUri(const std::string& uri, const std::vector<std::string>&
     if (fs::exists(candidate, ec)) return candidate.string();
   }
   return {};
+}
+
+std::string readText(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+/// Throws real::Error naming the file unless every <sdf version="..."> of the model.config of
+/// each model the world includes (and the models they include, through model://NAME) is a
+/// plain version such as 1.6. libsdformat 12 hands that string to ignition-math's
+/// SemanticVersion, whose std::invalid_argument on "1.?" ends the process in std::terminate
+/// (found by fuzz_world): refused here before libsdformat reads the world.
+void requireModelConfigVersions(const std::string& world_file, const std::vector<std::string>& model_paths) {
+  static const std::regex kUri("model://([^/<\"' \t\r\n]+)");
+  static const std::regex kSdfTag("<sdf\\b[^>]*>");
+  static const std::regex kVersion("version\\s*=\\s*['\"]([^'\"]*)['\"]");
+  static const std::regex kPlain("[0-9]+(\\.[0-9]+){0,2}");
+  std::vector<std::string> pending{world_file};
+  std::set<std::string> seen;
+  while (!pending.empty()) {
+    const std::string text = readText(pending.back());
+    pending.pop_back();
+    for (auto it = std::sregex_iterator(text.begin(), text.end(), kUri); it != std::sregex_iterator(); ++it) {
+      const std::string name = (*it)[1].str();
+      if (!seen.insert(name).second) continue;
+      for (const std::string& dir : model_paths) {
+        const fs::path model = fs::path(dir) / name;
+        std::error_code ec;
+        if (!fs::is_regular_file(model / "model.config", ec)) continue;
+        const std::string config = readText(model / "model.config");
+        for (auto tag = std::sregex_iterator(config.begin(), config.end(), kSdfTag); tag != std::sregex_iterator(); ++tag) {
+          const std::string t = tag->str();
+          std::smatch version;
+          if (std::regex_search(t, version, kVersion) && !std::regex_match(version[1].str(), kPlain)) {
+            throw Error("loadWorld: '" + (model / "model.config").string() + "': <sdf version='" + version[1].str() +
+                        "'> is not a version such as 1.6");
+          }
+        }
+        for (const auto& entry : fs::directory_iterator(model, ec)) {
+          if (entry.path().extension() == ".sdf") pending.push_back(entry.path().string());
+        }
+        break;
+      }
+    }
+  }
 }
 
 /// Serialises loads and installs our resolver as libsdformat's process-wide find callback
@@ -244,6 +291,7 @@ class Loader {
     };
     config.SetFindCallback(find);
 
+    requireModelConfigVersions(world_file_, model_paths_);
     std::ostringstream console;
     sdf::Root root;
     sdf::Errors errors;

@@ -331,3 +331,21 @@ TEST_CASE("A Collada mesh whose number lists hold a stray character is refused b
   REQUIRE_THROWS_WITH(real::sim::loadWorld((dir / "bad.world").string(), models),
                       Catch::Contains("bad.dae") && Catch::Contains("the Collada <p> list at line 11 holds '['"));
 }
+
+TEST_CASE("A model.config whose sdf version is no version is refused, not a std::terminate", "[sim][world]") {
+  // libsdformat 12 hands the string to ignition-math, whose exception on "1.x" ended the
+  // process (found by fuzzing).
+  const fs::path dir = tempDir("model_config_version");
+  const std::vector<std::string> models{(dir / "models").string()};
+  const std::string model_sdf = "<?xml version='1.0'?><sdf version='1.6'>" +
+                                staticModel("wall", "0 0 1 0 0 0", "<box><size>4 0.2 2</size></box>") + "</sdf>";
+  writeFile(dir / "models" / "wall" / "model.sdf", model_sdf);
+  writeFile(dir / "w.world", worldWith("<include><uri>model://wall</uri></include>"));
+  writeFile(dir / "models" / "wall" / "model.config",
+            "<?xml version='1.0'?><model><name>wall</name><sdf version='1.6'>model.sdf</sdf></model>");
+  CHECK(real::sim::loadWorld((dir / "w.world").string(), models).triangles.size() == 12);
+  writeFile(dir / "models" / "wall" / "model.config",
+            "<?xml version='1.0'?><model><name>wall</name><sdf version='1.x'>model.sdf</sdf></model>");
+  REQUIRE_THROWS_WITH(real::sim::loadWorld((dir / "w.world").string(), models),
+                      Catch::Contains("model.config") && Catch::Contains("<sdf version='1.x'> is not a version"));
+}
