@@ -204,9 +204,6 @@ void requireRoom(std::size_t held, std::uint64_t more, std::size_t limit, const 
               ": simplify the mesh or raise the limit (scenario limits.max_triangles, real-explore --max-triangles)");
 }
 
-/// Reads a mesh for a world that already holds `held` triangles, refusing it as soon as its size
-/// is known to break `limit`: from a binary STL's header before reading it, from the face
-/// count before assimp joins vertices (the costly step) for any other format.
 /// Whether `file` ends in .dae (any case).
 bool isCollada(const std::string& file) {
   std::string ext = fs::path(file).extension().string();
@@ -219,8 +216,7 @@ bool isCollada(const std::string& file) {
 /// an index list with a stray character ("114[115": one byte changed in a 12 kB file, found by
 /// fuzzing) and allocates 3 GB; refused here first.
 void requireColladaNumberLists(const std::string& file, const std::string& what) {
-  std::ifstream in(file, std::ios::binary);
-  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string text = readText(file);
   struct List {
     const char* tag;
     const char* allowed;  // besides digits and white space
@@ -249,6 +245,9 @@ void requireColladaNumberLists(const std::string& file, const std::string& what)
   }
 }
 
+/// Reads a mesh for a world that already holds `held` triangles, refusing it as soon as its size
+/// is known to break `limit`: from a binary STL's header before reading it, from the face
+/// count before assimp joins vertices (the costly step) for any other format.
 MeshData readMesh(const std::string& file, const std::string& element, std::size_t held, std::size_t limit) {
   const std::string what = "mesh '" + file + "' of " + element;
   if (const auto n = binaryStlTriangles(file)) requireRoom(held, *n, limit, what + " (" + std::to_string(*n) + " triangles)");
