@@ -89,6 +89,9 @@ struct ExplorerDiagnostics {
   int loop_closures_started = 0;
   int escapes = 0;              ///< escape moves made (planning/escape.hpp)
   int reanchors = 0;            ///< pose corrections that rebuilt the map (MapReanchorOptions)
+  /// Brakes handed out that the map could not clear: moving with no clear trajectory at all,
+  /// the vehicle stops along its motion rather than hover in no time (docs/architecture.md).
+  int unchecked_stops = 0;
   Trigger last_trigger = Trigger::None;
   std::string last_reason;      ///< one sentence on the last mode change
 };
@@ -102,7 +105,10 @@ struct ExplorerDiagnostics {
 /// and plan() with the vehicle's state whenever the time reaches PlanResult::next_plan_time;
 /// fly trajectory(), which is sampled at any time for p, v, a, j, yaw and yaw rate. Every
 /// trajectory handed out keeps vehicle_radius from occupied and unknown space over its whole
-/// length and ends at rest, so a host that stops calling plan() still stops safely.
+/// length and ends at rest, so a host that stops calling plan() still stops safely. The one
+/// exception is a moving vehicle from which nothing at all is clear any more (a wall mapped
+/// within the check's margin of it): then it brakes along its motion, counted in
+/// ExplorerDiagnostics::unchecked_stops.
 ///
 /// Thread safety: none inside. All calls must come from one thread, or be serialised by the
 /// host; const accessors may run concurrently with each other but not with integrate(),

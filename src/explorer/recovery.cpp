@@ -126,7 +126,35 @@ PlanResult Explorer::Impl::brakeThenGlobal(const FlatState& s, Trigger why) {
     next_plan_time = trajectory.endTime();
     return result(PlanStatus::Unchanged, why);
   }
-  // Nothing clear at all (the map changed under the vehicle): hold position.
+  // Nothing clear at all: the map changed under the vehicle, or it flies within the check's
+  // sample margin of a wall just mapped (its own ball free, the ball of clearanceRadius not),
+  // so every trajectory from here fails at its first sample. A hover here would stop a moving
+  // vehicle in no time (a host's controller cannot fly it; a simulator that flies it exactly
+  // jumps). Stop along the motion instead, the one continuous trajectory left, and say so:
+  // The nominal brake when the vehicle's own ball stays free along it, else one twice as hard
+  // (half the distance) when that keeps the ball free, else that harder one anyway.
+  if (!isAtRest(s)) {
+    BrakingOptions hard = braking;
+    hard.deceleration *= 2.0;
+    std::optional<BrakingResult> stop;
+    bool ball_free = false;
+    for (const BrakingOptions& b : {braking, hard}) {
+      BrakingResult candidate = planBraking(s, options.peacock.trajectory_length, b);
+      if (candidate.status != BrakingStatus::Found) continue;
+      ball_free = std::all_of(candidate.samples.points_W.begin(), candidate.samples.points_W.end(),
+                              [&](const Vec3& p_W) { return map().isSphereFree(p_W, options.vehicle_radius); });
+      stop = std::move(candidate);
+      if (ball_free) break;
+    }
+    if (stop) {
+      handOut(stop->trajectory, ExplorerMode::Local);
+      ++diag.unchecked_stops;
+      say("no clear stop from " + detail::toString(s.p_W) + " at " + detail::toString(s.v_W.stableNorm()) +
+          " m/s: braking along the motion within " + detail::toString(stop->stop_distance) + " m, vehicle ball " +
+          (ball_free ? "free" : "not free") + " all along, then planning from rest");
+      return result(PlanStatus::NewTrajectory, why);
+    }
+  }
   return holdAndRetry(s, why);
 }
 

@@ -2,10 +2,13 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <optional>
 #include <vector>
 
 #include <real/explorer.hpp>
 #include <real/planning/escape.hpp>
+#include <real/planning/trajectory_check.hpp>
+#include <real/trajectory/braking.hpp>
 
 #include "toy_host.hpp"
 
@@ -65,4 +68,75 @@ TEST_CASE("A voxel turning occupied inside the ball of a vehicle at rest leads t
     REQUIRE(real::clearanceAt(explorer.map(), p, 1.0) >= 0.999 * c0 - 1e-9);
   }
   REQUIRE(explorer.map().isSphereFree(t.sample(t.endTime()).p_W, o.vehicle_radius));
+}
+
+TEST_CASE("A moving vehicle from which nothing is clear brakes along its motion instead of hovering in no time",
+          "[explorer][recovery]") {
+  const ToyWorld world{real::Aabb{Vec3(0, 0, 0), Vec3(10, 6, 3)}, {}};
+  real::ExplorerOptions o = real::test::toyOptions(world.room);
+  real::Explorer explorer(o);
+  ToyHost host{world, explorer};
+  host.run(real::test::restAt(Vec3(2.0, 3.0, 1.35)), 11.0);
+  REQUIRE_FALSE(host.finished);
+  // The first instant after the run at which the vehicle flies a local step at speed.
+  const real::Trajectory flying = explorer.trajectory();
+  const double t_run = host.flown.back().time;
+  real::FlatState s;
+  bool found = false;
+  for (double t = t_run + 0.05; t < flying.endTime() && !found; t += 0.01) {
+    s = flying.sample(t);
+    s.time = t;
+    found = explorer.mode() == ExplorerMode::Local && s.v_W.norm() > 0.5;
+  }
+  INFO("mode " << toString(explorer.mode()) << " t " << t_run << " to " << flying.endTime());
+  REQUIRE(found);
+  // A voxel beside the motion whose box lies between the vehicle radius and the trajectory
+  // check's radius from the vehicle, free until now.
+  const real::OccupancyMap& map = explorer.map();
+  const double res = map.resolution();
+  const double r_check = real::clearanceRadius(o.vehicle_radius, 0.1);
+  const VoxelIndex c = map.voxelOf(s.p_W);
+  std::optional<VoxelIndex> wall;
+  for (int dx = -3; dx <= 3 && !wall; ++dx) {
+    for (int dy = -3; dy <= 3 && !wall; ++dy) {
+      for (int dz = -3; dz <= 3 && !wall; ++dz) {
+        const VoxelIndex v = c + VoxelIndex(dx, dy, dz);
+        const Vec3 lo = map.centerOf(v) - Vec3::Constant(0.5 * res);
+        const double d = real::detail::distancePointBox(s.p_W, lo, lo + Vec3::Constant(res));
+        const Vec3 dir = (map.centerOf(v) - s.p_W).normalized();
+        if (d > o.vehicle_radius + 0.005 && d < r_check - 0.005 && std::abs(dir.dot(s.v_W.normalized())) < 0.5 &&
+            map.occupancy(v) == real::Occupancy::Free) {
+          wall = v;
+        }
+      }
+    }
+  }
+  REQUIRE(wall);
+  for (int k = 0; k < 20 && map.occupancy(*wall) != real::Occupancy::Occupied; ++k) {
+    explorer.integrate(std::vector<Vec3>{map.centerOf(*wall)}, s.p_W, s.time - 0.02 + 0.0005 * k);
+  }
+  REQUIRE(map.occupancy(*wall) == real::Occupancy::Occupied);
+  REQUIRE(map.isSphereFree(s.p_W, o.vehicle_radius));
+  REQUIRE_FALSE(map.isSphereFree(s.p_W, r_check));
+
+  const real::PlanResult r = explorer.plan(s);
+  REQUIRE(r.status == PlanStatus::NewTrajectory);
+  CHECK(explorer.diagnostics().unchecked_stops == 1);
+  // Continuous with the state it was planned from (a hover here stopped 0.5+ m/s in no time),
+  // straight along the motion, and at rest within the brake's stop distance.
+  const real::Trajectory& t = explorer.trajectory();
+  const real::FlatState start = t.sample(s.time);
+  CHECK((start.p_W - s.p_W).norm() < 1e-9);
+  CHECK((start.v_W - s.v_W).norm() < 1e-6);
+  const real::FlatState end = t.endState();
+  CHECK(real::isAtRest(end));
+  const double stop = (end.p_W - s.p_W).norm();
+  CHECK(stop > 0.0);
+  CHECK(stop <= s.v_W.squaredNorm() / (2.0 * real::BrakingOptions{}.deceleration) + 1e-6);  // the nominal brake or a harder one
+  CHECK((end.p_W - s.p_W).normalized().dot(s.v_W.normalized()) > 0.99);
+  // The wall is beside the motion, so the stop keeps the vehicle's own ball free all along.
+  for (int k = 0; k <= 100; ++k) {
+    const double tk = t.startTime() + (t.endTime() - t.startTime()) * k / 100.0;
+    REQUIRE(map.isSphereFree(t.sample(tk).p_W, o.vehicle_radius));
+  }
 }

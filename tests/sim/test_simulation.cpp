@@ -186,7 +186,12 @@ TEST_CASE("A bad task is refused with a message naming it", "[sim][simulation]")
 
 TEST_CASE("REAL under ChargeCompute joins each new trajectory without a jump", "[sim][simulation]") {
   const BuiltinWorld& maze = smallMaze();
-  const real::ExplorerOptions options = explorerOptions(maze.scenario);
+  real::ExplorerOptions options = explorerOptions(maze.scenario);
+  // Leaving at once makes the run meet a plan, mid-flight, from which nothing was clear (a
+  // wall mapped within the check's margin), which once handed out a hover at the plan-time
+  // position: the vehicle jumped back 6 cm (docs/architecture.md, `unchecked_stops`).
+  options.flight.turn_before_departure = GENERATE(true, false);
+  INFO("turn_before_departure " << options.flight.turn_before_departure);
   const auto agent = makeExplorerAgent(options);
   SimulationOptions sim = plannerSimulationOptions(options);
   sim.max_time = 40.0;
