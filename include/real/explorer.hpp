@@ -97,6 +97,17 @@ struct ExplorerDiagnostics {
 };
 
 
+/// What Explorer::plan() throws for a state it cannot plan from: beyond
+/// ExplorerOptions::state_limits, outside the exploration volume, or (after the start) in a
+/// voxel the map does not hold free. A real::Error like any misuse, and a type of its own so
+/// that a host can tell it apart: under drift a pose correction can move the estimate into a
+/// wall or out of V. Nothing changed; hold the vehicle (brake, or hover) and plan again from
+/// the next estimate (docs/embedding.md).
+class UnplannableState : public Error {
+ public:
+  using Error::Error;
+};
+
 /// REAL's flowchart (Fig. 2) as one embeddable object: it owns the map, the frontier and its
 /// clusters, the Peacock bank, the local planner, the pose graph, the global planner and the
 /// loop-closing selection.

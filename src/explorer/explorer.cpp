@@ -120,8 +120,10 @@ void Explorer::Impl::requireTime(double time, double last, const char* what) con
 void Explorer::Impl::requireWithinLimits(const FlatState& s) const {
   const StateLimitOptions& l = options.state_limits;
   const auto require = [](double value, double limit, const char* field, const std::string& bound) {
-    detail::require(value <= limit, std::string("Explorer.plan state.") + field + " has magnitude " + detail::toString(value) +
-                                        ", beyond ExplorerOptions.state_limits." + bound);
+    if (!(value <= limit)) {
+      throw UnplannableState(std::string("Explorer.plan state.") + field + " has magnitude " + detail::toString(value) +
+                             ", beyond ExplorerOptions.state_limits." + bound);
+    }
   };
   const double v_limit = l.speed_ratio * options.v_max;
   require(s.v_W.stableNorm(), v_limit, "v_W",
@@ -137,11 +139,13 @@ void Explorer::Impl::requireWithinLimits(const FlatState& s) const {
 
 void Explorer::Impl::requirePlannablePosition(const FlatState& s) const {
   const std::string what = "Explorer.plan state.p_W " + detail::toString(s.p_W);
-  detail::require(map().bounds().contains(s.p_W), what + " is outside the exploration volume");
+  if (!map().bounds().contains(s.p_W)) throw UnplannableState(what + " is outside the exploration volume");
   if (!started) return;  // the start's own test comes after the take-off ball is declared free
   const Occupancy here = map().occupancy(map().voxelOf(s.p_W));
-  detail::require(here == Occupancy::Free, what + " is in a voxel the map holds " + toString(here) +
-                                               ": no trajectory from there keeps vehicle_radius clear");
+  if (here != Occupancy::Free) {
+    throw UnplannableState(what + " is in a voxel the map holds " + toString(here) +
+                           ": no trajectory from there keeps vehicle_radius clear");
+  }
 }
 
 void Explorer::Impl::perceived(const detail::PerceptionUpdate& update, double time) {

@@ -1,8 +1,11 @@
+#include <algorithm>
 #include <cmath>
+#include <optional>
 
 #include "real/explorer.hpp"
 #include "real/sim/agent.hpp"
 #include "real/sim/scenario.hpp"
+#include "real/trajectory/braking.hpp"
 
 namespace real::sim {
 
@@ -13,6 +16,7 @@ class ExplorerAgent final : public Agent {
   explicit ExplorerAgent(const ExplorerOptions& options) : explorer_(options) {}
 
   void setLogCallback(LogCallback log) override {
+    log_ = log;  // the agent's own lines (a hold)
     if (!log) {
       explorer_.setLogCallback({});
       return;
@@ -28,7 +32,13 @@ class ExplorerAgent final : public Agent {
 
   AgentStep plan(const FlatState& state) override {
     const ExplorerMode before = explorer_.mode();
-    const PlanResult r = explorer_.plan(state);
+    PlanResult r;
+    try {
+      r = explorer_.plan(state);
+    } catch (const UnplannableState& e) {
+      return hold(state, e);
+    }
+    hold_.reset();
     AgentStep step;
     step.finished = r.status == PlanStatus::Finished;
     step.next_plan_time = r.next_plan_time;
@@ -44,7 +54,7 @@ class ExplorerAgent final : public Agent {
     return step;
   }
 
-  const Trajectory& trajectory() const override { return explorer_.trajectory(); }
+  const Trajectory& trajectory() const override { return hold_ ? *hold_ : explorer_.trajectory(); }
 
   /// Moves every graph node with the keyframe it was made after (nodes carry the sim time
   /// they were made at), through the Explorer's pose-correction hook, as a host would, and
@@ -93,7 +103,27 @@ class ExplorerAgent final : public Agent {
   }
 
  private:
+  /// [s] how long a hold lasts before the Explorer is asked again
+  static constexpr double kHoldRetry = 0.5;
+
+  /// The Explorer cannot plan from `state` (a pose correction put the estimate out of V or
+  /// into a wall, docs/embedding.md): stop along the motion (at rest: hover) from the state
+  /// itself, as a host would, and ask again kHoldRetry later. The run's stuck rule ends it if
+  /// that never changes.
+  AgentStep hold(const FlatState& state, const UnplannableState& why) {
+    const BrakingResult b = planBraking(state, std::max(1.0, state.v_W.squaredNorm()));
+    hold_ = isAtRest(state) || b.status != BrakingStatus::Found ? Trajectory::hover(state.p_W, state.yaw, state.time)
+                                                                : b.trajectory;
+    if (log_) log_(std::string("[agent] plan refused, holding: ") + why.what());
+    AgentStep step;
+    step.next_plan_time = state.time + kHoldRetry;
+    step.mode = toString(explorer_.mode());
+    step.trigger = "hold";
+    return step;
+  }
+
   Explorer explorer_;
+  std::optional<Trajectory> hold_;  ///< flown instead of the Explorer's while it refuses
 };
 
 }  // namespace

@@ -156,6 +156,21 @@ TEST_CASE("A state inside a wall, in unknown space or outside V gets no trajecto
                     Catch::Contains("(5.5, 2, 1.5) is in a voxel the map holds unknown: no trajectory from there"));
   CHECK_THROWS_WITH(f.explorer.plan(at(outside, Vec3::Zero())),
                     Catch::Contains("(50, 2, 1.5) is outside the exploration volume"));
+  // Of their own type, so a host can hold the vehicle on these and still stop on misuse.
+  CHECK_THROWS_AS(f.explorer.plan(at(in_face, Vec3::Zero())), real::UnplannableState);
+  CHECK_THROWS_AS(f.explorer.plan(at(inside, Vec3::Zero())), real::UnplannableState);
+  CHECK_THROWS_AS(f.explorer.plan(at(outside, Vec3::Zero())), real::UnplannableState);
+  FlatState fast = at(Vec3(2, 2, 1.5), Vec3(1e3, 0, 0));
+  CHECK_THROWS_AS(f.explorer.plan(fast), real::UnplannableState);
+  FlatState nan = at(Vec3(2, 2, 1.5), Vec3::Zero());
+  nan.yaw = std::nan("");
+  CHECK_THROWS(f.explorer.plan(nan));
+  try {
+    f.explorer.plan(nan);
+  } catch (const real::UnplannableState&) {
+    FAIL("a NaN state is misuse, not a state to hold on");
+  } catch (const real::Error&) {
+  }
   CHECK(Snapshot(f.explorer) == before);
 
   // A far-off state in known free space is a discontinuity (an estimator's jump), not an error:
