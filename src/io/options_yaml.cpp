@@ -81,6 +81,8 @@ void visitFields(ExplorerOptions& o, CameraFields& cam, F&& f) {
   f("global.sight_point_nodes", o.global.sight_point_nodes);
   // The graph flights (global, loop-closing, home) share ExplorerOptions::flight.
   f("flight.speed_factor", o.flight.speed_factor);
+  f("flight.leg_acceleration_max", o.flight.leg_acceleration_max);
+  f("flight.max_acceleration", o.flight.max_acceleration);
   f("flight.max_time_stretches", o.flight.max_time_stretches);
   f("flight.turn_on_approach", o.flight.turn_on_approach);
   f("flight.turn_before_departure", o.flight.turn_before_departure);

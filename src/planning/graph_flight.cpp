@@ -48,21 +48,26 @@ RefinementResult refineFrom(const MapView& map, const FlatState& start, const st
   const PointPredicate clear = clearancePredicate(map, o.vehicle_radius, o.refinement.sample_spacing);
   RefinementOptions ro = o.refinement;
   RefinementResult r = refineTrajectory(start, waypoints_W, std::nullopt, clear, ro);
-  // Stretch the time allocation while the speed bound overshoots (eq. 10 fixes mean speeds).
-  // From rest this is an exact time scaling of the same curve, and the bound (samples plus
-  // J dt^2 / 8 at the same relative instants) scales with it: one stretch brings it to v_max.
-  // From a moving start the curve changes, and one that still overshoots (a sharp reversal at
-  // speed) counts as failed.
+  // Stretch the time allocation while the speed bound overshoots (eq. 10 fixes mean speeds)
+  // or, from rest, the acceleration bound exceeds max_acceleration. From rest this is an exact
+  // time scaling of the same curve: the bounds (samples plus the Bernstein term at the same
+  // relative instants) scale with it, speed as 1/k and acceleration as 1/k^2, so one stretch
+  // brings both within. From a moving start the curve changes, and one that still overshoots
+  // (a sharp reversal at speed) counts as failed, as does one beyond max_acceleration at once:
+  // the caller brakes and refines from rest instead.
+  const bool from_rest = exactlyAtRest(start);
   for (int k = 0; r.status == RefinementStatus::Found; ++k) {
     const double peak = detail::speedBound(r.trajectory);
-    if (peak <= o.speed_factor * o.refinement.v_max) break;
-    if (k == o.max_time_stretches) {
+    const double accel = detail::accelerationBound(r.trajectory);
+    const bool violent = accel > o.max_acceleration;
+    if (peak <= o.speed_factor * o.refinement.v_max && !violent) break;
+    if (k == o.max_time_stretches || (violent && !from_rest)) {
       r.status = RefinementStatus::RepairFailed;
       r.trajectory = Trajectory(start.time);
       *too_fast = true;
       return r;
     }
-    ro.v_max *= o.refinement.v_max / peak;
+    ro.v_max /= std::max(peak / o.refinement.v_max, std::sqrt(accel / o.max_acceleration));
     r = refineTrajectory(start, waypoints_W, std::nullopt, clear, ro);
   }
   if (r.status != RefinementStatus::Found) return r;
@@ -108,6 +113,8 @@ void GraphFlightOptions::validate() const {
   detail::requirePositive(yaw_rate_max, "GraphFlightOptions.yaw_rate_max");
   detail::requirePositive(max_braking_distance, "GraphFlightOptions.max_braking_distance");
   detail::requireInRange(speed_factor, 1.0, 2.0, "GraphFlightOptions.speed_factor", "", true);
+  detail::requirePositive(leg_acceleration_max, "GraphFlightOptions.leg_acceleration_max");
+  detail::requirePositive(max_acceleration, "GraphFlightOptions.max_acceleration");
   detail::require(max_time_stretches >= 0, "GraphFlightOptions.max_time_stretches must be >= 0, got " +
                                                std::to_string(max_time_stretches));
   refinement.validate();
@@ -133,7 +140,7 @@ const char* toString(GraphFlightMethod method) {
 
 std::string describe(const GraphFlightResult& flight) {
   const auto first = [&] {
-    if (flight.first_too_fast) return "faster than speed_factor v_max";
+    if (flight.first_too_fast) return "faster than speed_factor v_max or above max_acceleration";
     switch (flight.first_attempt) {
       case RefinementStatus::Found: return "ok";
       case RefinementStatus::AlreadyThere: return "already there";
@@ -159,7 +166,7 @@ std::string describe(const GraphFlightResult& flight) {
 }
 
 Trajectory stopAndGoTrajectory(const FlatState& rest, const std::vector<Vec3>& waypoints_W, double final_yaw,
-                               double v_max, double yaw_rate_max) {
+                               double v_max, double yaw_rate_max, double leg_acceleration_max) {
   Trajectory t(rest.time);
   double yaw = rest.yaw;
   Vec3 a = rest.p_W;
@@ -174,7 +181,8 @@ Trajectory stopAndGoTrajectory(const FlatState& rest, const std::vector<Vec3>& w
       t.concatenate(Trajectory::hoverTurn(a, yaw, heading, yaw_rate_max, t.endTime()));
       yaw = heading;
     }
-    t.append(restToRestSegment<3>(a, b, restToRestDuration(length, v_max)), YawPlan::followVelocity(yaw));
+    t.append(restToRestSegment<3>(a, b, restToRestDuration(length, v_max, leg_acceleration_max)),
+             YawPlan::followVelocity(yaw));
     a = b;
   }
   t.concatenate(Trajectory::hoverTurn(a, yaw, final_yaw, yaw_rate_max, t.endTime()));
@@ -201,7 +209,8 @@ GraphFlightResult planGraphFlight(const MapView& map, const PoseGraph& graph, co
   if (first.status == RefinementStatus::AlreadyThere && exactlyAtRest(start)) {
     flight.status = GraphFlightStatus::Found;
     flight.method = GraphFlightMethod::Refined;
-    flight.trajectory = stopAndGoTrajectory(start, {}, final_yaw, options.refinement.v_max, options.yaw_rate_max);
+    flight.trajectory = stopAndGoTrajectory(start, {}, final_yaw, options.refinement.v_max, options.yaw_rate_max,
+                                            options.leg_acceleration_max);
     flight.waypoints_W = {start.p_W};
     return flight;
   }
@@ -245,7 +254,8 @@ GraphFlightResult planGraphFlight(const MapView& map, const PoseGraph& graph, co
   // 3. Stop and go along the straight edges, from rest.
   Trajectory t = prefix;
   const Trajectory edges =
-      stopAndGoTrajectory(rest, route.waypoints_W, final_yaw, options.refinement.v_max, options.yaw_rate_max);
+      stopAndGoTrajectory(rest, route.waypoints_W, final_yaw, options.refinement.v_max, options.yaw_rate_max,
+                          options.leg_acceleration_max);
   if (!isTrajectoryClear(map, edges, options.vehicle_radius, options.refinement.sample_spacing)) return flight;
   t.concatenate(edges);
   flight.status = GraphFlightStatus::Found;

@@ -365,6 +365,87 @@ TEST_CASE("Stop-and-go skips a leg shorter than a millimetre instead of a degene
 
 namespace {
 
+/// [m/s^2] The largest acceleration of a trajectory's positions at instants 1 ms apart (at
+/// most) on every piece.
+double denseAcceleration(const real::Trajectory& t) {
+  double dense = 0.0;
+  for (const real::TrajectoryPiece& piece : t.pieces()) {
+    const double T = piece.position_W.duration();
+    const int n = std::max(1, static_cast<int>(std::ceil(T / 1e-3)));
+    for (int i = 0; i <= n; ++i) dense = std::max(dense, piece.position_W.evaluate(T * i / n, 2).norm());
+  }
+  return dense;
+}
+
+}  // namespace
+
+TEST_CASE("A flight to a node centimetres from a moving vehicle brakes first instead of stopping there at 2 g",
+          "[planning][flight][acceleration]") {
+  LCorridor c(Occupancy::Occupied);
+  std::size_t node = 0;
+  for (std::size_t k = 0; k < c.graph.size(); ++k) {
+    if ((c.graph.node(k).p_W - Vec3(5.2, 1.8, 1.5)).norm() < 1e-9) node = k;
+  }
+  REQUIRE((c.graph.node(node).p_W - Vec3(5.2, 1.8, 1.5)).norm() < 1e-9);
+  const real::GraphFlightOptions o = flightOptions();
+  real::GraphFlightOptions unbounded = o;
+  unbounded.max_acceleration = 1e9;
+  // The node 5 cm ahead of and beside a vehicle flying at 1 m/s along the leg (behind it the
+  // refinement already overshoots the speed bound).
+  for (const Vec3& p : {Vec3(5.15, 1.8, 1.5), Vec3(5.2, 1.85, 1.5)}) {
+    const real::FlatState s = moving(p, Vec3(1.0, 0, 0), Vec3::Zero(), Vec3::Zero(), 3.0);
+    real::GraphPath path;
+    path.status = real::PathStatus::Found;
+    path.waypoints_W = {s.p_W, c.graph.node(node).p_W};
+    path.nodes = {node};
+    path.length = (path.waypoints_W[1] - path.waypoints_W[0]).norm();
+    CAPTURE(p.transpose());
+    // Eq. 10 alone times the 5 cm segment at 33 ms: beyond the bound (38 m/s^2 ahead).
+    const real::GraphFlightResult violent = real::planGraphFlight(c.map, c.graph, s, path, 0.0, unbounded);
+    REQUIRE(violent.method == GraphFlightMethod::Refined);
+    CHECK(denseAcceleration(violent.trajectory) > 1.5 * o.max_acceleration);
+    const real::GraphFlightResult f = real::planGraphFlight(c.map, c.graph, s, path, 0.0, o);
+    INFO(real::describe(f));
+    REQUIRE(f.status == GraphFlightStatus::Found);
+    CHECK(f.method != GraphFlightMethod::Refined);
+    CHECK(f.first_too_fast);
+    requireJoins(f.trajectory, s);
+    requireDenseClear(c.map, f.trajectory, o.vehicle_radius);
+    CHECK(denseAcceleration(f.trajectory) <= o.max_acceleration);
+    CHECK((f.trajectory.endState().p_W - c.graph.node(node).p_W).norm() < 1e-6);
+  }
+}
+
+TEST_CASE("Stop-and-go legs of a few centimetres keep leg_acceleration_max", "[planning][flight][acceleration]") {
+  // Nodes a few centimetres apart (a node the vehicle stands on moved by a correction, nodes of
+  // a corner rule): timed by v_max alone, a 6 cm leg took 88 ms and peaked at 58 m/s^2.
+  real::FlatState rest;
+  rest.p_W = Vec3(1.0, 1.0, 1.0);
+  rest.time = 2.0;
+  const std::vector<Vec3> waypoints{Vec3(1.06, 1.0, 1.0), Vec3(1.06, 1.03, 1.0), Vec3(3.0, 1.03, 1.0)};
+  for (const double a_max : {4.0, 1.0}) {
+    const real::Trajectory t = real::stopAndGoTrajectory(rest, waypoints, 0.0, 1.5, 1.0, a_max);
+    double peak_a = 0.0, peak_v = 0.0;
+    for (const real::TrajectoryPiece& piece : t.pieces()) {
+      const double T = piece.position_W.duration();
+      for (int i = 0; i <= 2000; ++i) {
+        peak_a = std::max(peak_a, piece.position_W.evaluate(T * i / 2000, 2).norm());
+        peak_v = std::max(peak_v, piece.position_W.evaluate(T * i / 2000, 1).norm());
+      }
+    }
+    CAPTURE(a_max);
+    CHECK(peak_a <= a_max * (1 + 1e-6));
+    CHECK(peak_a >= 0.99 * a_max);  // the short legs are timed by the bound, exactly
+    CHECK(peak_v <= 1.5 * (1 + 1e-9));
+    CHECK((t.endState().p_W - waypoints.back()).norm() < 1e-9);
+  }
+  // The long leg alone is still timed by v_max when that keeps the bound.
+  CHECK(real::restToRestDuration(1.94, 1.5, 4.0) == Approx(real::restToRestDuration(1.94, 1.5)));
+  CHECK(real::restToRestDuration(0.06, 1.5, 4.0) == Approx(std::sqrt(real::kRestToRestPeakAccelerationRatio * 0.06 / 4.0)));
+}
+
+namespace {
+
 /// [rad/s] The largest yaw rate at instants 1 ms apart, as reported and as the wrapped yaw's
 /// difference quotient (a jump of the heading near rest shows as a huge one).
 double denseYawRate(const real::Trajectory& t) {

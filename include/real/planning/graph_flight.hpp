@@ -32,8 +32,19 @@ struct GraphFlightOptions {
   /// from a moving start a curve still too fast counts as failed). The default is the
   /// guarantee of local steps (PeacockOptions::max_speed_ratio).
   double speed_factor = 1.02;
+  /// [m/s^2] a rigorous bound on the refined flight's acceleration (detail::accelerationBound)
+  /// above this stretches a flight from rest like the speed bound, and fails one from a
+  /// moving start (it brakes and refines from rest instead). Eq. 10 times segments by their
+  /// length: a path whose first node lies centimetres from a moving vehicle was flown to rest
+  /// there within 60 ms, 40-80 m/s^2 (small_maze with drift). The default, 2 g, is above
+  /// anything else the Explorer flies at the paper's speeds.
+  double max_acceleration = 20.0;
   int max_time_stretches = 3;         ///< [-] re-solves allowed for the speed bound
   BrakingOptions braking;             ///< the fallback stop
+  /// [m/s^2] peak acceleration of each stop-and-go leg (GraphFlightMethod::StopAndGo): a leg
+  /// takes the longer of the time that peaks at v_max and the time that peaks at this. Timed
+  /// by v_max alone, the centimetre legs between nearby nodes peaked at 30-58 m/s^2.
+  double leg_acceleration_max = 4.0;
   /// Start the turn to the target yaw on the refined flight's last segment, within
   /// yaw_rate_max (Trajectory::appendYawTurnOnApproach; III.G matches the node's yaw while
   /// flying), and turn in place only for what is left. false (default): the whole turn is in
@@ -85,7 +96,8 @@ struct GraphFlightResult {
   Trajectory trajectory;
   /// Outcome of the refinement from the given state (the first attempt).
   RefinementStatus first_attempt = RefinementStatus::RepairFailed;
-  /// The first attempt was clear but stayed faster than speed_factor v_max after
+  /// The first attempt was clear but stayed faster than speed_factor v_max (or was above
+  /// max_acceleration) after
   /// max_time_stretches (first_attempt then reads RepairFailed).
   bool first_too_fast = false;
   /// Points the refined part passes: its start, the graph nodes, inserted midpoints.
@@ -112,9 +124,10 @@ GraphFlightResult planGraphFlight(const MapView& map, const PoseGraph& graph, co
 /// The stop-and-go flight from `rest` (at rest) along straight edges rest.p_W -> waypoints_W[0]
 /// -> ... : turn in place to each edge's heading, a rest-to-rest minimum-snap segment along the
 /// edge (it stays on the edge, so it is exactly as clear as the edge) whose speed peaks at
-/// v_max, then the turn to final_yaw. Legs up to 1 mm long are skipped (the flight then ends up
+/// v_max and acceleration at leg_acceleration_max at most, then the turn to final_yaw. Legs up to 1 mm long are skipped (the flight then ends up
 /// to 1 mm from the last waypoint). Not checked against a map here.
 Trajectory stopAndGoTrajectory(const FlatState& rest, const std::vector<Vec3>& waypoints_W,
-                               double final_yaw, double v_max, double yaw_rate_max);
+                               double final_yaw, double v_max, double yaw_rate_max,
+                               double leg_acceleration_max = GraphFlightOptions{}.leg_acceleration_max);
 
 }  // namespace real

@@ -1,5 +1,8 @@
 #pragma once
 
+#include <algorithm>
+#include <cmath>
+
 #include <Eigen/Core>
 #include <Eigen/LU>
 
@@ -113,6 +116,20 @@ inline constexpr double kRestToRestPeakRatio = 35.0 / 16.0;
 /// for a yaw turn) whose rate peaks at exactly `peak_rate`.
 inline double restToRestDuration(double distance, double peak_rate) {
   return kRestToRestPeakRatio * distance / peak_rate;
+}
+
+/// [-] Peak acceleration of a rest-to-rest minimum-snap segment over `distance` d in `duration`
+/// T, in units of d / T^2: 420 s^2 (1 - s)^2 (1 - 2 s) peaks at s = 1/2 -+ 1/sqrt(20), where
+/// it is 84 / (5 sqrt 5).
+inline constexpr double kRestToRestPeakAccelerationRatio = 7.5131884037922985;
+
+/// [s] The duration of a rest-to-rest minimum-snap segment over `distance` whose rate peaks
+/// at no more than `peak_rate` and whose second derivative at no more than `peak_acceleration`.
+/// The rate alone leaves a short segment fast to reverse: 6 cm at a 1.5 m/s peak take 88 ms
+/// and peak at 58 m/s^2.
+inline double restToRestDuration(double distance, double peak_rate, double peak_acceleration) {
+  return std::max(restToRestDuration(distance, peak_rate),
+                  std::sqrt(kRestToRestPeakAccelerationRatio * distance / peak_acceleration));
 }
 
 /// The rest-to-rest minimum-snap segment from a to b over `duration` [s]. It stays on the

@@ -81,4 +81,31 @@ inline double speedBound(const Trajectory& trajectory, int n = kSpeedBoundInterv
   return bound;
 }
 
+/// [m/s^2] Upper bound on the acceleration |x''(t)| over [0, T], the same construction as
+/// speedBound one order up: max_k |x''(t_k)| + S dt^2 / 8, S = derivativeBound(segment, 4).
+template <int Dim>
+double accelerationBound(const PolynomialSegment<Dim>& segment, int n) {
+  constexpr int kOrder = PolynomialSegment<Dim>::kOrder;
+  using Point = typename PolynomialSegment<Dim>::Point;
+  const auto& c = segment.coefficients();
+  const double dt = segment.duration() / n;
+  double peak = 0.0;
+  for (int k = 0; k <= n; ++k) {
+    const double t = dt * k;
+    Point a = Point::Zero();  // Horner on x''
+    for (int m = kOrder; m >= 2; --m) a = a * t + m * (m - 1) * c.row(m).transpose();
+    peak = std::max(peak, a.norm());
+  }
+  return peak + derivativeBound(segment, 4) * dt * dt / 8.0;
+}
+
+/// [m/s^2] Upper bound on the acceleration of a whole trajectory (0 for an empty one).
+inline double accelerationBound(const Trajectory& trajectory, int n = kSpeedBoundIntervals) {
+  double bound = 0.0;
+  for (const TrajectoryPiece& piece : trajectory.pieces()) {
+    bound = std::max(bound, accelerationBound(piece.position_W, n));
+  }
+  return bound;
+}
+
 }  // namespace real::detail
