@@ -187,6 +187,9 @@ void ExplorerOptions::validate() const {
   detail::require(peacock.heading == peacock0.heading || peacock.heading == heading,
                   std::string("ExplorerOptions.peacock.heading ") + toString(peacock.heading) +
                       " is overwritten by ExplorerOptions.heading " + toString(heading) + "; set that instead");
+  detail::require(!recovery.turn_in_flight || heading == HeadingMode::Lead,
+                  std::string("ExplorerOptions.recovery.turn_in_flight needs heading lead (the yaw turns on the way), got ") +
+                      toString(heading));
   requireNotOverridden(local.vehicle_radius, local0.vehicle_radius, r.local.vehicle_radius, "local.vehicle_radius",
                        "vehicle_radius");
   requireNotOverridden(local.yaw_rate_max, local0.yaw_rate_max, r.local.yaw_rate_max, "local.yaw_rate_max",

@@ -34,12 +34,14 @@ std::optional<PlanResult> Explorer::Impl::turnTowardsOpenSpace(const FlatState& 
     if ((c - s.p_W).norm() <= options.max_range) nearby.push_back(c);
   }
   const FrontierInViewQuery anything = [] { return true; };
+  // In flight: the fan at each heading is placed from the state itself (its yaw turns on the way).
+  const bool in_flight = options.recovery.turn_in_flight && options.heading == HeadingMode::Lead;
   double best_score = 0.0, best_yaw = s.yaw;
   const int headings = options.recovery.turn_headings;
   for (int k = 1; k < headings; ++k) {
     FlatState c = s;
     c.yaw = wrapAngle(s.yaw + k * (2.0 * 3.14159265358979323846 / headings));
-    const LocalPlanResult lp = local.plan(map(), bank.placeFrom(c), nearby, anything);
+    const LocalPlanResult lp = local.plan(map(), in_flight ? bank.placeFrom(s, c.yaw) : bank.placeFrom(c), nearby, anything);
     if (!lp.chosen) continue;
     const double score = lp.G_L.maxCoeff();
     if (score > best_score) {
@@ -48,6 +50,14 @@ std::optional<PlanResult> Explorer::Impl::turnTowardsOpenSpace(const FlatState& 
     }
   }
   if (!(best_score > 0.0)) return std::nullopt;
+  if (in_flight) {
+    const PlacedPeacockBank placed = bank.placeFrom(s, best_yaw);
+    const LocalPlanResult lp = local.plan(map(), placed, nearby, anything);
+    if (auto r = flyBestEntry(s, placed, lp, why, placed.speedLimit(), nullptr)) {
+      say("flying towards open space at heading " + detail::toString(best_yaw) + ", turning on the way");
+      return r;
+    }
+  }
   ++turns_in_place;
   handOut(Trajectory::hoverTurn(s.p_W, s.yaw, best_yaw, options.yaw_rate_max, s.time), ExplorerMode::Local);
   say("turning in place towards open space");

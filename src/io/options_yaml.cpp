@@ -40,6 +40,7 @@ void visitFields(ExplorerOptions& o, CameraFields& cam, F&& f) {
   f("escape.speed", o.escape.speed);
   f("recovery.turns_before_global", o.recovery.turns_before_global);
   f("recovery.turn_headings", o.recovery.turn_headings);
+  f("recovery.turn_in_flight", o.recovery.turn_in_flight);
   f("recovery.wait_turn", o.recovery.wait_turn);
   f("recovery.escape_margin", o.recovery.escape_margin);
   f("recovery.graph_repairs", o.recovery.graph_repairs);

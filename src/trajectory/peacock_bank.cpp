@@ -327,13 +327,25 @@ PlacedPeacockBank PeacockBank::place(const Vec3& p_W, double yaw) const {
 
 PlacedPeacockBank PeacockBank::placeFrom(const FlatState& start) const {
   start.validate("PeacockBank::placeFrom start");
+  const double horizontal = std::hypot(start.v_W.x(), start.v_W.y());
+  const double velocity_heading = std::atan2(start.v_W.y(), start.v_W.x());
+  // Lead: a moving start's fan is centred on where it flies, whatever the camera's yaw.
+  const bool lead = options_.heading == HeadingMode::Lead;
+  return placeAt(start, lead && horizontal >= options_.follow_heading_min_speed ? velocity_heading : start.yaw);
+}
+
+PlacedPeacockBank PeacockBank::placeFrom(const FlatState& start, double fan_yaw) const {
+  start.validate("PeacockBank::placeFrom start");
+  detail::requireFinite(fan_yaw, "PeacockBank::placeFrom fan_yaw");
+  return placeAt(start, fan_yaw);
+}
+
+PlacedPeacockBank PeacockBank::placeAt(const FlatState& start, double frame_yaw) const {
   const PeacockOptions& o = options_;
   PlacedPeacockBank placed(*this);
   const double horizontal = std::hypot(start.v_W.x(), start.v_W.y());
   const double velocity_heading = std::atan2(start.v_W.y(), start.v_W.x());
   placed.lead_ = o.heading == HeadingMode::Lead;
-  // Lead: a moving start's fan is centred on where it flies, whatever the camera's yaw.
-  const double frame_yaw = placed.lead_ && horizontal >= o.follow_heading_min_speed ? velocity_heading : start.yaw;
   placed.p_W_ = start.p_W;
   placed.yaw_ = wrapAngle(frame_yaw);
   placed.start_yaw_ = wrapAngle(start.yaw);

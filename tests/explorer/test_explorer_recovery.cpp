@@ -1,6 +1,7 @@
 // The Explorer's recoveries: what happens when the map changes under a vehicle at rest.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <optional>
 #include <vector>
@@ -139,4 +140,50 @@ TEST_CASE("A moving vehicle from which nothing is clear brakes along its motion 
     const double tk = t.startTime() + (t.endTime() - t.startTime()) * k / 100.0;
     REQUIRE(map.isSphereFree(t.sample(tk).p_W, o.vehicle_radius));
   }
+}
+
+TEST_CASE("With turn_in_flight a vehicle at rest facing a wall flies towards open space, turning on the way",
+          "[explorer][recovery]") {
+  // At rest 1 m from the wall x = 0, facing it, after the start-up turn has mapped the room.
+  const ToyWorld world{real::Aabb{Vec3(0, 0, 0), Vec3(10, 6, 3)}, {}};
+  for (const bool in_flight : {false, true}) {
+    real::ExplorerOptions o = real::test::toyOptions(world.room);
+    o.recovery.turn_in_flight = in_flight;
+    real::Explorer explorer(o);
+    std::vector<std::string> lines;
+    explorer.setLogCallback([&lines](const std::string& l) { lines.push_back(l); });
+    ToyHost host{world, explorer};
+    host.run(real::test::restAt(Vec3(1.0, 3.0, 1.35), M_PI), 9.0);
+    // The first plan after the start-up turn.
+    const real::test::PlanRecord* after = nullptr;
+    for (std::size_t k = 1; k < host.plans.size() && !after; ++k) {
+      if (host.plans[k - 1].result.mode == ExplorerMode::Startup && host.plans[k].result.mode != ExplorerMode::Startup) {
+        after = &host.plans[k];
+      }
+    }
+    REQUIRE(after);
+    INFO("turn_in_flight " << in_flight << ", plan at t " << after->t);
+    REQUIRE(after->result.status == PlanStatus::NewTrajectory);
+    REQUIRE(real::isAtRest(after->state));
+    const real::Trajectory& t = after->trajectory;
+    const real::FlatState start = t.sample(after->t);
+    CHECK(std::abs(real::wrapAngle(start.yaw - after->state.yaw)) < 1e-9);
+    CHECK(std::abs(start.yaw_rate) < 1e-9);
+    const double moved = (t.sample(after->t + 2.5).p_W - after->state.p_W).norm();
+    if (in_flight) {
+      // A step away from the wall, the camera turning from the wall towards it.
+      CHECK(std::any_of(lines.begin(), lines.end(),
+                        [](const std::string& l) { return l.find("flying towards open space") != std::string::npos; }));
+      CHECK(moved > 0.1);
+      CHECK(t.sample(after->t + 2.5).p_W.x() > after->state.p_W.x());
+      CHECK(std::abs(real::wrapAngle(t.sample(after->t + 2.5).yaw - after->state.yaw)) > 0.1);
+      CHECK(real::isTrajectoryClear(explorer.map(), t.from(after->t), o.vehicle_radius));
+    } else {
+      CHECK(moved < 1e-9);  // the turn in place
+    }
+  }
+  real::ExplorerOptions follow = real::test::toyOptions(world.room);
+  follow.heading = real::HeadingMode::FollowVelocity;
+  follow.recovery.turn_in_flight = true;
+  CHECK_THROWS_WITH(follow.validate(), Catch::Contains("ExplorerOptions.recovery.turn_in_flight needs heading lead"));
 }

@@ -186,3 +186,38 @@ TEST_CASE("A leading yaw from a hover turn at the yaw-rate limit goes on turning
   }
   CHECK(turning_on >= placed.pitchCount() * 2);
 }
+
+TEST_CASE("A Lead bank placed with a fan yaw is centred there and still starts at the camera's yaw",
+          "[trajectory][lead][peacock]") {
+  real::PeacockOptions o;
+  o.heading = real::HeadingMode::Lead;
+  o.yaw_spread = 0.6;
+  const real::PeacockBank bank(o);
+  FlatState s;
+  s.p_W = Vec3(1.0, 2.0, 1.0);
+  s.yaw = 0.3;
+  for (double fan : {0.3 + M_PI / 2, 0.3 + 3 * M_PI / 4, 0.3 - M_PI}) {
+    CAPTURE(fan);
+    const real::PlacedPeacockBank placed = bank.placeFrom(s, fan);
+    CHECK(std::abs(real::wrapAngle(placed.heading() - fan)) < 1e-9);
+    // Same end points as the bank placed from a hover already turned to the fan yaw.
+    FlatState turned = s;
+    turned.yaw = fan;
+    const real::PlacedPeacockBank reference = bank.placeFrom(turned);
+    for (int i = 0; i < placed.pitchCount(); ++i) {
+      for (int j = 0; j < placed.yawCount(); ++j) {
+        CHECK((placed.endPoint_W(i, j) - reference.endPoint_W(i, j)).norm() < 1e-9);
+        const real::Trajectory t = placed.firstStepTrajectory(i, j, 0.0);
+        CHECK(std::abs(real::wrapAngle(t.sample(0.0).yaw - s.yaw)) < 1e-9);
+        const YawPeaks peaks = densePeaks(t.piece(0).yaw.profile);
+        CHECK(peaks.rate <= o.yaw_rate_max);
+        CHECK(peaks.accel <= o.yaw_acceleration_max);
+        // It turns towards the step's end heading, by the short way.
+        const double want = real::wrapAngle(placed.endHeading(i, j) - s.yaw);
+        const double got = t.piece(0).yaw.profile.evaluate(t.piece(0).yaw.profile.duration())(0) - s.yaw;
+        CHECK(got * want > 0.0);
+      }
+    }
+  }
+  CHECK_THROWS_WITH(bank.placeFrom(s, std::nan("")), Catch::Contains("fan_yaw"));
+}

@@ -46,6 +46,13 @@ struct RecoveryOptions {
   int turns_before_global = 2;
   /// [-] headings the Peacock fan is tried at for that turn, evenly round the current one.
   int turn_headings = 8;
+  /// With the leading yaw (HeadingMode::Lead): instead of turning in place to the best of those
+  /// headings and planning there, fly the best step of the fan placed at it at once, the yaw
+  /// turning towards the step's end on the way (PeacockBank::placeFrom with a fan yaw). The
+  /// step is checked clear as every other; the turn in place stays the fallback. Off: it
+  /// measured no faster and collided twice in ten drift runs at 2.5 m/s (docs/performance.md,
+  /// "Defaults chosen by whole-run measurement"). validate() refuses it with another heading.
+  bool turn_in_flight = false;
   /// [rad] the turn in place made while waiting for the map to change (no reachable cluster,
   /// a graph cut off from the vehicle, a flight with nothing clear).
   double wait_turn = 1.0;

@@ -198,11 +198,19 @@ class PeacockBank {
   /// it, and a wide fan at end_yaw_ratio 2 can exceed yaw_rate_max from a fast start.
   /// Throws real::Error naming the field when start is not finite.
   PlacedPeacockBank placeFrom(const FlatState& start) const;
+  /// The same with the fan centred on `fan_yaw` [rad] instead, whatever the start's yaw and
+  /// velocity (HeadingMode::Lead: the yaw still starts at start.yaw and turns towards each
+  /// step's end as leadYaw allows). The Explorer's recovery uses it at rest to fly towards
+  /// open space beside or behind the camera while turning, instead of turning in place first.
+  /// Throws real::Error naming the field when start or fan_yaw is not finite.
+  PlacedPeacockBank placeFrom(const FlatState& start, double fan_yaw) const;
 
   static Vec3 direction(double pitch, double yaw);
 
  private:
   friend class PlacedPeacockBank;
+  /// placeFrom with the fan centred on frame_yaw; start is validated by the caller.
+  PlacedPeacockBank placeAt(const FlatState& start, double frame_yaw) const;
   int firstIndex(int i, int j) const { return i * yawCount() + j; }
   int secondIndex(int i, int j, int b) const { return firstIndex(i, j) * secondYawCount() + b; }
 
