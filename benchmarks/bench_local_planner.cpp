@@ -5,6 +5,7 @@
 #include <random>
 #include <vector>
 
+#include <real/explorer/explorer_options.hpp>
 #include <real/map/grid_map.hpp>
 #include <real/planning/local_planner.hpp>
 #include <real/trajectory/peacock_bank.hpp>
@@ -130,6 +131,30 @@ void score(benchmark::State& state, const real::LocalPlannerOptions& options) {
 /// test (each voxel near the bank read once), Γ, G_L and the argmax.
 void BM_LocalPlannerScore(benchmark::State& state) { score(state, {}); }
 BENCHMARK(BM_LocalPlannerScore)->Unit(benchmark::kMicrosecond);
+
+/// The scoring the Explorer makes by default: its own bank (ExplorerOptions::resolved: the
+/// leading yaw, the wider fan) re-solved from a start at v_max along +x (placeFrom, every
+/// first step with its yaw profile), scored with its LocalPlannerOptions (the yaw-rate check).
+void BM_LocalPlannerScoreExplorerBank(benchmark::State& state) {
+  const Scene& s = scene();
+  const real::ExplorerOptions explorer = real::ExplorerOptions{}.resolved();
+  const real::PeacockBank bank(explorer.peacock);
+  const real::LocalPlanner planner(explorer.local);
+  const real::FrontierInViewQuery in_view = [] { return true; };
+  real::FlatState start;
+  start.p_W = s.p0_W;
+  start.v_W = Vec3(bank.options().v_max, 0.0, 0.0);
+  real::LocalPlanResult r;
+  for (auto _ : state) {
+    const real::PlacedPeacockBank placed = bank.placeFrom(start);
+    r = planner.plan(s.map, placed, s.f_new, in_view);
+    benchmark::DoNotOptimize(r.G_L.data());
+  }
+  state.counters["entries"] = bank.pitchCount() * bank.yawCount();
+  state.counters["sphere_checks"] = r.sphere_checks;
+  state.counters["clear_entries"] = static_cast<double>((r.Lambda.array() > 0).count());
+}
+BENCHMARK(BM_LocalPlannerScoreExplorerBank)->Unit(benchmark::kMicrosecond);
 
 /// Baseline: the same scoring with MapView::isSphereFree per sample (GridMap's brute force).
 void BM_LocalPlannerScoreMapSphereQueries(benchmark::State& state) {

@@ -4,6 +4,7 @@
 #include <random>
 #include <vector>
 
+#include <real/explorer/explorer_options.hpp>
 #include <real/trajectory/detail/heading_limit.hpp>
 #include <real/trajectory/peacock_bank.hpp>
 #include <real/trajectory/refinement.hpp>
@@ -47,6 +48,33 @@ void BM_PeacockBankPlaceFrom(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_PeacockBankPlaceFrom);
+
+// The bank the Explorer flies by default (ExplorerOptions::resolved: the leading yaw, its
+// wider fan), built from scratch.
+void BM_PeacockBankBuildExplorer(benchmark::State& state) {
+  const real::PeacockOptions options = real::ExplorerOptions{}.resolved().peacock;
+  for (auto _ : state) {
+    real::PeacockBank bank(options);
+    benchmark::DoNotOptimize(bank.maxGap());
+  }
+}
+BENCHMARK(BM_PeacockBankBuildExplorer);
+
+// That bank re-solved from the start of BM_PeacockBankPlaceFrom with the camera 0.3 rad off the
+// velocity and turning at half the yaw-rate limit: every first step also gets its leadYaw profile.
+void BM_PeacockBankPlaceFromExplorer(benchmark::State& state) {
+  const real::PeacockBank bank(real::ExplorerOptions{}.resolved().peacock);
+  real::FlatState start;
+  start.p_W = real::Vec3(3.0, -2.0, 1.5);
+  start.v_W = bank.options().v_max * real::PeacockBank::direction(0.3, 0.0);
+  start.yaw = 0.3;
+  start.yaw_rate = 0.5 * bank.options().yaw_rate_max;
+  for (auto _ : state) {
+    real::PlacedPeacockBank placed = bank.placeFrom(start);
+    benchmark::DoNotOptimize(placed.endPoint_W(2, 3));
+  }
+}
+BENCHMARK(BM_PeacockBankPlaceFromExplorer);
 
 }  // namespace
 
