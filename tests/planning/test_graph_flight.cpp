@@ -144,17 +144,20 @@ TEST_CASE("A refined flight round a corner stays clear, joins the moving state a
 
 namespace {
 
-/// [m/s] The largest speed of a trajectory at instants 1 ms apart (at most) on every piece: a
-/// lower bound on its true maximum.
-double denseSpeed(const real::Trajectory& t) {
+/// The largest |x^(order)| of a trajectory's positions at instants 1 ms apart (at most) on
+/// every piece: a lower bound on its true maximum.
+double denseDerivative(const real::Trajectory& t, int order) {
   double dense = 0.0;
   for (const real::TrajectoryPiece& piece : t.pieces()) {
     const double T = piece.position_W.duration();
-    const int n = static_cast<int>(std::ceil(T / 1e-3));
-    for (int i = 0; i <= n; ++i) dense = std::max(dense, piece.position_W.evaluate(T * i / n, 1).norm());
+    const int n = std::max(1, static_cast<int>(std::ceil(T / 1e-3)));
+    for (int i = 0; i <= n; ++i) dense = std::max(dense, piece.position_W.evaluate(T * i / n, order).norm());
   }
   return dense;
 }
+
+/// [m/s] The largest speed at those instants.
+double denseSpeed(const real::Trajectory& t) { return denseDerivative(t, 1); }
 
 }  // namespace
 
@@ -363,22 +366,6 @@ TEST_CASE("Stop-and-go skips a leg shorter than a millimetre instead of a degene
   }
 }
 
-namespace {
-
-/// [m/s^2] The largest acceleration of a trajectory's positions at instants 1 ms apart (at
-/// most) on every piece.
-double denseAcceleration(const real::Trajectory& t) {
-  double dense = 0.0;
-  for (const real::TrajectoryPiece& piece : t.pieces()) {
-    const double T = piece.position_W.duration();
-    const int n = std::max(1, static_cast<int>(std::ceil(T / 1e-3)));
-    for (int i = 0; i <= n; ++i) dense = std::max(dense, piece.position_W.evaluate(T * i / n, 2).norm());
-  }
-  return dense;
-}
-
-}  // namespace
-
 TEST_CASE("A flight to a node centimetres from a moving vehicle brakes first instead of stopping there at 2 g",
           "[planning][flight][acceleration]") {
   LCorridor c(Occupancy::Occupied);
@@ -403,7 +390,7 @@ TEST_CASE("A flight to a node centimetres from a moving vehicle brakes first ins
     // Eq. 10 alone times the 5 cm segment at 33 ms: beyond the bound (38 m/s^2 ahead).
     const real::GraphFlightResult violent = real::planGraphFlight(c.map, c.graph, s, path, 0.0, unbounded);
     REQUIRE(violent.method == GraphFlightMethod::Refined);
-    CHECK(denseAcceleration(violent.trajectory) > 1.5 * o.max_acceleration);
+    CHECK(denseDerivative(violent.trajectory, 2) > 1.5 * o.max_acceleration);
     const real::GraphFlightResult f = real::planGraphFlight(c.map, c.graph, s, path, 0.0, o);
     INFO(real::describe(f));
     REQUIRE(f.status == GraphFlightStatus::Found);
@@ -411,7 +398,7 @@ TEST_CASE("A flight to a node centimetres from a moving vehicle brakes first ins
     CHECK(f.first_too_fast);
     requireJoins(f.trajectory, s);
     requireDenseClear(c.map, f.trajectory, o.vehicle_radius);
-    CHECK(denseAcceleration(f.trajectory) <= o.max_acceleration);
+    CHECK(denseDerivative(f.trajectory, 2) <= o.max_acceleration);
     CHECK((f.trajectory.endState().p_W - c.graph.node(node).p_W).norm() < 1e-6);
   }
 }

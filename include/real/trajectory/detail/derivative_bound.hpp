@@ -42,6 +42,27 @@ double derivativeBound(const PolynomialSegment<Dim>& segment, int order) {
   return bound;
 }
 
+/// [-] Upper bound on |x^(d)(t)| over [0, T] for d in [1, 5] from n + 1 uniform instants
+/// t_k = k dt, dt = T / n: max_k |x^(d)(t_k)| + B dt^2 / 8, B = derivativeBound(segment, d + 2)
+/// (see speedBound for why it is rigorous).
+template <int Dim>
+double sampledDerivativeBound(const PolynomialSegment<Dim>& segment, int order, int n) {
+  constexpr int kOrder = PolynomialSegment<Dim>::kOrder;
+  using Point = typename PolynomialSegment<Dim>::Point;
+  const auto& c = segment.coefficients();
+  const double dt = segment.duration() / n;
+  double peak = 0.0;
+  for (int k = 0; k <= n; ++k) {
+    const double t = dt * k;
+    Point x = Point::Zero();  // Horner on x^(d) (evaluate() builds an error message per call)
+    for (int m = kOrder; m >= order; --m) {
+      x = x * t + PolynomialSegment<Dim>::fallingFactorial(m, order) * c.row(m).transpose();
+    }
+    peak = std::max(peak, x.norm());
+  }
+  return peak + derivativeBound(segment, order + 2) * dt * dt / 8.0;
+}
+
 /// [m/s] Upper bound on the speed |x'(t)| over [0, T] from n + 1 uniform instants t_k = k dt,
 /// dt = T / n: max_k |x'(t_k)| + J dt^2 / 8, J = derivativeBound(segment, 3). Between two
 /// instants x' stays within (t - t_k)(t_k+1 - t) / 2 J <= J dt^2 / 8 of its chord (the
@@ -50,18 +71,7 @@ double derivativeBound(const PolynomialSegment<Dim>& segment, int order) {
 /// it tighter (the slack falls like 1 / n^2).
 template <int Dim>
 double speedBound(const PolynomialSegment<Dim>& segment, int n) {
-  constexpr int kOrder = PolynomialSegment<Dim>::kOrder;
-  using Point = typename PolynomialSegment<Dim>::Point;
-  const auto& c = segment.coefficients();
-  const double dt = segment.duration() / n;
-  double peak = 0.0;
-  for (int k = 0; k <= n; ++k) {
-    const double t = dt * k;
-    Point v = Point::Zero();  // Horner on x' (evaluate() builds an error message per call)
-    for (int m = kOrder; m >= 1; --m) v = v * t + m * c.row(m).transpose();
-    peak = std::max(peak, v.norm());
-  }
-  return peak + derivativeBound(segment, 3) * dt * dt / 8.0;
+  return sampledDerivativeBound(segment, 1, n);
 }
 
 /// [-] Uniform intervals of speedBound where the library bounds what it flies (Peacock first
@@ -85,18 +95,7 @@ inline double speedBound(const Trajectory& trajectory, int n = kSpeedBoundInterv
 /// speedBound one order up: max_k |x''(t_k)| + S dt^2 / 8, S = derivativeBound(segment, 4).
 template <int Dim>
 double accelerationBound(const PolynomialSegment<Dim>& segment, int n) {
-  constexpr int kOrder = PolynomialSegment<Dim>::kOrder;
-  using Point = typename PolynomialSegment<Dim>::Point;
-  const auto& c = segment.coefficients();
-  const double dt = segment.duration() / n;
-  double peak = 0.0;
-  for (int k = 0; k <= n; ++k) {
-    const double t = dt * k;
-    Point a = Point::Zero();  // Horner on x''
-    for (int m = kOrder; m >= 2; --m) a = a * t + m * (m - 1) * c.row(m).transpose();
-    peak = std::max(peak, a.norm());
-  }
-  return peak + derivativeBound(segment, 4) * dt * dt / 8.0;
+  return sampledDerivativeBound(segment, 2, n);
 }
 
 /// [m/s^2] Upper bound on the acceleration of a whole trajectory (0 for an empty one).
