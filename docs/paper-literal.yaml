@@ -11,5 +11,7 @@ heading: follow-velocity
 # Still beyond the paper with this file, because without them runs fail rather than differ
 # (docs/architecture.md explains each): the Blocked trigger (F_new in view, no clear step),
 # the recovery moves (escape, turns towards open space, graph bridges), the dormant frontier,
-# map re-anchoring after a pose correction, the minimum cluster size of global targets, and the
-# pose graph's extra node where a chord between two flown nodes would cut a wall end.
+# map re-anchoring after a pose correction, the minimum cluster size of global targets, the
+# pose graph's extra node where a chord between two flown nodes would cut a wall end, and the
+# graph flights' acceleration bounds (flight.max_acceleration, flight.leg_acceleration_max:
+# eq. 10 times segments by length alone, which gave stops within 60 ms).
