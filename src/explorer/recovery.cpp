@@ -141,7 +141,7 @@ PlanResult Explorer::Impl::brakeThenGlobal(const FlatState& s, Trigger why) {
   // so every trajectory from here fails at its first sample. A hover here would stop a moving
   // vehicle in no time (a host's controller cannot fly it; a simulator that flies it exactly
   // jumps). Stop along the motion instead, the one continuous trajectory left, and say so:
-  // The nominal brake when the vehicle's own ball stays free along it, else one twice as hard
+  // the nominal brake when the vehicle's own ball stays free along it, else one twice as hard
   // (half the distance) when that keeps the ball free, else that harder one anyway.
   if (!isAtRest(s)) {
     BrakingOptions hard = braking;
