@@ -60,6 +60,11 @@ TEST_CASE("Flying into a wall ends the run as a collision at the moment of conta
   for (const auto& p : r.trajectory_gt) CHECK(p.p_W.x() < 12.0 - options.body_radius);
   // The path flown ends at the contact.
   CHECK(r.path_length_m == Approx(crash.p_W.x() - start.x()).margin(1e-9));
+  // The motion metrics see the steady 1.3 m/s up to the contact, not the cut last step.
+  INFO("max speed ratio " << r.max_speed_ratio << ", max accel " << r.max_accel << ", max yaw rate " << r.max_yaw_rate);
+  CHECK(r.max_speed_ratio * r.v_max <= speed * (1 + 1e-6));
+  CHECK(r.max_accel < 1.0);
+  CHECK(r.max_yaw_rate < 1e-6);
 }
 
 TEST_CASE("No coverage progress for the stuck time ends the run as stuck", "[sim][simulation]") {
