@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -65,7 +66,10 @@ struct Host {
       check((start.p_W - s.p_W).norm() <= 1e-6 * (1.0 + s.p_W.norm()),
             "a NewTrajectory does not start at the state given to plan()");
     }
-    check(std::isfinite(r.next_plan_time), "next_plan_time not finite");
+    // Finished is the one outcome with no next plan (PlanResult::next_plan_time is infinite).
+    check(r.status == real::PlanStatus::Finished ? r.next_plan_time == std::numeric_limits<double>::infinity()
+                                                 : std::isfinite(r.next_plan_time),
+          "next_plan_time not finite, or not infinite once Finished");
   }
 };
 
