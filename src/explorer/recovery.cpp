@@ -34,26 +34,32 @@ std::optional<PlanResult> Explorer::Impl::turnTowardsOpenSpace(const FlatState& 
     if ((c - s.p_W).norm() <= options.max_range) nearby.push_back(c);
   }
   const FrontierInViewQuery anything = [] { return true; };
-  // In flight: the fan at each heading is placed from the state itself (its yaw turns on the way).
-  const bool in_flight = options.recovery.turn_in_flight && options.heading == HeadingMode::Lead;
+  // In flight (validate() allows it with the leading yaw only): the fan at each heading is
+  // placed from the state itself, whose yaw turns on the way; the best one is kept to fly.
+  const bool in_flight = options.recovery.turn_in_flight;
   double best_score = 0.0, best_yaw = s.yaw;
+  std::optional<PlacedPeacockBank> best_placed;
+  LocalPlanResult best_lp;
   const int headings = options.recovery.turn_headings;
   for (int k = 1; k < headings; ++k) {
     FlatState c = s;
     c.yaw = wrapAngle(s.yaw + k * (2.0 * 3.14159265358979323846 / headings));
-    const LocalPlanResult lp = local.plan(map(), in_flight ? bank.placeFrom(s, c.yaw) : bank.placeFrom(c), nearby, anything);
+    PlacedPeacockBank placed = in_flight ? bank.placeFrom(s, c.yaw) : bank.placeFrom(c);
+    LocalPlanResult lp = local.plan(map(), placed, nearby, anything);
     if (!lp.chosen) continue;
     const double score = lp.G_L.maxCoeff();
     if (score > best_score) {
       best_score = score;
       best_yaw = c.yaw;
+      if (in_flight) {
+        best_placed = std::move(placed);
+        best_lp = std::move(lp);
+      }
     }
   }
   if (!(best_score > 0.0)) return std::nullopt;
-  if (in_flight) {
-    const PlacedPeacockBank placed = bank.placeFrom(s, best_yaw);
-    const LocalPlanResult lp = local.plan(map(), placed, nearby, anything);
-    if (auto r = flyBestEntry(s, placed, lp, why, placed.speedLimit(), nullptr)) {
+  if (best_placed) {
+    if (auto r = flyBestEntry(s, *best_placed, best_lp, why, best_placed->speedLimit(), nullptr)) {
       say("flying towards open space at heading " + detail::toString(best_yaw) + ", turning on the way");
       return r;
     }

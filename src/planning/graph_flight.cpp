@@ -55,13 +55,13 @@ RefinementResult refineFrom(const MapView& map, const FlatState& start, const st
   // brings both within. From a moving start the curve changes, and one that still overshoots
   // (a sharp reversal at speed) counts as failed, as does one beyond max_acceleration at once:
   // the caller brakes and refines from rest instead.
-  const bool from_rest = exactlyAtRest(start);
+  const bool at_rest = exactlyAtRest(start);
   for (int k = 0; r.status == RefinementStatus::Found; ++k) {
     const double peak = detail::speedBound(r.trajectory);
     const double accel = detail::accelerationBound(r.trajectory);
     const bool violent = accel > o.max_acceleration;
     if (peak <= o.speed_factor * o.refinement.v_max && !violent) break;
-    if (k == o.max_time_stretches || (violent && !from_rest)) {
+    if (k == o.max_time_stretches || (violent && !at_rest)) {
       r.status = RefinementStatus::RepairFailed;
       r.trajectory = Trajectory(start.time);
       *too_fast = true;
@@ -80,7 +80,6 @@ RefinementResult refineFrom(const MapView& map, const FlatState& start, const st
   // The yaw keeps psi_dot_max: from rest it leaves along the curve's first heading (turned to
   // in place below, unless turn_before_departure is off); from a moving start it continues
   // the vehicle's yaw and yaw rate.
-  const bool at_rest = exactlyAtRest(start);
   const bool turn_first = at_rest && o.turn_before_departure;
   const double leave_yaw = turn_first ? t.sample(t.startTime()).yaw : start.yaw;
   t = detail::limitHeadingRate(t, o.yaw_rate_max, leave_yaw, at_rest ? 0.0 : start.yaw_rate).trajectory;

@@ -124,8 +124,9 @@ GraphFlightResult planGraphFlight(const MapView& map, const PoseGraph& graph, co
 /// The stop-and-go flight from `rest` (at rest) along straight edges rest.p_W -> waypoints_W[0]
 /// -> ... : turn in place to each edge's heading, a rest-to-rest minimum-snap segment along the
 /// edge (it stays on the edge, so it is exactly as clear as the edge) whose speed peaks at
-/// v_max and acceleration at leg_acceleration_max at most, then the turn to final_yaw. Legs up to 1 mm long are skipped (the flight then ends up
-/// to 1 mm from the last waypoint). Not checked against a map here.
+/// v_max and acceleration at leg_acceleration_max at most, then the turn to final_yaw. Legs up
+/// to 1 mm long are skipped (the flight then ends up to 1 mm from the last waypoint). Not
+/// checked against a map here.
 Trajectory stopAndGoTrajectory(const FlatState& rest, const std::vector<Vec3>& waypoints_W,
                                double final_yaw, double v_max, double yaw_rate_max,
                                double leg_acceleration_max = GraphFlightOptions{}.leg_acceleration_max);
