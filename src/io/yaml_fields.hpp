@@ -31,8 +31,22 @@ struct CameraFields {
   double h_fov_deg = 0, v_fov_deg = 0, max_range = 0;
 };
 
+/// `deg` to 12 significant digits. A PinholeCamera keeps focal lengths, not angles: the field of
+/// view written out is recomputed through atan, read back through tan, and those two do not
+/// invert each other to the last bit (a vertical field of view of 86.948332402804382 deg was
+/// written back as 86.948332402804368). Twelve digits are far finer than any camera is known
+/// (1e-10 deg) and make a written document read back to itself.
+inline double roundedDegrees(double deg) {
+  if (!std::isfinite(deg) || deg == 0.0) return deg;
+  std::ostringstream os;
+  os.precision(12);
+  os << deg;
+  return std::stod(os.str());
+}
+
 inline CameraFields cameraFieldsOf(const PinholeCamera& c) {
-  return CameraFields{c.width, c.height, c.horizontalFov() / kDeg, c.verticalFov() / kDeg, c.max_range};
+  return CameraFields{c.width, c.height, roundedDegrees(c.horizontalFov() / kDeg),
+                      roundedDegrees(c.verticalFov() / kDeg), c.max_range};
 }
 
 /// The camera rebuilt from `cam` when a field differs from `cam0` (what it was before reading).

@@ -192,3 +192,34 @@ TEST_CASE("peacock.yaw_spread sets the first-step fan the Explorer flies", "[io]
   CHECK_FALSE(real::parseExplorerOptions(text, base()).peacock_yaw_spread.has_value());
   CHECK(real::parseExplorerOptions(real::dumpExplorerOptions(narrow), base()).peacock_yaw_spread == 0.1);
 }
+
+TEST_CASE("A camera's field of view reads back to the same document, whatever its digits", "[io]") {
+  // The fuzzer's finding (fuzz/regressions/options_yaml/camera-fov-round-trip): a camera
+  // dumped, read and dumped again came back with a vertical field of view one unit off in its
+  // 17th digit (tan and atan do not invert exactly). Many random cameras, each dumped twice.
+  std::srand(5);
+  const auto uniform = [](double lo, double hi) { return lo + (hi - lo) * (std::rand() / double(RAND_MAX)); };
+  int checked = 0;
+  for (int k = 0; k < 400; ++k) {
+    real::ExplorerOptions o = base();
+    const int w = 1 + std::rand() % 2000, h = 1 + std::rand() % 2000;
+    const double hf = uniform(1.0, 179.0), vf = uniform(1.0, 179.0);
+    std::ostringstream doc;
+    doc.precision(17);
+    doc << "camera:\n  width: " << w << "\n  height: " << h << "\n  h_fov_deg: " << hf << "\n  v_fov_deg: " << vf << "\n";
+    real::ExplorerOptions first;
+    try {
+      first = real::parseExplorerOptions(doc.str(), o);
+    } catch (const real::Error&) {
+      continue;  // a camera validate() refuses (too few pixels for its angles)
+    }
+    ++checked;
+    const std::string text = real::dumpExplorerOptions(first);
+    const real::ExplorerOptions back = real::parseExplorerOptions(text, o);
+    INFO(doc.str());
+    REQUIRE(real::dumpExplorerOptions(back) == text);
+    CHECK(back.camera.horizontalFov() == Approx(hf * 3.14159265358979323846 / 180.0).epsilon(1e-11));
+    CHECK(back.camera.verticalFov() == Approx(vf * 3.14159265358979323846 / 180.0).epsilon(1e-11));
+  }
+  CHECK(checked > 300);
+}
