@@ -211,12 +211,24 @@ bool isCollada(const std::string& file) {
   return ext == ".dae";
 }
 
+/// Whether the attributes of a start tag (the text between its name and '>') hold
+/// count="N" (or 'N') with N a non-negative integer.
+bool hasCountAttribute(const std::string& attributes) {
+  static const std::regex kCount(R"((^|\s)count\s*=\s*("\s*[0-9]+\s*"|'\s*[0-9]+\s*'))");
+  return std::regex_search(attributes, kCount);
+}
+
 /// Throws real::Error naming the element and its line unless every number list of a Collada
-/// file (<p>, <vcount>, <v>, <int_array>, <float_array>) holds only numbers. assimp 5.2 misreads
-/// an index list with a stray character ("114[115": one byte changed in a 12 kB file, found by
-/// fuzzing) and allocates 3 GB; refused here first.
+/// file (<p>, <vcount>, <v>, <int_array>, <float_array>) holds only numbers, and every array
+/// has the count attribute the Collada 1.4 schema requires of it. assimp 5.2 misreads an index
+/// list with a stray character ("114[115": one byte changed in a 12 kB file, found by
+/// fuzzing) and allocates 3 GB, and reads address 0 for a <float_array> without a count
+/// (an attribute renamed "ncout", found the same way); both are refused here first.
 void requireColladaNumberLists(const std::string& file, const std::string& what) {
   const std::string text = readText(file);
+  const auto lineAt = [&](std::size_t k) {
+    return 1 + static_cast<std::size_t>(std::count(text.begin(), text.begin() + static_cast<long>(k), '\n'));
+  };
   struct List {
     const char* tag;
     const char* allowed;  // besides digits and white space
@@ -230,14 +242,18 @@ void requireColladaNumberLists(const std::string& file, const std::string& what)
       if (after >= text.size() || (text[after] != '>' && !std::isspace(static_cast<unsigned char>(text[after])))) continue;
       const std::size_t begin = text.find('>', after);
       if (begin == std::string::npos) break;
+      const bool array = std::strstr(list.tag, "_array") != nullptr;
+      if (array && !hasCountAttribute(text.substr(after, begin - after))) {
+        throw Error("loadWorld: " + what + ": the Collada <" + list.tag + "> at line " + std::to_string(lineAt(at)) +
+                    " has no count attribute (count=\"N\", the number of values it holds)");
+      }
       if (text[begin - 1] == '/') continue;  // <p/>: empty
       const std::size_t end = text.find(close, begin);
       if (end == std::string::npos) break;  // assimp reports the unclosed element
       for (std::size_t k = begin + 1; k < end; ++k) {
         const unsigned char c = static_cast<unsigned char>(text[k]);
         if (std::isdigit(c) || std::isspace(c) || std::strchr(list.allowed, c) != nullptr) continue;
-        const std::size_t line = 1 + static_cast<std::size_t>(std::count(text.begin(), text.begin() + static_cast<long>(k), '\n'));
-        throw Error("loadWorld: " + what + ": the Collada <" + list.tag + "> list at line " + std::to_string(line) +
+        throw Error("loadWorld: " + what + ": the Collada <" + list.tag + "> list at line " + std::to_string(lineAt(k)) +
                     " holds '" + std::string(1, static_cast<char>(c)) + "', which is not part of a number");
       }
       at = end;

@@ -296,13 +296,14 @@ TEST_CASE("loadWorld refuses a world of more triangles than the limit before bui
 
 namespace {
 
-/// One triangle as Collada, its index list `p` (a valid one is "0 1 2").
-std::string colladaTriangle(const std::string& p) {
+/// One triangle as Collada, its index list `p` (a valid one is "0 1 2") and the attributes of
+/// its <float_array> after the id.
+std::string colladaTriangle(const std::string& p, const std::string& array_attributes = " count=\"9\"") {
   return "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
          "<COLLADA xmlns=\"http://www.collada.org/2005/11/COLLADASchema\" version=\"1.4.1\">\n"
          "  <asset><unit meter=\"1\"/><up_axis>Z_UP</up_axis></asset>\n"
          "  <library_geometries><geometry id=\"g\"><mesh>\n"
-         "    <source id=\"g-pos\"><float_array id=\"g-pos-a\" count=\"9\">0 0 0 1 0 0 0 1 0</float_array>\n"
+         "    <source id=\"g-pos\"><float_array id=\"g-pos-a\"" + array_attributes + ">0 0 0 1 0 0 0 1 0</float_array>\n"
          "      <technique_common><accessor source=\"#g-pos-a\" count=\"3\" stride=\"3\">\n"
          "        <param name=\"X\" type=\"float\"/><param name=\"Y\" type=\"float\"/><param name=\"Z\" type=\"float\"/>\n"
          "      </accessor></technique_common></source>\n"
@@ -330,6 +331,25 @@ TEST_CASE("A Collada mesh whose number lists hold a stray character is refused b
   CHECK(good.triangles.size() == 1);  // the check passes a well-formed file
   REQUIRE_THROWS_WITH(real::sim::loadWorld((dir / "bad.world").string(), models),
                       Catch::Contains("bad.dae") && Catch::Contains("the Collada <p> list at line 11 holds '['"));
+}
+
+TEST_CASE("A Collada array without its count attribute is refused before assimp reads it", "[sim][world]") {
+  // assimp 5.2 read address 0 for a <float_array> whose count attribute a fuzzer had renamed
+  // "ncout" (fuzz/regressions/world/collada-array-without-count).
+  const fs::path dir = tempDir("collada_count");
+  const std::vector<std::string> models{(dir / "models").string()};
+  const auto load = [&](const std::string& attributes) {
+    writeFile(dir / "models" / "tri" / "t.dae", colladaTriangle("0 1 2", attributes));
+    writeFile(dir / "t.world", worldWith(staticModel("t", "0 0 0 0 0 0", "<mesh><uri>model://tri/t.dae</uri></mesh>")));
+    return real::sim::loadWorld((dir / "t.world").string(), models);
+  };
+  CHECK(load(" count=\"9\"").triangles.size() == 1);
+  CHECK(load(" count = '9' name=\"a\"").triangles.size() == 1);  // spaces and either quote are XML
+  for (const std::string bad : {"", " ncout=\"9\"", " count=\"\"", " count=\"-9\"", " account=\"9\""}) {
+    INFO("attributes after the id: '" << bad << "'");
+    REQUIRE_THROWS_WITH(load(bad), Catch::Contains("t.dae") &&
+                                       Catch::Contains("the Collada <float_array> at line 5 has no count attribute"));
+  }
 }
 
 TEST_CASE("A model.config whose sdf version is no version is refused, not a std::terminate", "[sim][world]") {
