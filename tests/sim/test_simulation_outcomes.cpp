@@ -32,8 +32,10 @@ TEST_CASE("Flying into a wall ends the run as a collision at the moment of conta
   const World world = room(interior);
   const Vec3 start(1.5, 3.0, 1.5);
   const double speed = 1.3;  // contact falls inside a 0.02 s step, not on its end
+  // Straight at the wall, the camera turning at a steady rate (0: not turning).
+  const double yaw_rate = GENERATE(0.0, 0.8);
   ScriptedAgent agent(interior, 0.3, [&](const FlatState& s, Trajectory& t) {
-    t = polynomialFlight(s.time, 20.0, s.p_W, Vec3(speed, 0, 0));  // would leave the room at t ~ 8 s
+    t = polynomialFlight(s.time, 20.0, s.p_W, Vec3(speed, 0, 0), Vec3::Zero(), s.yaw, yaw_rate);  // leaves at t ~ 8 s
     return flyOn(s.time + 0.5);                                    // and keeps replanning the same
   });
   const SimulationOptions options = scriptedOptions(60.0);
@@ -60,11 +62,14 @@ TEST_CASE("Flying into a wall ends the run as a collision at the moment of conta
   for (const auto& p : r.trajectory_gt) CHECK(p.p_W.x() < 12.0 - options.body_radius);
   // The path flown ends at the contact.
   CHECK(r.path_length_m == Approx(crash.p_W.x() - start.x()).margin(1e-9));
-  // The motion metrics see the steady 1.3 m/s up to the contact, not the cut last step.
-  INFO("max speed ratio " << r.max_speed_ratio << ", max accel " << r.max_accel << ", max yaw rate " << r.max_yaw_rate);
+  // The motion metrics see the steady 1.3 m/s and yaw rate up to the contact, not the cut
+  // last step (whose contact point carries the step's end yaw).
+  INFO("yaw rate " << yaw_rate << ": max speed ratio " << r.max_speed_ratio << ", max accel " << r.max_accel
+                   << ", max yaw rate " << r.max_yaw_rate);
   CHECK(r.max_speed_ratio * r.v_max <= speed * (1 + 1e-6));
   CHECK(r.max_accel < 1.0);
-  CHECK(r.max_yaw_rate < 1e-6);
+  CHECK(r.max_yaw_rate <= yaw_rate * (1 + 1e-6) + 1e-9);
+  CHECK(r.max_yaw_rate >= yaw_rate * (1 - 1e-3));
 }
 
 TEST_CASE("No coverage progress for the stuck time ends the run as stuck", "[sim][simulation]") {
