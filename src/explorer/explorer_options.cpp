@@ -21,6 +21,8 @@ void StartupOptions::validate() const {
 void RecoveryOptions::validate() const {
   detail::require(turns_before_global >= 0, "ExplorerOptions.recovery.turns_before_global must be >= 0, got " +
                                                 std::to_string(turns_before_global));
+  detail::require(turn_min_frontier >= 0, "ExplorerOptions.recovery.turn_min_frontier must be >= 0, got " +
+                                              std::to_string(turn_min_frontier));
   detail::require(turn_headings >= 2, "ExplorerOptions.recovery.turn_headings must be >= 2, got " +
                                           std::to_string(turn_headings));
   detail::require(std::isfinite(wait_turn) && std::abs(wait_turn) > 0.0 && std::abs(wait_turn) <= 3.14159265358979323846,

@@ -47,7 +47,11 @@ std::optional<PlanResult> Explorer::Impl::turnTowardsOpenSpace(const FlatState& 
     PlacedPeacockBank placed = in_flight ? bank.placeFrom(s, c.yaw) : bank.placeFrom(c);
     LocalPlanResult lp = local.plan(map(), placed, nearby, anything);
     if (!lp.chosen) continue;
-    const double score = lp.G_L.maxCoeff();
+    // The best clear entry of this heading that sees at least turn_min_frontier frontier cells.
+    const int min_cells = options.recovery.turn_min_frontier;
+    const double score =
+        min_cells == 0 ? lp.G_L.maxCoeff()
+                       : (lp.frontier_cells.array() >= min_cells).select(lp.G_L, 0.0).maxCoeff();
     if (score > best_score) {
       best_score = score;
       best_yaw = c.yaw;

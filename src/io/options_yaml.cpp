@@ -39,6 +39,7 @@ void visitFields(ExplorerOptions& o, CameraFields& cam, F&& f) {
   f("escape.headings", o.escape.headings);
   f("escape.speed", o.escape.speed);
   f("recovery.turns_before_global", o.recovery.turns_before_global);
+  f("recovery.turn_min_frontier", o.recovery.turn_min_frontier);
   f("recovery.turn_headings", o.recovery.turn_headings);
   f("recovery.turn_in_flight", o.recovery.turn_in_flight);
   f("recovery.wait_turn", o.recovery.wait_turn);

@@ -187,3 +187,57 @@ TEST_CASE("With turn_in_flight a vehicle at rest facing a wall flies towards ope
   follow.recovery.turn_in_flight = true;
   CHECK_THROWS_WITH(follow.validate(), Catch::Contains("ExplorerOptions.recovery.turn_in_flight needs heading lead"));
 }
+
+TEST_CASE("turn_min_frontier keeps the turn towards open space where frontier is near and skips it elsewhere",
+          "[explorer][recovery]") {
+  // At rest 1 m from the wall x = 0, facing it, after the start-up turn: the room's far end
+  // (9 m away) is beyond r_max = 6 m, so frontier lies behind the vehicle, and a step towards
+  // it is clear only at another heading (the fan facing the wall has no clear entry).
+  const ToyWorld world{real::Aabb{Vec3(0, 0, 0), Vec3(10, 6, 3)}, {}};
+  const auto firstPlanAfterStartup = [&](int min_cells, std::vector<std::string>& lines, std::size_t& frontier_near) {
+    real::ExplorerOptions o = real::test::toyOptions(world.room);
+    o.recovery.turn_min_frontier = min_cells;
+    real::Explorer explorer(o);
+    explorer.setLogCallback([&lines](const std::string& l) { lines.push_back(l); });
+    ToyHost host{world, explorer};
+    std::optional<real::test::PlanRecord> after;
+    host.on_plan = [&](const real::test::PlanRecord& r) {
+      if (after || host.plans.empty() || host.plans.back().result.mode != ExplorerMode::Startup ||
+          r.result.mode == ExplorerMode::Startup) {
+        return;
+      }
+      after = r;
+      frontier_near = 0;
+      for (const Vec3& c : explorer.frontierCells()) {
+        if ((c - r.state.p_W).norm() <= o.max_range) ++frontier_near;
+      }
+      lines.push_back("--- first plan after start-up");
+    };
+    host.run(real::test::restAt(Vec3(1.0, 3.0, 1.35), M_PI), 9.0);
+    REQUIRE(after);
+    return *after;
+  };
+  const auto after = [](const std::vector<std::string>& lines, const char* what) {
+    const auto mark = std::find(lines.begin(), lines.end(), "--- first plan after start-up");
+    return std::any_of(lines.begin(), mark, [&](const std::string& l) { return l.find(what) != std::string::npos; });
+  };
+  std::vector<std::string> any_lines, one_lines, many_lines;
+  std::size_t near_any = 0, near_one = 0, near_many = 0;
+  const real::test::PlanRecord any = firstPlanAfterStartup(0, any_lines, near_any);
+  const real::test::PlanRecord one = firstPlanAfterStartup(1, one_lines, near_one);
+  REQUIRE(near_one > 0);
+  // 0 (the default) and 1 turn in place there: frontier is near.
+  CHECK(after(any_lines, "turning in place towards open space"));
+  CHECK(after(one_lines, "turning in place towards open space"));
+  CHECK((any.trajectory.sample(any.t + 2.0).p_W - any.state.p_W).norm() < 1e-9);
+  CHECK((one.trajectory.sample(one.t + 2.0).p_W - one.state.p_W).norm() < 1e-9);
+  // More cells than lie within r_max at all: no heading is worth the turn, the global
+  // planner is asked at once.
+  const int more = static_cast<int>(near_one) + 1;
+  const real::test::PlanRecord many = firstPlanAfterStartup(more, many_lines, near_many);
+  CHECK_FALSE(after(many_lines, "turning in place towards open space"));
+  CHECK(after(many_lines, "local exploration stopped"));
+  real::ExplorerOptions bad = real::test::toyOptions(world.room);
+  bad.recovery.turn_min_frontier = -1;
+  CHECK_THROWS_WITH(bad.validate(), "ExplorerOptions.recovery.turn_min_frontier must be >= 0, got -1");
+}

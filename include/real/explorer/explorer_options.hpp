@@ -44,6 +44,11 @@ struct RecoveryOptions {
   /// [-] turns in place towards open space in a row (at rest, no clear local step) before the
   /// global planner is asked.
   int turns_before_global = 2;
+  /// [cells] a heading is worth that turn only when a clear entry of the fan placed at it is the
+  /// nearest end (eq. 5's n_f) for at least this many of the frontier cells within r_max.
+  /// 0: any clear entry will do, so the vehicle also turns where no frontier is near and asks
+  /// the global planner only after the turns.
+  int turn_min_frontier = 0;
   /// [-] headings the Peacock fan is tried at for that turn, evenly round the current one.
   int turn_headings = 8;
   /// With the leading yaw (HeadingMode::Lead): instead of turning in place to the best of those
