@@ -44,7 +44,9 @@ bool settle(Trajectory& t) {
 /// and the yaw follows the velocity heading as far as yaw_rate_max allows (limitHeadingRate),
 /// so it never jumps.
 RefinementResult refineFrom(const MapView& map, const FlatState& start, const std::vector<Vec3>& waypoints_W,
-                            double final_yaw, const GraphFlightOptions& o, bool* too_fast) {
+                            double final_yaw, const GraphFlightOptions& o, bool* too_fast,
+                            double* leave_heading = nullptr, double* peak_speed = nullptr,
+                            double* peak_acceleration = nullptr) {
   const PointPredicate clear = clearancePredicate(map, o.vehicle_radius, o.refinement.sample_spacing);
   RefinementOptions ro = o.refinement;
   RefinementResult r = refineTrajectory(start, waypoints_W, std::nullopt, clear, ro);
@@ -60,6 +62,8 @@ RefinementResult refineFrom(const MapView& map, const FlatState& start, const st
     const double peak = detail::speedBound(r.trajectory);
     const double accel = detail::accelerationBound(r.trajectory);
     const bool violent = accel > o.max_acceleration;
+    if (peak_speed) *peak_speed = peak;
+    if (peak_acceleration) *peak_acceleration = accel;
     if (peak <= o.speed_factor * o.refinement.v_max && !violent) break;
     if (k == o.max_time_stretches || (violent && !at_rest)) {
       r.status = RefinementStatus::RepairFailed;
@@ -82,6 +86,7 @@ RefinementResult refineFrom(const MapView& map, const FlatState& start, const st
   // the vehicle's yaw and yaw rate.
   const bool turn_first = at_rest && o.turn_before_departure;
   const double leave_yaw = turn_first ? t.sample(t.startTime()).yaw : start.yaw;
+  if (leave_heading) *leave_heading = leave_yaw;
   t = detail::limitHeadingRate(t, o.yaw_rate_max, leave_yaw, at_rest ? 0.0 : start.yaw_rate).trajectory;
   if (turn_first && std::abs(wrapAngle(leave_yaw - start.yaw)) > 1e-6) {
     Trajectory turned = Trajectory::hoverTurn(start.p_W, start.yaw, leave_yaw, o.yaw_rate_max, start.time);
@@ -138,8 +143,12 @@ const char* toString(GraphFlightMethod method) {
 }
 
 std::string describe(const GraphFlightResult& flight) {
-  const auto first = [&] {
-    if (flight.first_too_fast) return "faster than speed_factor v_max or above max_acceleration";
+  const auto first = [&]() -> std::string {
+    if (flight.first_too_fast) {
+      return "faster than speed_factor v_max or above max_acceleration: peak " +
+             detail::toString(flight.first_peak_speed) + " m/s, " + detail::toString(flight.first_peak_acceleration) +
+             " m/s^2";
+    }
     switch (flight.first_attempt) {
       case RefinementStatus::Found: return "ok";
       case RefinementStatus::AlreadyThere: return "already there";
@@ -199,7 +208,8 @@ GraphFlightResult planGraphFlight(const MapView& map, const PoseGraph& graph, co
   GraphFlightResult flight;
 
   // 1. One refinement from the state the vehicle is in (eq. 10).
-  RefinementResult first = refineFrom(map, start, path.waypoints_W, final_yaw, options, &flight.first_too_fast);
+  RefinementResult first = refineFrom(map, start, path.waypoints_W, final_yaw, options, &flight.first_too_fast,
+                                      nullptr, &flight.first_peak_speed, &flight.first_peak_acceleration);
   flight.first_attempt = first.status;
   if (first.status == RefinementStatus::Found) {
     take(flight, GraphFlightMethod::Refined, std::move(first));
@@ -236,7 +246,23 @@ GraphFlightResult planGraphFlight(const MapView& map, const PoseGraph& graph, co
                                               path.nodes.back());
     if (route.status != PathStatus::Found) return flight;
     bool too_fast = false;
-    RefinementResult second = refineFrom(map, rest, route.waypoints_W, final_yaw, options, &too_fast);
+    double leave_yaw = rest.yaw;
+    RefinementResult second = refineFrom(map, rest, route.waypoints_W, final_yaw, options, &too_fast, &leave_yaw);
+    if (second.status == RefinementStatus::Found && options.turn_while_braking && options.turn_before_departure &&
+        std::abs(wrapAngle(leave_yaw - rest.yaw)) > 1e-6) {
+      // The same brake and the same curve (a refinement from rest does not depend on the yaw
+      // it starts with); the turn to the leaving heading begins on the brake.
+      Trajectory turning = prefix;
+      turning.appendYawTurnOnApproach(leave_yaw, options.yaw_rate_max);
+      FlatState turned = rest;
+      turned.yaw = turning.endState().yaw;
+      bool again_too_fast = false;
+      RefinementResult again = refineFrom(map, turned, route.waypoints_W, final_yaw, options, &again_too_fast);
+      if (again.status == RefinementStatus::Found) {
+        prefix = std::move(turning);
+        second = std::move(again);
+      }
+    }
     if (second.status == RefinementStatus::Found || second.status == RefinementStatus::AlreadyThere) {
       Trajectory t = prefix;
       if (second.status == RefinementStatus::Found) {

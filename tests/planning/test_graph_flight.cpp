@@ -278,6 +278,61 @@ TEST_CASE("A flight that cannot be refined from the moving state brakes, then re
   CHECK(std::abs(real::wrapAngle(end.yaw)) < 1e-6);
 }
 
+TEST_CASE("With turn_while_braking the turn to the leaving heading starts on the brake; the positions are unchanged",
+          "[planning][flight]") {
+  LCorridor c(Occupancy::Occupied);
+  // As above: flying +y towards leg B's closed end, the goal 5.3 m back, so the flight brakes
+  // and then leaves the other way (a half turn of the heading).
+  const real::FlatState s = moving(Vec3(9.6, 9.3, 1.5), Vec3(0, 1.5, 0), Vec3::Zero(), Vec3::Zero(), 3.0);
+  std::size_t goal = 0;
+  for (std::size_t k = 0; k < c.graph.size(); ++k) {
+    if ((c.graph.node(k).p_W - Vec3(9.6, 4, 1.5)).norm() < 1e-9) goal = k;
+  }
+  const real::GraphPath path = real::findPathFrom(c.graph, s.p_W, c.graph.connectPosition(c.map, s.p_W), goal);
+  REQUIRE(path.status == real::PathStatus::Found);
+  real::GraphFlightOptions o = flightOptions();
+  o.refinement.max_repair_iterations = 0;
+  const real::GraphFlightResult plain = real::planGraphFlight(c.map, c.graph, s, path, 0.0, o);
+  o.turn_while_braking = true;
+  const real::GraphFlightResult turning = real::planGraphFlight(c.map, c.graph, s, path, 0.0, o);
+  REQUIRE(plain.method == GraphFlightMethod::BrakedThenRefined);
+  REQUIRE(turning.method == GraphFlightMethod::BrakedThenRefined);
+  const real::Trajectory& a = plain.trajectory;
+  const real::Trajectory& b = turning.trajectory;
+  requireJoins(b, s);
+  requireDenseClear(c.map, b, o.vehicle_radius);
+  // The instant the brake comes to rest, and the instant the refined flight sets off.
+  const auto firstTime = [](const real::Trajectory& t, double from, auto&& pred) {
+    for (double x = from; x <= t.endTime(); x += 0.001) {
+      if (pred(t.sample(x))) return x;
+    }
+    return t.endTime();
+  };
+  const auto still = [](const real::FlatState& x) { return x.v_W.norm() < 1e-6; };
+  const auto going = [](const real::FlatState& x) { return x.v_W.norm() > 1e-3; };
+  const double rest_a = firstTime(a, s.time, still), rest_b = firstTime(b, s.time, still);
+  CHECK(rest_b == Approx(rest_a).margin(2e-3));
+  const double go_a = firstTime(a, rest_a, going), go_b = firstTime(b, rest_b, going);
+  // Less is turned at rest: the yaw turned on the brake (up to about 1 rad at 1 rad/s here).
+  const double saved = a.endTime() - b.endTime();
+  CHECK(saved > 0.25);
+  CHECK(go_a - go_b == Approx(saved).margin(3e-3));
+  const double leave = a.sample(go_a).yaw;
+  CHECK(std::abs(real::wrapAngle(b.sample(rest_b).yaw - leave)) < std::abs(real::wrapAngle(a.sample(rest_a).yaw - leave)) - 0.3);
+  // Same positions: the brake at the same instants, the refined flight shifted by `saved`.
+  double worst = 0.0, peak_rate = 0.0;
+  for (double x = s.time; x <= rest_a; x += 0.01) worst = std::max(worst, (a.sample(x).p_W - b.sample(x).p_W).norm());
+  for (double x = 0.0; x <= a.endTime() - go_a; x += 0.01) {
+    worst = std::max(worst, (a.sample(go_a + x).p_W - b.sample(go_b + x).p_W).norm());
+  }
+  CHECK(worst < 1e-3);
+  for (double x = b.startTime(); x <= b.endTime(); x += 0.002) peak_rate = std::max(peak_rate, std::abs(b.sample(x).yaw_rate));
+  CHECK(peak_rate <= o.yaw_rate_max * (1.0 + 1e-6));
+  const real::FlatState end = b.sample(b.endTime());
+  CHECK((end.p_W - c.graph.node(goal).p_W).norm() < 1e-6);
+  CHECK(std::abs(real::wrapAngle(end.yaw)) < 1e-6);
+}
+
 TEST_CASE("Without any clear refinement the flight falls back to stop-and-go along the edges",
           "[planning][flight]") {
   // Legs 1.2 m wide: the vehicle's 0.45 m ball fits on the centre lines with 0.15 m to spare,

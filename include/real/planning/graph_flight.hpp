@@ -58,6 +58,13 @@ struct GraphFlightOptions {
   /// because leaving at once measured slower (docs/performance.md, "Defaults chosen by
   /// whole-run measurement").
   bool turn_before_departure = true;
+  /// When the flight brakes first (GraphFlightMethod::BrakedThenRefined) and turns in place
+  /// before departing (turn_before_departure): start that turn while braking, within
+  /// yaw_rate_max (Trajectory::appendYawTurnOnApproach on the brake), so only what is left is
+  /// turned at rest. The positions are the brake's and the refinement's as without it, so every
+  /// clearance check holds unchanged; only the camera turns earlier, over space the brake was
+  /// checked clear in.
+  bool turn_while_braking = false;
 
   /// Throws real::Error naming the field and value.
   void validate() const;
@@ -100,6 +107,10 @@ struct GraphFlightResult {
   /// max_acceleration) after
   /// max_time_stretches (first_attempt then reads RepairFailed).
   bool first_too_fast = false;
+  /// [m/s], [m/s^2] the speed and acceleration bounds of the first attempt's last solve
+  /// (detail::speedBound, detail::accelerationBound) when it was clear; 0 otherwise.
+  double first_peak_speed = 0.0;
+  double first_peak_acceleration = 0.0;
   /// Points the refined part passes: its start, the graph nodes, inserted midpoints.
   std::vector<Vec3> waypoints_W;
   int repair_iterations = 0;  ///< rounds of corner-cut repair of the refinement flown
