@@ -92,6 +92,9 @@ struct ExplorerDiagnostics {
   /// Brakes handed out that the map could not clear: moving with no clear trajectory at all,
   /// the vehicle stops along its motion rather than hover in no time (docs/architecture.md).
   int unchecked_stops = 0;
+  /// Slowing steps flown (ExplorerOptions::slow_step_ratio): no step of the bank was clear at
+  /// speed, one of the shorter, slower bank was.
+  int slow_steps = 0;
   Trigger last_trigger = Trigger::None;
   std::string last_reason;      ///< one sentence on the last mode change
 };

@@ -67,6 +67,12 @@ Explorer::Impl::Impl(const ExplorerOptions& o)
       graph(options.graph),
       loop(options.loop) {
   braking.sample_spacing = options.peacock.sample_spacing;
+  if (options.slow_step_ratio > 0.0) {
+    PeacockOptions slow = options.peacock;
+    slow.v_max *= options.slow_step_ratio;
+    slow.trajectory_length *= options.slow_step_ratio;
+    slow_bank.emplace(slow);
+  }
 }
 
 void Explorer::Impl::say(const std::string& s) {

@@ -41,6 +41,8 @@ struct Explorer::Impl {
   ExplorerOptions options;  ///< resolved (ExplorerOptions::resolved)
   detail::Perception perception;
   PeacockBank bank;
+  /// The slowing bank (ExplorerOptions::slow_step_ratio); empty when off.
+  std::optional<PeacockBank> slow_bank;
   LocalPlanner local;
   PoseGraph graph;
   LoopClosingSelector loop;

@@ -139,6 +139,8 @@ void ExplorerOptions::validate() const {
                   "ExplorerOptions.replan_fraction must be in (0, 1], got " + detail::toString(replan_fraction));
   detail::requireNonNegative(cruise_after_step, "ExplorerOptions.cruise_after_step");
   detail::requireInRange(cruise_after_step, 0.0, 5.0, "ExplorerOptions.cruise_after_step", "s", true);
+  detail::require(std::isfinite(slow_step_ratio) && slow_step_ratio >= 0.0 && slow_step_ratio < 1.0,
+                  "ExplorerOptions.slow_step_ratio must be in [0, 1), got " + detail::toString(slow_step_ratio));
   detail::requirePositive(global_check_period, "ExplorerOptions.global_check_period");
   detail::require(abort_new_frontier >= 1, "ExplorerOptions.abort_new_frontier must be >= 1, got " +
                                                std::to_string(abort_new_frontier));

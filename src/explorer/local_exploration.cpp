@@ -126,6 +126,19 @@ PlanResult Explorer::Impl::planLocal(const FlatState& s, Trigger why) {
     }
     if (auto r = flyBestEntry(s, placed, lp, why, std::numeric_limits<double>::infinity())) return *r;
   }
+  // No step clear at speed: a shorter, slower step of the slowing bank before going global.
+  if (slow_bank && !isAtRest(s) &&
+      (lp.status == LocalPlanStatus::Blocked || lp.status == LocalPlanStatus::CollisionAhead)) {
+    const PlacedPeacockBank slow = slow_bank->placeFrom(s);
+    const LocalPlanResult slow_lp = scoreLocal(s, slow);
+    if (slow_lp.status == LocalPlanStatus::Found) {
+      if (auto r = flyBestEntry(s, slow, slow_lp, why, slow.speedLimit(), nullptr)) {
+        ++diag.slow_steps;
+        say(std::string("no clear step at speed (") + toString(lp.status) + "): a slowing step");
+        return *r;
+      }
+    }
+  }
   if (log) {
     int counts[4] = {0, 0, 0, 0};
     for (EntryState e : lp.states) ++counts[static_cast<int>(e)];

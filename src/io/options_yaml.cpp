@@ -28,6 +28,7 @@ void visitFields(ExplorerOptions& o, CameraFields& cam, F&& f) {
   f("tracking_tolerance", o.tracking_tolerance);
   f("replan_fraction", o.replan_fraction);
   f("cruise_after_step", o.cruise_after_step);
+  f("slow_step_ratio", o.slow_step_ratio);
   f("global_check_period", o.global_check_period);
   f("abort_new_frontier", o.abort_new_frontier);
   f("abort_back_min_cells", o.abort_back_min_cells);

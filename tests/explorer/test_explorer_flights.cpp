@@ -247,3 +247,63 @@ TEST_CASE("A loop flown the same way round triggers loop-closing, and never when
     CHECK(checkGoalReached(host, ExplorerMode::LoopClosing).arrived == arrivals);
   }
 }
+
+TEST_CASE("A slowing step takes the vehicle on where no step of the bank is clear at speed; it is clear and slower",
+          "[explorer][local]") {
+  // The L of the test above: arm B flown towards the corner at v_max, where the fan's steps
+  // meet the walls. With slow_step_ratio the Explorer tries the shorter, slower bank before it
+  // goes global; every slowing step is checked like any other and never speeds up.
+  int slow_steps = 0, checked = 0, blocked = 0;
+  double worst_jump = 0.0, min_clearance = std::numeric_limits<double>::infinity();
+  for (const double ratio : {0.0, 0.5}) {
+    real::ExplorerOptions o = optionsFor(real::Aabb{Vec3(0, 0, 0), Vec3(14, 14, 3)});
+    o.startup.spin_angle = 0.0;
+    o.slow_step_ratio = ratio;
+    int run_slow = 0;
+    for (const double width : {3.2, 3.5, 3.8}) {
+      const ToyWorld world{o.bounds, {Box{Vec3(0, width, 0), Vec3(14 - width, 14, 3)}}};
+      real::Explorer explorer(o);
+      std::vector<std::string> lines;
+      explorer.setLogCallback([&lines](const std::string& l) { lines.push_back(l); });
+      ToyHost host{world, explorer};
+      int seen = 0;
+      host.on_plan = [&](const PlanRecord& r) {
+        const int now = explorer.diagnostics().slow_steps;
+        if (now == seen) return;
+        seen = now;
+        ++checked;
+        REQUIRE(r.result.status == PlanStatus::NewTrajectory);
+        CHECK(r.result.mode == ExplorerMode::Local);
+        CHECK_FALSE(real::isAtRest(r.state));
+        blocked += blockedSamples(explorer.map(), r.trajectory.from(r.t), o.vehicle_radius) > 0 ? 1 : 0;
+        worst_jump = std::max(worst_jump, switchJump(r));
+        // Never faster than it came in (the slow bank's bound from a fast start, 0.01 m/s).
+        double fastest = 0.0;
+        for (double s = r.t; s <= r.trajectory.endTime(); s += 0.01) {
+          fastest = std::max(fastest, r.trajectory.sample(s).v_W.norm());
+        }
+        CHECK(fastest <= std::max(1.02 * ratio * o.v_max, r.state.v_W.norm() + 0.01) + 1e-9);
+        CHECK(real::isAtRest(r.trajectory.sample(r.trajectory.endTime())));
+      };
+      host.run(restAt(Vec3(14 - width / 2, 12.5, 1.5), -M_PI / 2), 120.0);
+      min_clearance = std::min(min_clearance, host.min_clearance);
+      run_slow += explorer.diagnostics().slow_steps;
+      if (ratio > 0.0) {
+        CHECK(explorer.diagnostics().slow_steps ==
+              std::count_if(lines.begin(), lines.end(),
+                            [](const std::string& l) { return l.find("a slowing step") != std::string::npos; }));
+      }
+    }
+    INFO("slow_step_ratio " << ratio << ": " << run_slow << " slowing steps");
+    if (ratio == 0.0) CHECK(run_slow == 0);
+    else CHECK(run_slow >= 1);
+    slow_steps += run_slow;
+  }
+  CHECK(checked == slow_steps);
+  CHECK(blocked == 0);
+  CHECK(worst_jump < 1e-6);
+  CHECK(min_clearance >= 0.4);
+  real::ExplorerOptions bad = optionsFor(real::Aabb{Vec3(0, 0, 0), Vec3(14, 14, 3)});
+  bad.slow_step_ratio = 1.0;
+  CHECK_THROWS_WITH(bad.validate(), "ExplorerOptions.slow_step_ratio must be in [0, 1), got 1");
+}

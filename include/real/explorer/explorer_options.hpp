@@ -154,6 +154,13 @@ struct ExplorerOptions {
   /// the step's end state (v_max, no acceleration or jerk), the start state the Peacock speed
   /// bound holds for. 0.1 s covers a 10 Hz planning loop (the simulator's step is 0.02 s).
   double cruise_after_step = 0.1;
+  /// [-] the slowing step (beyond the paper): when no first step of the bank is clear while
+  /// the vehicle moves (Blocked or CollisionAhead, typically a corner the fan cannot turn at
+  /// v_max), a second bank whose steps are this fraction as long and end this fraction as fast
+  /// is placed at the same state and scored the same way (eq. 5) before global planning is
+  /// asked. A step of half the length turns the same angle in half the distance, and the next
+  /// plan starts slower. In [0, 1); 0: off (the paper's rule: go global).
+  double slow_step_ratio = 0.0;
   /// [s] period of the checks made during a global or loop-closing flight (abort test,
   /// re-check of the remaining path).
   double global_check_period = 0.5;
