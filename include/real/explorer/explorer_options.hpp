@@ -46,8 +46,9 @@ struct RecoveryOptions {
   int turns_before_global = 2;
   /// [cells] a heading is worth that turn only when a clear entry of the fan placed at it is the
   /// nearest end (eq. 5's n_f) for at least this many of the frontier cells within r_max.
-  /// 0: any clear entry will do, so the vehicle also turns where no frontier is near and asks
-  /// the global planner only after the turns.
+  /// 0 (default): any clear entry will do, so the vehicle also turns where no frontier is near
+  /// and asks the global planner only after the turns. 20 measured faster but left a run short
+  /// of the known volume (docs/performance.md, "Defaults chosen by whole-run measurement").
   int turn_min_frontier = 0;
   /// [-] headings the Peacock fan is tried at for that turn, evenly round the current one.
   int turn_headings = 8;
@@ -159,7 +160,8 @@ struct ExplorerOptions {
   /// v_max), a second bank whose steps are this fraction as long and end this fraction as fast
   /// is placed at the same state and scored the same way (eq. 5) before global planning is
   /// asked. A step of half the length turns the same angle in half the distance, and the next
-  /// plan starts slower. In [0, 1); 0: off (the paper's rule: go global).
+  /// plan starts slower. In [0, 1); 0: off (the paper's rule: go global), since 0.5 measured
+  /// no faster (docs/performance.md, "Defaults chosen by whole-run measurement").
   double slow_step_ratio = 0.0;
   /// [s] period of the checks made during a global or loop-closing flight (abort test,
   /// re-check of the remaining path).

@@ -63,7 +63,8 @@ struct GraphFlightOptions {
   /// yaw_rate_max (Trajectory::appendYawTurnOnApproach on the brake), so only what is left is
   /// turned at rest. The positions are the brake's and the refinement's as without it, so every
   /// clearance check holds unchanged; only the camera turns earlier, over space the brake was
-  /// checked clear in.
+  /// checked clear in. Off: it measured within the noise (docs/performance.md, "Defaults
+  /// chosen by whole-run measurement"); a brake from v_max is too short for much of a half turn.
   bool turn_while_braking = false;
 
   /// Throws real::Error naming the field and value.
