@@ -249,23 +249,35 @@ TEST_CASE("The speed bound planGraphFlight keeps is rigorous and close to the de
   CHECK(real::detail::speedBound(real::Trajectory(3.0)) == 0.0);  // nothing to fly
 }
 
+namespace {
+
+/// Flying +y at v_max towards leg B's closed end (free up to y = 10.8); the goal is 5.3 m back
+/// down leg B. Without repair rounds (1.0 m from the end), a refinement from this state swings
+/// past the end before it turns back, while the brake (0.56 m) stops short of it and the
+/// straight way back from rest needs no repair: the flight brakes, then leaves the other way.
+struct Reversal {
+  LCorridor c{Occupancy::Occupied};
+  real::FlatState s = moving(Vec3(9.6, 9.3, 1.5), Vec3(0, 1.5, 0), Vec3::Zero(), Vec3::Zero(), 3.0);
+  std::size_t goal = 0;
+  real::GraphPath path;
+  real::GraphFlightOptions o = flightOptions();
+  Reversal() {
+    for (std::size_t k = 0; k < c.graph.size(); ++k) {
+      if ((c.graph.node(k).p_W - Vec3(9.6, 4, 1.5)).norm() < 1e-9) goal = k;
+    }
+    path = real::findPathFrom(c.graph, s.p_W, c.graph.connectPosition(c.map, s.p_W), goal);
+    o.refinement.max_repair_iterations = 0;
+  }
+};
+
+}  // namespace
+
 TEST_CASE("A flight that cannot be refined from the moving state brakes, then refines from rest",
           "[planning][flight]") {
-  LCorridor c(Occupancy::Occupied);
-  // Flying +y at v_max towards leg B's closed end (free up to y = 10.8); the goal is 5.3 m back
-  // down leg B. Without repair rounds (1.0 m from the end), a refinement from this state swings past the end before
-  // it turns back, while the brake (0.56 m) stops short of it and the straight way back from
-  // rest needs no repair.
-  const real::FlatState s = moving(Vec3(9.6, 9.3, 1.5), Vec3(0, 1.5, 0), Vec3::Zero(), Vec3::Zero(), 3.0);
-  std::size_t goal = 0;
-  for (std::size_t k = 0; k < c.graph.size(); ++k) {
-    if ((c.graph.node(k).p_W - Vec3(9.6, 4, 1.5)).norm() < 1e-9) goal = k;
-  }
+  const Reversal r;
+  const auto& [c, s, goal, path, o] = r;
   REQUIRE((c.graph.node(goal).p_W - Vec3(9.6, 4, 1.5)).norm() < 1e-9);
-  const real::GraphPath path = real::findPathFrom(c.graph, s.p_W, c.graph.connectPosition(c.map, s.p_W), goal);
   REQUIRE(path.status == real::PathStatus::Found);
-  real::GraphFlightOptions o = flightOptions();
-  o.refinement.max_repair_iterations = 0;
   const real::GraphFlightResult f = real::planGraphFlight(c.map, c.graph, s, path, 0.0, o);
   INFO(real::describe(f));
   REQUIRE(f.first_attempt != real::RefinementStatus::Found);
@@ -280,18 +292,11 @@ TEST_CASE("A flight that cannot be refined from the moving state brakes, then re
 
 TEST_CASE("With turn_while_braking the turn to the leaving heading starts on the brake; the positions are unchanged",
           "[planning][flight]") {
-  LCorridor c(Occupancy::Occupied);
-  // As above: flying +y towards leg B's closed end, the goal 5.3 m back, so the flight brakes
-  // and then leaves the other way (a half turn of the heading).
-  const real::FlatState s = moving(Vec3(9.6, 9.3, 1.5), Vec3(0, 1.5, 0), Vec3::Zero(), Vec3::Zero(), 3.0);
-  std::size_t goal = 0;
-  for (std::size_t k = 0; k < c.graph.size(); ++k) {
-    if ((c.graph.node(k).p_W - Vec3(9.6, 4, 1.5)).norm() < 1e-9) goal = k;
-  }
-  const real::GraphPath path = real::findPathFrom(c.graph, s.p_W, c.graph.connectPosition(c.map, s.p_W), goal);
+  // The reversal above: the flight brakes, then leaves with a half turn of the heading.
+  const Reversal r;
+  const auto& [c, s, goal, path, defaults] = r;
+  real::GraphFlightOptions o = defaults;
   REQUIRE(path.status == real::PathStatus::Found);
-  real::GraphFlightOptions o = flightOptions();
-  o.refinement.max_repair_iterations = 0;
   const real::GraphFlightResult plain = real::planGraphFlight(c.map, c.graph, s, path, 0.0, o);
   o.turn_while_braking = true;
   const real::GraphFlightResult turning = real::planGraphFlight(c.map, c.graph, s, path, 0.0, o);
