@@ -22,6 +22,7 @@ BaselineVehicle baselineVehicleFrom(const ExplorerOptions& explorer) {
   v.startup_free_radius = o.startup.free_radius;
   v.spin_angle = o.startup.spin_angle;
   v.check_period = o.global_check_period;
+  v.leg_acceleration_max = o.flight.leg_acceleration_max;
   return v;
 }
 

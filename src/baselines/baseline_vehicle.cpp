@@ -31,6 +31,7 @@ void BaselineVehicle::validate(const std::string& what) const {
   detail::requireNonNegative(spin_angle, what + ".spin_angle");
   detail::requirePositive(check_period, what + ".check_period");
   detail::requirePositive(sample_spacing, what + ".sample_spacing");
+  detail::requirePositive(leg_acceleration_max, what + ".leg_acceleration_max");
   detail::require(sample_spacing <= vehicle_radius,
                   what + ".sample_spacing must be <= vehicle_radius, got " + detail::toString(sample_spacing));
   // Passed on to RefinementOptions (refineThrough), whose cap it must meet; named here so the
@@ -41,9 +42,10 @@ void BaselineVehicle::validate(const std::string& what) const {
 }
 
 Trajectory straightFlight(const Vec3& a_W, double yaw_a, const Vec3& b_W, double yaw_b, double time,
-                          double v_max, double yaw_rate_max) {
+                          double v_max, double yaw_rate_max, double leg_acceleration_max) {
   const double length = (b_W - a_W).norm();
-  const double T = std::max({restToRestDuration(length, v_max), smoothYawDuration(yaw_a, yaw_b, yaw_rate_max), 0.1});
+  const double T = std::max({restToRestDuration(length, v_max, leg_acceleration_max),
+                             smoothYawDuration(yaw_a, yaw_b, yaw_rate_max), 0.1});
   return Trajectory(restToRestSegment<3>(a_W, b_W, T), YawPlan::fromProfile(smoothYaw(yaw_a, yaw_b, T)), time);
 }
 

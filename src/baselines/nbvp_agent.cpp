@@ -74,7 +74,8 @@ class NbvpAgent final : public detail::BaselineAgent {
     const NbvNode& next = tree.nodes[static_cast<std::size_t>(branch.front())];
     remaining_.clear();
     for (std::size_t k = 1; k < branch.size(); ++k) remaining_.push_back(tree.nodes[static_cast<std::size_t>(branch[k])]);
-    Trajectory t = straightFlight(s.p_W, s.yaw, next.p_W, next.yaw, s.time, vehicle_.v_max, vehicle_.yaw_rate_max);
+    Trajectory t = straightFlight(s.p_W, s.yaw, next.p_W, next.yaw, s.time, vehicle_.v_max, vehicle_.yaw_rate_max,
+                                  vehicle_.leg_acceleration_max);
     if (!isTrajectoryClear(map_, t, vehicle_.vehicle_radius, vehicle_.sample_spacing)) {
       remaining_.clear();
       t = Trajectory::hover(s.p_W, s.yaw, s.time);

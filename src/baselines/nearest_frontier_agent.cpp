@@ -154,7 +154,8 @@ class NearestFrontierAgent final : public detail::BaselineAgent {
     for (std::size_t i = 1; i < path.size(); ++i) {
       const Vec3 d = path[i] - path[i - 1];
       const double heading = std::hypot(d.x(), d.y()) > 1e-6 ? std::atan2(d.y(), d.x()) : yaw;
-      t.concatenate(straightFlight(path[i - 1], yaw, path[i], heading, 0.0, vehicle_.v_max, vehicle_.yaw_rate_max));
+      t.concatenate(straightFlight(path[i - 1], yaw, path[i], heading, 0.0, vehicle_.v_max, vehicle_.yaw_rate_max,
+                                   vehicle_.leg_acceleration_max));
       yaw = t.sample(t.endTime()).yaw;
     }
     t.appendYawTurn(final_yaw, vehicle_.yaw_rate_max);

@@ -28,6 +28,7 @@ void visitVehicle(const std::string& prefix, BaselineVehicle& v, CameraFields& c
   f(prefix + "spin_angle", v.spin_angle);
   f(prefix + "check_period", v.check_period);
   f(prefix + "sample_spacing", v.sample_spacing);
+  f(prefix + "leg_acceleration_max", v.leg_acceleration_max);
 }
 
 template <typename F>

@@ -42,6 +42,7 @@ TEST_CASE("Baseline vehicle options survive a YAML round trip field by field", "
   v.spin_angle = 3.0;
   v.check_period = 0.25;
   v.sample_spacing = 0.05;
+  v.leg_acceleration_max = 2.5;
   const std::string text = real::dumpBaselineVehicle(v);
   const real::BaselineVehicle back = real::parseBaselineVehicle(text, vehicle());  // defaults differ
   CHECK(back.bounds.max.isApprox(Vec3(138, 35, 2.75)));
@@ -62,6 +63,7 @@ TEST_CASE("Baseline vehicle options survive a YAML round trip field by field", "
   CHECK(back.spin_angle == 3.0);
   CHECK(back.check_period == 0.25);
   CHECK(back.sample_spacing == 0.05);
+  CHECK(back.leg_acceleration_max == 2.5);
   CHECK(real::dumpBaselineVehicle(back) == text);  // nothing lost or added
   // An unset optional is written as null and read back unset.
   v.startup_free_radius.reset();

@@ -194,8 +194,10 @@ TEST_CASE("makeAgent names every planner and rejects others", "[sim][baselines]"
   for (const std::string& name : agentNames()) CHECK(makeAgent(name, o, 1)->name() == name);
   REQUIRE_THROWS_WITH(makeAgent("astar", o, 1),
                       "planner 'astar' is unknown; the planners are real, real-nolc, nearest-frontier, nbvp");
+  o.flight.leg_acceleration_max = 3.0;
   const real::BaselineVehicle v = baselineVehicleFrom(o);
   CHECK(v.v_max == o.v_max);
+  CHECK(v.leg_acceleration_max == 3.0);  // the same straight legs as REAL's stop-and-go
   CHECK(v.vehicle_radius == o.vehicle_radius);
   CHECK(v.camera.fx == o.camera.fx);
   real::NbvpOptions bad;

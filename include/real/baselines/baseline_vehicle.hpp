@@ -36,6 +36,11 @@ struct BaselineVehicle {
   /// vehicle_radius + ~spacing / 2, and a vehicle that stopped 0.45 m from a wall it has only
   /// just seen could not leave with 0.1 m (the same rule, with less conservatism).
   double sample_spacing = 0.02;
+  /// [m/s^2] peak acceleration of a straight rest-to-rest leg (straightFlight): a leg takes
+  /// the longest of the time that peaks at v_max, at this, and its yaw turn. REAL's
+  /// stop-and-go legs keep the same default (GraphFlightOptions::leg_acceleration_max); timed
+  /// by v_max alone with a 0.1 s floor, a 5 cm leg peaked at 38 m/s^2.
+  double leg_acceleration_max = 4.0;
 
   /// The map options with bounds, resolution and max_range written in.
   OccupancyMapOptions mapOptions() const;
@@ -49,11 +54,11 @@ struct BaselineVehicle {
 
 /// The rest-to-rest flight along the straight segment a_W -> b_W: a minimum-snap segment with
 /// zero v, a, j at both ends stays on the segment, so it is exactly as clear as the segment.
-/// Yaw turns smoothly from yaw_a to yaw_b over the same time. The duration is the longer of
-/// 35/16 |b - a| / v_max (the rest-to-rest minimum-snap speed peaks at 35/16 of the mean) and
-/// the yaw turn's smoothYawDuration.
+/// Yaw turns smoothly from yaw_a to yaw_b over the same time. The duration is the longest of
+/// restToRestDuration(|b - a|, v_max, leg_acceleration_max) (speed peaks at v_max at most,
+/// acceleration at leg_acceleration_max at most), the yaw turn's smoothYawDuration, and 0.1 s.
 Trajectory straightFlight(const Vec3& a_W, double yaw_a, const Vec3& b_W, double yaw_b, double time,
-                          double v_max, double yaw_rate_max);
+                          double v_max, double yaw_rate_max, double leg_acceleration_max);
 
 /// [rad/s] Largest |yaw rate| of `trajectory` at samples every `dt` [s], ignoring instants with a
 /// horizontal speed below `min_speed` [m/s] (a heading that follows the velocity swings fast
