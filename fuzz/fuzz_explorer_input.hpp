@@ -60,6 +60,11 @@ inline ExplorerSession readExplorerSession(ByteReader& in) {
   o.reanchor.enabled = flags & 16;
   o.dormant_frontier.enabled = flags & 32;
   if (flags & 64) o.startup.free_radius = in.range(0.0, 1.5);
+  if (flags & 128) {  // the options beyond the paper that are off by default, on together
+    o.slow_step_ratio = 0.5;
+    o.recovery.turn_min_frontier = 5;
+    o.flight.turn_while_braking = true;
+  }
   o.replan_fraction = in.range(0.2, 1.0);
   o.cruise_after_step = in.range(0.0, 0.5);
   const int width = 8 + in.pick(41);
