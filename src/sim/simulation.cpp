@@ -420,20 +420,17 @@ RunRecord simulate(const SimulationTask& task, Agent& agent, const SimulationOpt
     }
     t = contact ? contact->t : t_next;
     metrics.recordPathLength(t, path_length);
-    // The motion metrics (speed, yaw rate, acceleration) end with the last whole step before a
-    // contact: the contact itself is a point found by bisection at the piece's end yaw, and
-    // differences over that fraction of a step read as yaw rates and accelerations the
-    // vehicle never flew (1.07 rad/s and 45 m/s^2 in a small_maze run that touched a wall
-    // while turning in place).
-    if (!contact) {
-      motion_pose = composePose(motion_pose, relativePose(flight_start, composePose(E, true_pose)));
-      metrics.recordMotion(t, motion_pose.p_W, motion_pose.yaw);
-    }
     if (contact) {
+      // The motion metrics (speed, yaw rate, acceleration) end with the last whole step: the
+      // contact is a point found by bisection at the piece's end yaw, and differences over that
+      // fraction of a step read as yaw rates and accelerations the vehicle never flew
+      // (1.07 rad/s and 45 m/s^2 in a small_maze run that touched a wall while turning in place).
       metrics.recordCollision(t);
       rec.events.push_back(RunEvent{t, "collision", "", true_pose.p_W});
       break;
     }
+    motion_pose = composePose(motion_pose, relativePose(flight_start, composePose(E, true_pose)));
+    metrics.recordMotion(t, motion_pose.p_W, motion_pose.yaw);
     const PoseUpdate update = estimator.update(t, true_pose);
     if (update.loop) {
       C = composePose(update.current_correction, C);

@@ -232,8 +232,13 @@ void requireColladaNumberLists(const std::string& file, const std::string& what)
   struct List {
     const char* tag;
     const char* allowed;  // besides digits and white space
+    bool counted;         // an array, whose count attribute the schema requires
   };
-  static const List kLists[] = {{"p", "-"}, {"vcount", "-"}, {"v", "-"}, {"int_array", "-"}, {"float_array", "+-.eE"}};
+  static const List kLists[] = {{"p", "-", false},
+                                {"vcount", "-", false},
+                                {"v", "-", false},
+                                {"int_array", "-", true},
+                                {"float_array", "+-.eE", true}};
   for (const List& list : kLists) {
     const std::string open = std::string("<") + list.tag;
     const std::string close = std::string("</") + list.tag + ">";
@@ -242,8 +247,7 @@ void requireColladaNumberLists(const std::string& file, const std::string& what)
       if (after >= text.size() || (text[after] != '>' && !std::isspace(static_cast<unsigned char>(text[after])))) continue;
       const std::size_t begin = text.find('>', after);
       if (begin == std::string::npos) break;
-      const bool array = std::strstr(list.tag, "_array") != nullptr;
-      if (array && !hasCountAttribute(text.substr(after, begin - after))) {
+      if (list.counted && !hasCountAttribute(text.substr(after, begin - after))) {
         throw Error("loadWorld: " + what + ": the Collada <" + list.tag + "> at line " + std::to_string(lineAt(at)) +
                     " has no count attribute (count=\"N\", the number of values it holds)");
       }
