@@ -41,17 +41,16 @@ std::optional<PlanResult> Explorer::Impl::turnTowardsOpenSpace(const FlatState& 
   std::optional<PlacedPeacockBank> best_placed;
   LocalPlanResult best_lp;
   const int headings = options.recovery.turn_headings;
+  const int min_cells = options.recovery.turn_min_frontier;
   for (int k = 1; k < headings; ++k) {
     FlatState c = s;
     c.yaw = wrapAngle(s.yaw + k * (2.0 * 3.14159265358979323846 / headings));
     PlacedPeacockBank placed = in_flight ? bank.placeFrom(s, c.yaw) : bank.placeFrom(c);
     LocalPlanResult lp = local.plan(map(), placed, nearby, anything);
     if (!lp.chosen) continue;
-    // The best clear entry of this heading that sees at least turn_min_frontier frontier cells.
-    const int min_cells = options.recovery.turn_min_frontier;
-    const double score =
-        min_cells == 0 ? lp.G_L.maxCoeff()
-                       : (lp.frontier_cells.array() >= min_cells).select(lp.G_L, 0.0).maxCoeff();
+    // The best clear entry of this heading that sees at least turn_min_frontier frontier cells
+    // (every entry does when that is 0).
+    const double score = (lp.frontier_cells.array() >= min_cells).select(lp.G_L, 0.0).maxCoeff();
     if (score > best_score) {
       best_score = score;
       best_yaw = c.yaw;

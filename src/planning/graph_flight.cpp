@@ -39,14 +39,20 @@ bool settle(Trajectory& t) {
   return true;
 }
 
+/// What refineFrom says besides the refinement.
+struct RefineReport {
+  bool too_fast = false;           ///< clear, but above speed_factor v_max or max_acceleration
+  double peak_speed = 0.0;         ///< [m/s] speed bound of the last solve (0: none was clear)
+  double peak_acceleration = 0.0;  ///< [m/s^2] its acceleration bound
+  double leave_yaw = 0.0;          ///< [rad] the heading the flight leaves in (when Found)
+};
+
 /// The refinement of `waypoints_W` from `start`, turned on arrival to final_yaw. From rest the
 /// vehicle first turns in place to the heading the refined curve leaves in (turn_before_departure),
 /// and the yaw follows the velocity heading as far as yaw_rate_max allows (limitHeadingRate),
 /// so it never jumps.
 RefinementResult refineFrom(const MapView& map, const FlatState& start, const std::vector<Vec3>& waypoints_W,
-                            double final_yaw, const GraphFlightOptions& o, bool* too_fast,
-                            double* leave_heading = nullptr, double* peak_speed = nullptr,
-                            double* peak_acceleration = nullptr) {
+                            double final_yaw, const GraphFlightOptions& o, RefineReport& report) {
   const PointPredicate clear = clearancePredicate(map, o.vehicle_radius, o.refinement.sample_spacing);
   RefinementOptions ro = o.refinement;
   RefinementResult r = refineTrajectory(start, waypoints_W, std::nullopt, clear, ro);
@@ -62,13 +68,13 @@ RefinementResult refineFrom(const MapView& map, const FlatState& start, const st
     const double peak = detail::speedBound(r.trajectory);
     const double accel = detail::accelerationBound(r.trajectory);
     const bool violent = accel > o.max_acceleration;
-    if (peak_speed) *peak_speed = peak;
-    if (peak_acceleration) *peak_acceleration = accel;
+    report.peak_speed = peak;
+    report.peak_acceleration = accel;
     if (peak <= o.speed_factor * o.refinement.v_max && !violent) break;
     if (k == o.max_time_stretches || (violent && !at_rest)) {
       r.status = RefinementStatus::RepairFailed;
       r.trajectory = Trajectory(start.time);
-      *too_fast = true;
+      report.too_fast = true;
       return r;
     }
     ro.v_max /= std::max(peak / o.refinement.v_max, std::sqrt(accel / o.max_acceleration));
@@ -86,7 +92,7 @@ RefinementResult refineFrom(const MapView& map, const FlatState& start, const st
   // the vehicle's yaw and yaw rate.
   const bool turn_first = at_rest && o.turn_before_departure;
   const double leave_yaw = turn_first ? t.sample(t.startTime()).yaw : start.yaw;
-  if (leave_heading) *leave_heading = leave_yaw;
+  report.leave_yaw = leave_yaw;
   t = detail::limitHeadingRate(t, o.yaw_rate_max, leave_yaw, at_rest ? 0.0 : start.yaw_rate).trajectory;
   if (turn_first && std::abs(wrapAngle(leave_yaw - start.yaw)) > 1e-6) {
     Trajectory turned = Trajectory::hoverTurn(start.p_W, start.yaw, leave_yaw, o.yaw_rate_max, start.time);
@@ -208,9 +214,12 @@ GraphFlightResult planGraphFlight(const MapView& map, const PoseGraph& graph, co
   GraphFlightResult flight;
 
   // 1. One refinement from the state the vehicle is in (eq. 10).
-  RefinementResult first = refineFrom(map, start, path.waypoints_W, final_yaw, options, &flight.first_too_fast,
-                                      nullptr, &flight.first_peak_speed, &flight.first_peak_acceleration);
+  RefineReport first_report;
+  RefinementResult first = refineFrom(map, start, path.waypoints_W, final_yaw, options, first_report);
   flight.first_attempt = first.status;
+  flight.first_too_fast = first_report.too_fast;
+  flight.first_peak_speed = first_report.peak_speed;
+  flight.first_peak_acceleration = first_report.peak_acceleration;
   if (first.status == RefinementStatus::Found) {
     take(flight, GraphFlightMethod::Refined, std::move(first));
     return flight;
@@ -245,9 +254,9 @@ GraphFlightResult planGraphFlight(const MapView& map, const PoseGraph& graph, co
                                : findPathFrom(graph, rest.p_W, graph.connectPosition(map, rest.p_W),
                                               path.nodes.back());
     if (route.status != PathStatus::Found) return flight;
-    bool too_fast = false;
-    double leave_yaw = rest.yaw;
-    RefinementResult second = refineFrom(map, rest, route.waypoints_W, final_yaw, options, &too_fast, &leave_yaw);
+    RefineReport report;
+    RefinementResult second = refineFrom(map, rest, route.waypoints_W, final_yaw, options, report);
+    const double leave_yaw = report.leave_yaw;
     if (second.status == RefinementStatus::Found && options.turn_while_braking && options.turn_before_departure &&
         std::abs(wrapAngle(leave_yaw - rest.yaw)) > 1e-6) {
       // The same brake and the same curve (a refinement from rest does not depend on the yaw
@@ -256,8 +265,7 @@ GraphFlightResult planGraphFlight(const MapView& map, const PoseGraph& graph, co
       turning.appendYawTurnOnApproach(leave_yaw, options.yaw_rate_max);
       FlatState turned = rest;
       turned.yaw = turning.endState().yaw;
-      bool again_too_fast = false;
-      RefinementResult again = refineFrom(map, turned, route.waypoints_W, final_yaw, options, &again_too_fast);
+      RefinementResult again = refineFrom(map, turned, route.waypoints_W, final_yaw, options, report);
       if (again.status == RefinementStatus::Found) {
         prefix = std::move(turning);
         second = std::move(again);
