@@ -8,6 +8,11 @@
 # own profile within yaw_rate_max and yaw_acceleration_max and widens the fan to the FoV.
 heading: follow-velocity
 #
+# new_frontier_unknown_only: F_new is every cell that entered F_map with the frame (III.B), also
+# wall voxels a drifted frame re-labelled free; the default counts only space seen for the
+# first time (docs/architecture.md, "New frontier under drift").
+new_frontier_unknown_only: false
+#
 # Still beyond the paper with this file, because without them runs fail rather than differ
 # (docs/architecture.md explains each): the Blocked trigger (F_new in view, no clear step),
 # the recovery moves (escape, turns towards open space, graph bridges), the dormant frontier,

@@ -95,6 +95,12 @@ struct ExplorerDiagnostics {
   /// Slowing steps flown (ExplorerOptions::slow_step_ratio): no step of the bank was clear at
   /// speed, one of the shorter, slower bank was.
   int slow_steps = 0;
+  /// Cells that entered F_map over the whole run, from Unknown (newly observed: F_new) and
+  /// from known space (a wall voxel re-labelled free by a drifted or corrected ray, a woken
+  /// dormant cell; not F_new unless ExplorerOptions::new_frontier_unknown_only is false).
+  /// A re-anchoring's own changes count in neither.
+  std::size_t frontier_discovered = 0;
+  std::size_t frontier_reentered = 0;
   Trigger last_trigger = Trigger::None;
   std::string last_reason;      ///< one sentence on the last mode change
 };

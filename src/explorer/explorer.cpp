@@ -91,6 +91,10 @@ PlanResult Explorer::Impl::finish(const FlatState& s, Trigger why, const std::st
   trajectory = Trajectory::hover(s.p_W, s.yaw, s.time);
   next_plan_time = std::numeric_limits<double>::infinity();
   say(reason);
+  if (log) {
+    log("cells that entered F_map: " + std::to_string(diag.frontier_discovered) + " from unknown, " +
+        std::to_string(diag.frontier_reentered) + " from known space");
+  }
   return result(PlanStatus::Finished, why);
 }
 
@@ -157,6 +161,8 @@ void Explorer::Impl::requirePlannablePosition(const FlatState& s) const {
 void Explorer::Impl::perceived(const detail::PerceptionUpdate& update, double time) {
   f_new_since_plan.insert(f_new_since_plan.end(), update.F_new_W.begin(), update.F_new_W.end());
   changed_since_plan.insert(changed_since_plan.end(), update.changed.begin(), update.changed.end());
+  diag.frontier_discovered += update.discovered;
+  diag.frontier_reentered += update.reentered;
   diag.integrate_ms = update.map_ms;
   diag.frontier_ms = update.frontier_ms;
   diag.frontier_cells = perception.frontier().size();

@@ -18,6 +18,8 @@ double yawOf(const Eigen::Isometry3d& T) { return std::atan2(T.linear()(1, 0), T
 void PerceptionUpdate::add(const PerceptionUpdate& later) {
   F_new_W.insert(F_new_W.end(), later.F_new_W.begin(), later.F_new_W.end());
   changed.insert(changed.end(), later.changed.begin(), later.changed.end());
+  discovered += later.discovered;
+  reentered += later.reentered;
   put_to_sleep += later.put_to_sleep;
   if (later.put_to_sleep > 0) sleep_near_W = later.sleep_near_W;
   map_ms += later.map_ms;
@@ -27,6 +29,7 @@ void PerceptionUpdate::add(const PerceptionUpdate& later) {
 Perception::Perception(const ExplorerOptions& options)
     : camera_(options.camera),
       reanchor_options_(options.reanchor),
+      new_frontier_unknown_only_(options.new_frontier_unknown_only),
       map_(options.map),
       frontier_(map_),
       submaps_(map_),
@@ -47,8 +50,11 @@ PerceptionUpdate Perception::updateFrontier(const std::vector<VoxelIndex>& chang
   const auto t0 = std::chrono::steady_clock::now();
   PerceptionUpdate out;
   const FrontierUpdate update = frontier_.update(changed);
-  out.F_new_W.reserve(update.F_new.size());
-  for (const VoxelIndex& v : update.F_new) out.F_new_W.push_back(map_.centerOf(v));
+  const std::vector<VoxelIndex>& f_new = new_frontier_unknown_only_ ? update.discovered : update.F_new;
+  out.F_new_W.reserve(f_new.size());
+  for (const VoxelIndex& v : f_new) out.F_new_W.push_back(map_.centerOf(v));
+  out.discovered = update.discovered.size();
+  out.reentered = update.F_new.size() - update.discovered.size();
   clusters_.update(update);
   out.changed = changed;
   out.frontier_ms = msSince(t0);

@@ -22,8 +22,12 @@ namespace real::detail {
 
 /// What one perception call changed: the planners' input since their last plan.
 struct PerceptionUpdate {
-  std::vector<Vec3> F_new_W;          ///< [m] centres of the cells that became frontier (F_new)
+  /// [m] centres of the cells that became frontier (F_new): those that were Unknown before
+  /// (ExplorerOptions::new_frontier_unknown_only), else all that entered F_map.
+  std::vector<Vec3> F_new_W;
   std::vector<VoxelIndex> changed;    ///< voxels whose label changed (the graph re-checks them)
+  std::size_t discovered = 0;         ///< cells that entered F_map from Unknown
+  std::size_t reentered = 0;          ///< cells that entered F_map from known space
   std::size_t put_to_sleep = 0;       ///< frontier cells this frame put to sleep (dormant)
   Vec3 sleep_near_W = Vec3::Zero();   ///< [m] one of them, for the log
   double map_ms = 0.0;                ///< map insertion (or rebuild) time
@@ -86,6 +90,7 @@ class Perception {
 
   PinholeCamera camera_;
   MapReanchorOptions reanchor_options_;
+  bool new_frontier_unknown_only_;
   OccupancyMap map_;
   Frontier frontier_;
   AnchoredSubmaps submaps_;

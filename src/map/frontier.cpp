@@ -8,6 +8,7 @@ namespace real {
 namespace {
 constexpr std::uint8_t kFree = static_cast<std::uint8_t>(Occupancy::Free);
 constexpr std::uint8_t kUnknown = static_cast<std::uint8_t>(Occupancy::Unknown);
+constexpr std::uint8_t kOccupied = static_cast<std::uint8_t>(Occupancy::Occupied);
 }  // namespace
 
 bool isFrontierCell(const MapView& map, const VoxelIndex& v) {
@@ -34,6 +35,7 @@ Frontier::Frontier(const MapView& map) : map_(&map), grid_(map) {
   if (const auto* occ = dynamic_cast<const OccupancyMap*>(&map)) dense_ = occ->denseStates().data();
   slot_.assign(grid_.size(), -1);
   dormant_.assign(grid_.size(), 0);
+  prior_.assign(grid_.size(), kUnknown);
   rebuild();
 }
 
@@ -60,6 +62,25 @@ bool Frontier::evaluate(std::size_t i) const {
          (l.z() > 0 && dense_[ii - sz] == kUnknown) || (l.z() + 1 < d.z() && dense_[ii + sz] == kUnknown);
 }
 
+std::uint8_t Frontier::state(std::size_t i) const {
+  if (dense_ != nullptr) return dense_[i];
+  return static_cast<std::uint8_t>(map_->occupancy(grid_.voxel(i)));
+}
+
+// A cell that entered F_map is discovered when it was Unknown before the update and no face
+// neighbour was Occupied before it: free space that appears next to a voxel the map held
+// occupied was reached through or along a known wall, which is what a drifted or corrected
+// ray does in space already flown. prior_ holds every cell's state before this update.
+bool Frontier::wasUndiscovered(const VoxelIndex& v, std::size_t i) const {
+  if (prior_[i] != kUnknown) return false;
+  const VoxelIndex* offsets = detail::faceNeighbourOffsets();
+  for (int k = 0; k < 6; ++k) {
+    const VoxelIndex n = v + offsets[k];
+    if (grid_.contains(n) && prior_[grid_.linear(n)] == kOccupied) return false;
+  }
+  return true;
+}
+
 void Frontier::examine(const VoxelIndex& v, FrontierUpdate& out) {
   if (!grid_.contains(v)) return;
   const std::size_t i = grid_.linear(v);
@@ -75,6 +96,7 @@ void Frontier::examine(const VoxelIndex& v, FrontierUpdate& out) {
     s = static_cast<std::int32_t>(cells_.size());
     cells_.push_back(v);
     out.F_new.push_back(v);
+    if (wasUndiscovered(v, i)) out.discovered.push_back(v);
   } else if (!now && s >= 0) {
     take(i);
     out.removed.push_back(v);
@@ -113,6 +135,10 @@ FrontierUpdate Frontier::update(const std::vector<VoxelIndex>& changed) {
     examine(v, out);
     for (int k = 0; k < 6; ++k) examine(v + offsets[k], out);
   }
+  // Only the changed voxels changed state; the next update compares with this one.
+  for (const VoxelIndex& v : changed) {
+    if (grid_.contains(v)) prior_[grid_.linear(v)] = state(grid_.linear(v));
+  }
   return out;
 }
 
@@ -125,11 +151,13 @@ FrontierUpdate Frontier::rebuild() {
   cells_.clear();
   for (std::size_t i = 0; i < grid_.size(); ++i) {
     ++out.examined;
+    prior_[i] = state(i);
     if (!evaluate(i)) continue;
     slot_[i] = static_cast<std::int32_t>(cells_.size());
     cells_.push_back(grid_.voxel(i));
     out.F_new.push_back(cells_.back());
   }
+  out.discovered = out.F_new;
   return out;
 }
 

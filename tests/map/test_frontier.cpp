@@ -26,16 +26,63 @@ std::set<Key> minus(const std::set<Key>& a, const std::set<Key>& b) {
   return out;
 }
 
-/// After an update: F_map equals the brute-force scan, F_new is exactly what was added and
-/// `removed` exactly what left, each listed once.
-void requireConsistent(const Frontier& f, const FrontierUpdate& u, const std::set<Key>& before) {
+OccupancyMapOptions mapOptions(const Aabb& bounds, InsertionMode mode) {
+  OccupancyMapOptions o;
+  o.bounds = bounds;
+  o.insertion = mode;
+  return o;
+}
+
+/// The simulator's camera at a quarter of its resolution: 90 x 67.5 deg, r_max 6 m.
+PinholeCamera testCamera() { return PinholeCamera::fromFov(M_PI / 2, 67.5 * M_PI / 180, 80, 60, 6.0); }
+
+/// The voxels of V the map holds in `state`.
+std::set<Key> voxelsIn(const MapView& map, Occupancy state) {
+  std::set<Key> out;
+  const VoxelIndex lo = map.minVoxel(), hi = map.maxVoxel();
+  for (int z = lo.z(); z <= hi.z(); ++z)
+    for (int y = lo.y(); y <= hi.y(); ++y)
+      for (int x = lo.x(); x <= hi.x(); ++x)
+        if (map.occupancy(VoxelIndex(x, y, z)) == state) out.insert({x, y, z});
+  return out;
+}
+
+/// What an update is compared with: F_map and the map's labels before it.
+struct Before {
+  std::set<Key> frontier, unknown, occupied;
+};
+
+Before snapshot(const Frontier& f) {
+  return Before{asSet(f.cells()), voxelsIn(f.map(), Occupancy::Unknown), voxelsIn(f.map(), Occupancy::Occupied)};
+}
+
+/// The cells of `entered` that were Unknown before, with no face neighbour Occupied before.
+std::set<Key> discoveredAmong(const std::set<Key>& entered, const Before& before) {
+  std::set<Key> out;
+  for (const Key& c : entered) {
+    if (before.unknown.count(c) == 0) continue;
+    const auto [x, y, z] = c;
+    const Key neighbours[6] = {{x - 1, y, z}, {x + 1, y, z}, {x, y - 1, z}, {x, y + 1, z}, {x, y, z - 1}, {x, y, z + 1}};
+    if (std::none_of(std::begin(neighbours), std::end(neighbours), [&](const Key& n) { return before.occupied.count(n) > 0; })) {
+      out.insert(c);
+    }
+  }
+  return out;
+}
+
+/// After an update: F_map equals the brute-force scan, F_new is exactly what was added,
+/// `discovered` exactly those of F_new that were Unknown before and had no Occupied face
+/// neighbour, and `removed` exactly what left, each listed once.
+void requireConsistent(const Frontier& f, const FrontierUpdate& u, const Before& before) {
   const std::set<Key> after = asSet(bruteForceFrontier(f.map()));
   REQUIRE(asSet(f.cells()) == after);
   REQUIRE(f.size() == after.size());
-  REQUIRE(asSet(u.F_new) == minus(after, before));
-  REQUIRE(u.F_new.size() == minus(after, before).size());
-  REQUIRE(asSet(u.removed) == minus(before, after));
-  REQUIRE(u.removed.size() == minus(before, after).size());
+  REQUIRE(asSet(u.F_new) == minus(after, before.frontier));
+  REQUIRE(u.F_new.size() == minus(after, before.frontier).size());
+  REQUIRE(asSet(u.discovered) == discoveredAmong(minus(after, before.frontier), before));
+  REQUIRE(u.discovered.size() == asSet(u.discovered).size());
+  REQUIRE(asSet(u.removed) == minus(before.frontier, after));
+  REQUIRE(u.removed.size() == minus(before.frontier, after).size());
 }
 
 }  // namespace
@@ -66,7 +113,7 @@ TEST_CASE("Incremental F_map equals brute force on random maps with random edits
     Frontier f(map);
     REQUIRE(asSet(f.cells()) == asSet(bruteForceFrontier(map)));
     for (int step = 0; step < 60; ++step) {
-      const std::set<Key> before = asSet(f.cells());
+      const Before before = snapshot(f);
       std::vector<VoxelIndex> changed;
       for (int k = count(rng); k > 0; --k) {
         const VoxelIndex v(x(rng), y(rng), z(rng));  // sometimes outside V: ignored by both
@@ -82,17 +129,15 @@ TEST_CASE("Incremental F_map equals brute force after every integrated frame", "
   const InsertionMode mode = GENERATE(InsertionMode::Downsampled, InsertionMode::Exact);
   for (unsigned seed : {21u, 22u}) {
     const auto boxes = test::roomScene(seed, 10);
-    OccupancyMapOptions opt;
-    opt.bounds = Aabb{Vec3(0.05, 0.05, 0.05), Vec3(11.95, 9.95, 2.95)};
-    opt.insertion = mode;
-    OccupancyMap map(opt);
+    OccupancyMap map(mapOptions(Aabb{Vec3(0.05, 0.05, 0.05), Vec3(11.95, 9.95, 2.95)}, mode));
     Frontier f(map);
-    const PinholeCamera cam = PinholeCamera::fromFov(M_PI / 2, 67.5 * M_PI / 180, 80, 60, 6.0);
+    const PinholeCamera cam = testCamera();
     std::mt19937 rng(seed);
     std::uniform_real_distribution<double> px(1.5, 10.5), py(1.5, 8.5), pz(0.8, 2.2), yaw(-3.1, 3.1);
-    requireConsistent(f, f.update(map.setFreeSphere(Vec3(6, 5, 1.5), 0.8).changed), {});
+    const Before empty = snapshot(f);
+    requireConsistent(f, f.update(map.setFreeSphere(Vec3(6, 5, 1.5), 0.8).changed), empty);
     for (int frame = 0; frame < 12; ++frame) {
-      const std::set<Key> before = asSet(f.cells());
+      const Before before = snapshot(f);
       const Eigen::Isometry3d T_WC = cameraPoseFromBody(Vec3(px(rng), py(rng), pz(rng)), yaw(rng));
       const InsertResult r = map.insertDepthImage(test::renderBoxes(boxes, cam, T_WC), cam, T_WC);
       const FrontierUpdate u = f.update(r.changed);
@@ -102,7 +147,57 @@ TEST_CASE("Incremental F_map equals brute force after every integrated frame", "
     REQUIRE(f.size() > 100);
     const FrontierUpdate full = f.rebuild();
     REQUIRE(asSet(full.F_new) == asSet(bruteForceFrontier(map)));
+    REQUIRE(asSet(full.discovered) == asSet(full.F_new));
   }
+}
+
+TEST_CASE("A corridor flown twice under a known offset discovers no frontier on the second pass",
+          "[map][frontier]") {
+  // A 3 m corridor along x, closed at both ends, floor and ceiling. The first pass flies it
+  // with the true poses; the second flies it again with every pose estimated 0.3 m (one voxel)
+  // to the side, as a drifting estimator would: the frames are rendered at the true pose and
+  // integrated at the estimate. The second pass's rays cross the first pass's left wall
+  // voxels, re-label them free and end one voxel deeper: the free space that appears there,
+  // Unknown before, lies next to voxels the map held occupied, and enters F_map next to the
+  // wall's unknown inside. Nothing new is seen: `discovered` stays empty.
+  const std::vector<Aabb> boxes = {{Vec3(-0.5, -0.5, -0.5), Vec3(12.5, 4.5, 0.15)},   // floor
+                                   {Vec3(-0.5, -0.5, 2.85), Vec3(12.5, 4.5, 3.5)},    // ceiling
+                                   {Vec3(-0.5, -0.5, 0.0), Vec3(12.5, 0.45, 3.0)},    // right wall
+                                   {Vec3(-0.5, 3.45, 0.0), Vec3(12.5, 4.5, 3.0)},     // left wall
+                                   {Vec3(-0.5, -0.5, 0.0), Vec3(0.45, 4.5, 3.0)},     // ends
+                                   {Vec3(11.55, -0.5, 0.0), Vec3(12.5, 4.5, 3.0)}};
+  const InsertionMode mode = GENERATE(InsertionMode::Downsampled, InsertionMode::Exact);
+  OccupancyMap map(mapOptions(Aabb{Vec3(0.0, 0.0, 0.0), Vec3(12.0, 4.2, 3.0)}, mode));
+  Frontier f(map);
+  const PinholeCamera cam = testCamera();
+  const Vec3 offset(0.0, 0.3, 0.0);
+  // Out along the corridor looking ahead, then back, swinging the camera 60 deg to either side.
+  const auto fly = [&](const Vec3& estimate_offset, std::size_t* entered, std::size_t* discovered) {
+    for (int leg = 0; leg < 2; ++leg) {
+      for (int k = 0; k <= 40; ++k) {
+        const double x = leg == 0 ? 1.5 + 0.225 * k : 10.5 - 0.225 * k;
+        const double yaw = (leg == 0 ? 0.0 : M_PI) + 1.05 * std::sin(0.6 * k);
+        const Vec3 p(x, 1.95, 1.5);
+        const DepthImage image = test::renderBoxes(boxes, cam, cameraPoseFromBody(p, yaw));
+        const Eigen::Isometry3d T_WC_estimate = cameraPoseFromBody(p + estimate_offset, yaw);
+        const FrontierUpdate u = f.update(map.insertDepthImage(image, cam, T_WC_estimate).changed);
+        *entered += u.F_new.size();
+        *discovered += u.discovered.size();
+      }
+    }
+  };
+  std::size_t entered_first = 0, discovered_first = 0;
+  fly(Vec3::Zero(), &entered_first, &discovered_first);
+  // All of it was unknown; the few cells that appear next to wall voxels mapped by an earlier
+  // frame (a wall surface half-way through a voxel) are not counted as discovered.
+  INFO("first pass: " << discovered_first << " of " << entered_first << " cells discovered");
+  CHECK(entered_first > 1000);
+  CHECK(discovered_first >= 0.85 * static_cast<double>(entered_first));
+  std::size_t entered_second = 0, discovered_second = 0;
+  fly(offset, &entered_second, &discovered_second);
+  INFO("second pass: " << entered_second << " cells entered F_map");
+  CHECK(entered_second > 0);  // the second pass does put cells into F_map
+  CHECK(discovered_second == 0);
 }
 
 TEST_CASE("inFrustum counts the F_map cells a camera sees", "[map][frontier]") {

@@ -169,6 +169,15 @@ struct ExplorerOptions {
   /// [cells] new frontier seen during a global flight that aborts it back to local
   /// exploration (III.F). Fewer new cells than this are noise at the edge of known space.
   int abort_new_frontier = 8;
+  /// Whether F_new, the new frontier the planners act on (the gain Γ of eq. 5, the Blocked and
+  /// dead-end triggers, the abort test of III.F), holds only frontier cells that were Unknown
+  /// before the frame (FrontierUpdate::discovered). With drift, a frame taken in space already
+  /// flown re-labels wall voxels free and a re-anchored map moves voxels, and those cells enter
+  /// F_map again without anything new being seen: counted as new, they aborted flights and
+  /// drew local steps back into explored corridors. false: every cell that entered F_map
+  /// (FrontierUpdate::F_new), the paper's literal reading. F_map and the clusters are the same
+  /// either way (docs/architecture.md, "New frontier under drift").
+  bool new_frontier_unknown_only = true;
   /// [cells] extension for tunnel networks (not in the paper): a new-frontier abort whose best
   /// local step leads away from the global flight (its end more than 90 degrees off the
   /// flight's direction one Peacock step ahead) is made only when at least this many F_new

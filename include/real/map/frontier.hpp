@@ -22,7 +22,14 @@ std::vector<VoxelIndex> bruteForceFrontier(const MapView& map);
 
 /// What one Frontier::update changed.
 struct FrontierUpdate {
-  std::vector<VoxelIndex> F_new;    ///< cells that became frontier with this frame (F_new)
+  std::vector<VoxelIndex> F_new;    ///< cells that entered F_map with this frame
+  /// The cells of F_new that the frame observed for the first time: Unknown before this update,
+  /// and with no face neighbour that was Occupied before it. The rest of F_new were known (a
+  /// wall voxel re-labelled free by a drifted or corrected ray, a free cell whose neighbour a
+  /// re-anchored map no longer holds, a woken dormant cell) or appeared next to a known wall,
+  /// which a ray reaches in space already flown when the pose has drifted by a voxel or more:
+  /// frontier again, but nothing new was seen there.
+  std::vector<VoxelIndex> discovered;
   std::vector<VoxelIndex> removed;  ///< cells of F_map that stopped being frontier
   std::size_t examined = 0;         ///< cells re-evaluated
 };
@@ -34,7 +41,8 @@ struct FrustumFrontier {
 };
 
 /// F_map (section III.B), kept incrementally: after each frame only the voxels whose state
-/// changed and their face neighbours are re-examined. F_new is the last update's new cells.
+/// changed and their face neighbours are re-examined. F_new is the last update's new cells,
+/// and `discovered` those of them that were Unknown before it.
 ///
 /// Beyond the paper, a cell of eq. (1) can be put to sleep (setDormant): it leaves F_map, so it
 /// makes no cluster, no F_new and no "frontier in view", until it or a face neighbour changes
@@ -51,8 +59,8 @@ class Frontier {
   /// Re-examines `changed` (InsertResult::changed, or every voxel set by hand on a GridMap)
   /// and their face neighbours; returns F_new and the removed cells.
   FrontierUpdate update(const std::vector<VoxelIndex>& changed);
-  /// Full rescan (after OccupancyMap::load, for instance). F_new is then every cell; no cell
-  /// stays dormant.
+  /// Full rescan (after OccupancyMap::load, for instance). F_new and `discovered` are then
+  /// every cell; no cell stays dormant.
   FrontierUpdate rebuild();
 
   /// Takes the given cells of F_map out of it until their neighbourhood changes (see above).
@@ -78,6 +86,8 @@ class Frontier {
 
  private:
   bool evaluate(std::size_t linear_index) const;
+  std::uint8_t state(std::size_t linear_index) const;
+  bool wasUndiscovered(const VoxelIndex& v, std::size_t linear_index) const;
   void examine(const VoxelIndex& v, FrontierUpdate& out);
   void take(std::size_t linear_index);
 
@@ -87,6 +97,9 @@ class Frontier {
   std::vector<std::int32_t> slot_;       ///< index into cells_, -1 when not frontier
   std::vector<VoxelIndex> cells_;
   std::vector<std::uint8_t> dormant_;  ///< 1 for a sleeping cell of eq. (1), see setDormant
+  /// Each cell's state (Occupancy) as of the last update: during an update, the state before
+  /// it (a voxel changes state only in an update that lists it).
+  std::vector<std::uint8_t> prior_;
   std::size_t dormant_count_ = 0;
 };
 
