@@ -2,6 +2,7 @@
 // rebuilding the map when anchors move. 72 frames of the sim's default 160 x 120 camera
 // (90 x 67.5 deg, r_max 6 m, 0.3 m voxels) along two loops through roomScene's 12 x 10 x 3 m
 // room, three frames per anchor: 24 submaps, as a ~25 m stretch of flight files them.
+#include <cmath>
 #include <memory>
 #include <vector>
 
@@ -55,31 +56,44 @@ struct Recorded {
   }
 };
 
-/// fuse() + replaceLogOdds() with every anchor moved by a loop closure's kind of correction
-/// (0.2 m and 0.02 rad, growing along the loop): every submap is resampled.
-void BM_MapReanchorFuse(benchmark::State& state) {
-  Recorded& r = Recorded::get();
+/// Every anchor of `anchors_then` moved by a loop closure's kind of correction: 0.2 m and
+/// 0.02 rad, growing along the flight.
+std::vector<Eigen::Isometry3d> corrected(const std::vector<Eigen::Isometry3d>& anchors_then) {
   std::vector<Eigen::Isometry3d> now;
-  for (std::size_t k = 0; k < r.anchors_then.size(); ++k) {
-    const double f = double(k) / double(r.anchors_then.size());
+  for (std::size_t k = 0; k < anchors_then.size(); ++k) {
+    const double f = double(k) / double(anchors_then.size());
     Eigen::Isometry3d D = Eigen::Isometry3d::Identity();
     D.linear() = Eigen::AngleAxisd(0.02 * f, Vec3::UnitZ()).toRotationMatrix();
     D.translation() = Vec3(0.2 * f, -0.1 * f, 0.0);
-    now.push_back(D * r.anchors_then[k]);
+    now.push_back(D * anchors_then[k]);
   }
+  return now;
+}
+
+/// fuse() + replaceLogOdds() of `submaps` with every anchor corrected,
+/// then back to the recorded map for the next iteration (not timed). Counters: submaps, MB,
+/// labels changed.
+void fuseCorrected(benchmark::State& state, OccupancyMap& map, AnchoredSubmaps& submaps,
+                   const std::vector<Eigen::Isometry3d>& anchors_then) {
+  const std::vector<Eigen::Isometry3d> now = corrected(anchors_then);
   std::size_t changed = 0;
   for (auto _ : state) {
-    const std::vector<float> fused = r.submaps->fuse([&](std::size_t k) { return now[k]; });
-    changed = r.map->replaceLogOdds(fused).changed.size();
+    const std::vector<float> fused = submaps.fuse([&](std::size_t k) { return now[k]; });
+    changed = map.replaceLogOdds(fused).changed.size();
     benchmark::DoNotOptimize(changed);
-    // Back to the recorded map for the next iteration (unmoved: the identity path).
     state.PauseTiming();
-    r.map->replaceLogOdds(r.submaps->fuse([&](std::size_t k) { return r.anchors_then[k]; }));
+    map.replaceLogOdds(submaps.fuse([&](std::size_t k) { return anchors_then[k]; }));
     state.ResumeTiming();
   }
-  state.counters["submaps"] = static_cast<double>(r.submaps->submaps());
-  state.counters["MB"] = static_cast<double>(r.submaps->memoryBytes()) / 1e6;
+  state.counters["submaps"] = static_cast<double>(submaps.submaps());
+  state.counters["MB"] = static_cast<double>(submaps.memoryBytes()) / 1e6;
   state.counters["changed"] = static_cast<double>(changed);
+}
+
+/// fuse() + replaceLogOdds() in the room with every anchor corrected.
+void BM_MapReanchorFuse(benchmark::State& state) {
+  Recorded& r = Recorded::get();
+  fuseCorrected(state, *r.map, *r.submaps, r.anchors_then);
 }
 BENCHMARK(BM_MapReanchorFuse)->Unit(benchmark::kMillisecond)->Iterations(20);
 
@@ -93,6 +107,74 @@ void BM_MapReanchorFuseUnmoved(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_MapReanchorFuseUnmoved)->Unit(benchmark::kMillisecond)->Iterations(20);
+
+/// A mine-scale record: pittsburgh_mine's 150 x 70 x 2.75 m volume cut by a lattice of 3 m
+/// drifts (four along x, 20 m apart; eight along y, 20 m apart), each flown once at 1.3 m
+/// height with the camera looking along the drift and swinging 35 deg to either side: about
+/// 1 km of flight, a frame every 1/3 m and an anchor every metre (MapReanchorOptions'
+/// anchor_spacing), so about a thousand submaps.
+struct RecordedMine {
+  PinholeCamera camera = PinholeCamera::fromFov(M_PI / 2, 67.5 * M_PI / 180, 160, 120, 6.0);
+  std::unique_ptr<OccupancyMap> map;
+  std::unique_ptr<AnchoredSubmaps> submaps;
+  std::vector<Eigen::Isometry3d> anchors_then;
+  std::size_t frames = 0;
+
+  RecordedMine() {
+    const Vec3 lo(-12.0, -35.0, 0.0), hi(138.0, 35.0, 2.75);
+    OccupancyMapOptions o;
+    o.bounds = Aabb{lo, hi};
+    map = std::make_unique<OccupancyMap>(o);
+    submaps = std::make_unique<AnchoredSubmaps>(*map);
+    const std::vector<double> x_drifts = {-30.0, -10.0, 10.0, 30.0};  // y of the drifts along x
+    std::vector<double> y_drifts;                                      // x of the drifts along y
+    for (double x = 0.0; x <= 140.0; x += 20.0) y_drifts.push_back(x);
+    const double w = 1.5;
+    // Rock between the drifts, the floor and the ceiling.
+    std::vector<Aabb> boxes = {{Vec3(lo.x() - 1, lo.y() - 1, -0.5), Vec3(hi.x() + 1, hi.y() + 1, 0.0)},
+                               {Vec3(lo.x() - 1, lo.y() - 1, 2.6), Vec3(hi.x() + 1, hi.y() + 1, 3.5)}};
+    std::vector<double> ys = {lo.y() - 1.0}, xs = {lo.x() - 1.0};
+    for (double y : x_drifts) ys.insert(ys.end(), {y - w, y + w});
+    for (double x : y_drifts) xs.insert(xs.end(), {x - w, x + w});
+    ys.push_back(hi.y() + 1.0);
+    xs.push_back(hi.x() + 1.0);
+    for (std::size_t i = 0; i + 1 < xs.size(); i += 2)
+      for (std::size_t j = 0; j + 1 < ys.size(); j += 2)
+        boxes.push_back({Vec3(xs[i], ys[j], 0.0), Vec3(xs[i + 1], ys[j + 1], 2.6)});
+    std::size_t frame = 0;
+    const auto fly = [&](const Vec3& from, const Vec3& to) {
+      const Vec3 d = to - from;
+      const double yaw0 = std::atan2(d.y(), d.x());
+      const int n = static_cast<int>(d.norm() * 3.0);
+      for (int k = 0; k <= n; ++k, ++frame) {
+        const Vec3 p = from + d * (double(k) / n);
+        const double yaw = yaw0 + 0.6 * std::sin(0.3 * k);
+        const Eigen::Isometry3d T_WC = cameraPoseFromBody(p, yaw);
+        const std::size_t anchor = frame / 3;
+        if (anchor == anchors_then.size()) anchors_then.push_back(anchorPose(T_WC, yaw, Vec3::Zero()));
+        submaps->record(map->insertDepthImage(test::renderBoxes(boxes, camera, T_WC), camera, T_WC), anchor,
+                        anchors_then[anchor]);
+      }
+    };
+    for (double y : x_drifts) fly(Vec3(-10.0, y, 1.3), Vec3(136.0, y, 1.3));
+    for (double x : y_drifts) fly(Vec3(x, -33.0, 1.3), Vec3(x, 33.0, 1.3));
+    frames = frame;
+    submaps->close();
+  }
+  static RecordedMine& get() {
+    static RecordedMine r;
+    return r;
+  }
+};
+
+/// BM_MapReanchorFuse at mine scale: every anchor corrected, the whole map re-fused. Its cost is what one loop closure
+/// costs after a kilometre; BM_MapReanchorFuse in the same run is the small-map counterpart.
+void BM_MapReanchorFuseMine(benchmark::State& state) {
+  RecordedMine& r = RecordedMine::get();
+  fuseCorrected(state, *r.map, *r.submaps, r.anchors_then);
+  state.counters["frames"] = static_cast<double>(r.frames);
+}
+BENCHMARK(BM_MapReanchorFuseMine)->Unit(benchmark::kMillisecond)->Iterations(5);
 
 /// record() of one frame's updates into a fresh submap: the per-frame cost re-anchoring adds to
 /// Explorer::integrate.

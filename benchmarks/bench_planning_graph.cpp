@@ -114,7 +114,7 @@ void BM_AStar(benchmark::State& state) {
 }
 BENCHMARK(BM_AStar)->Arg(1000)->Arg(10000)->Unit(benchmark::kMicrosecond);
 
-/// 100 clusters beside random nodes, 1 m into the corridor's side, sizes 10 ... 500 voxels.
+/// `count` clusters beside random nodes, 1 m into the corridor's side, sizes 10 ... 500 voxels.
 std::vector<real::FrontierTarget> clustersFor(const Scene& scene, std::size_t count) {
   std::mt19937 rng(6);
   std::uniform_int_distribution<std::size_t> pick(0, scene.graph.size() - 1);
@@ -127,9 +127,10 @@ std::vector<real::FrontierTarget> clustersFor(const Scene& scene, std::size_t co
   return out;
 }
 
-void globalPlan(benchmark::State& state, real::GlobalSearch search) {
-  const Scene scene(2000);
-  const std::vector<real::FrontierTarget> clusters = clustersFor(scene, 100);
+void globalPlan(benchmark::State& state, real::GlobalSearch search, std::size_t nodes = 2000, double spacing = 10.0,
+                std::size_t cluster_count = 100) {
+  const Scene scene(nodes, spacing);
+  const std::vector<real::FrontierTarget> clusters = clustersFor(scene, cluster_count);
   real::FlatState current;
   current.p_W = scene.graph.node(scene.graph.size() / 2).p_W + Vec3(0.3, 0.2, 0.0);
   real::GlobalPlannerOptions options;
@@ -145,6 +146,7 @@ void globalPlan(benchmark::State& state, real::GlobalSearch search) {
   }
   if (plan.status != real::GlobalPlanStatus::Found) state.SkipWithError("no plan");
   if (flight.method != real::GraphFlightMethod::Refined) state.SkipWithError("path not refined");
+  state.counters["nodes"] = static_cast<double>(scene.graph.size());
   state.counters["sight_queries"] = static_cast<double>(plan.sight_queries);
   state.counters["path_m"] = plan.path.length;
   state.counters["refined_points"] = static_cast<double>(flight.waypoints_W.size());
@@ -152,6 +154,13 @@ void globalPlan(benchmark::State& state, real::GlobalSearch search) {
 }
 void BM_GlobalPlan(benchmark::State& state) { globalPlan(state, real::GlobalSearch::SingleDijkstra); }
 BENCHMARK(BM_GlobalPlan)->Unit(benchmark::kMicrosecond);
+/// At mine scale: the graph of a 3 km flight (3,000 nodes 1 m apart on a lattice of drifts
+/// 20 m apart, about pittsburgh_mine's 150 x 70 m) and 300 clusters. BM_GlobalPlan, in the
+/// same run, is its small-map counterpart.
+void BM_GlobalPlanMine(benchmark::State& state) {
+  globalPlan(state, real::GlobalSearch::SingleDijkstra, 3000, 20.0, 300);
+}
+BENCHMARK(BM_GlobalPlanMine)->Unit(benchmark::kMicrosecond);
 /// Baseline for the choice above: the paper's one A* per paired node.
 void BM_GlobalPlanAStarPerCluster(benchmark::State& state) {
   globalPlan(state, real::GlobalSearch::AStarPerCluster);

@@ -6,22 +6,25 @@
 
 #include <algorithm>
 #include <ctime>
+#include <filesystem>
 #include <vector>
 
 #include <real/explorer.hpp>
 #include <real/sim/agent.hpp>
 #include <real/sim/builtin_worlds.hpp>
 #include <real/sim/depth_camera.hpp>
+#include <real/sim/scenario.hpp>
 
 namespace {
 
 /// A closed loop Explorer <-> simulated camera, with perfect tracking and odometry.
 class ExplorationLoop {
  public:
-  ExplorationLoop(const real::sim::BuiltinWorld& maze, int width, int height)
-      : explorer_(options(maze.scenario, width, height)), camera_(maze.world, cameraOptions(explorer_.options())) {
-    state_.p_W = maze.scenario.start_p_W;
-    state_.yaw = maze.scenario.start_yaw;
+  ExplorationLoop(const real::sim::World& world, const real::sim::Scenario& scenario, int width, int height,
+                  double v_max)
+      : explorer_(options(scenario, width, height, v_max)), camera_(world, cameraOptions(explorer_.options())) {
+    state_.p_W = scenario.start_p_W;
+    state_.yaw = scenario.start_yaw;
   }
 
   /// Advances the clock by dt, moves the vehicle along the current trajectory and renders
@@ -46,9 +49,9 @@ class ExplorationLoop {
   const real::Explorer& explorer() const { return explorer_; }
 
  private:
-  static real::ExplorerOptions options(const real::sim::Scenario& scenario, int width, int height) {
+  static real::ExplorerOptions options(const real::sim::Scenario& scenario, int width, int height, double v_max) {
     real::ExplorerOptions o = real::sim::scenarioExplorerOptions(scenario, width, height);
-    o.v_max = 1.5;
+    o.v_max = v_max;
     return o;
   }
   static real::sim::DepthCameraOptions cameraOptions(const real::ExplorerOptions& o) {
@@ -79,17 +82,13 @@ double percentile(std::vector<double> values, double q) {
   return values[k];
 }
 
-/// integrate() of one 640 x 480 frame plus plan(), mid-exploration: 30 s of exploration at
-/// 1.5 m/s in the maze (start-up turn included; frames at 5 Hz to keep the set-up short) come
-/// first, then each iteration is one 30 Hz camera period. The reported time is the thread's
-/// CPU time of the step (rendering excluded). Counters: p50_ms / p99_ms / max_ms of the steps,
-/// plans_new (the fraction of steps that handed out a new trajectory), and the frontier and
-/// graph sizes at the end.
-void BM_ExplorerStep(benchmark::State& state) {
-  const real::sim::BuiltinWorld maze = real::sim::builtinMaze(1);
-  ExplorationLoop loop(maze, 640, 480);
-  for (int k = 0; k < 150; ++k) {
-    loop.advance(0.2);
+/// Times `iterations` host steps at the 30 Hz camera rate after `warmup` steps `warmup_dt` [s]
+/// apart (not timed). The reported time is the thread's CPU time of the step (rendering
+/// excluded). Counters: p50_ms / p99_ms / max_ms of the steps, plans_new (the fraction of steps
+/// that handed out a new trajectory), and the frontier and graph sizes at the end.
+void timeSteps(benchmark::State& state, ExplorationLoop& loop, int warmup, double warmup_dt) {
+  for (int k = 0; k < warmup; ++k) {
+    loop.advance(warmup_dt);
     loop.step();
   }
   std::vector<double> step_ms;
@@ -110,7 +109,32 @@ void BM_ExplorerStep(benchmark::State& state) {
   state.counters["plans_new"] = step_ms.empty() ? 0.0 : static_cast<double>(new_plans) / static_cast<double>(step_ms.size());
   state.counters["frontier"] = static_cast<double>(loop.explorer().diagnostics().frontier_cells);
   state.counters["nodes"] = static_cast<double>(loop.explorer().diagnostics().nodes);
+  state.counters["voxels"] = static_cast<double>(loop.explorer().map().grid().size());
+}
+
+/// integrate() of one 640 x 480 frame plus plan(), mid-exploration: 30 s of exploration at
+/// 1.5 m/s in the built-in maze (start-up turn included; frames at 5 Hz to keep the set-up
+/// short) come first, then each iteration is one 30 Hz camera period.
+void BM_ExplorerStep(benchmark::State& state) {
+  const real::sim::BuiltinWorld maze = real::sim::builtinMaze(1);
+  ExplorationLoop loop(maze.world, maze.scenario, 640, 480, 1.5);
+  timeSteps(state, loop, 150, 0.2);
 }
 BENCHMARK(BM_ExplorerStep)->UseManualTime()->Iterations(90)->Unit(benchmark::kMillisecond);
+
+/// BM_ExplorerStep at mine scale: pittsburgh_mine (../shared/worlds; skipped when absent),
+/// 2.5 m/s, after 240 s of exploration (frames at 2 Hz in the set-up, so the map, the frontier
+/// and the graph are those of a few hundred metres into the mine), in its 150 x 70 x 2.75 m
+/// volume at 0.3 m voxels, 14 times the maze's. Perfect tracking and odometry, as above.
+void BM_ExplorerStepMine(benchmark::State& state) {
+  namespace fs = std::filesystem;
+  const fs::path scenario_path = fs::path(REAL_SHARED_DIR) / "worlds" / "pittsburgh_mine" / "scenario.yaml";
+  if (!fs::exists(scenario_path)) return state.SkipWithError("../shared/worlds/pittsburgh_mine is absent");
+  const real::sim::Scenario scenario = real::sim::loadScenario(scenario_path.string());
+  const real::sim::World world = real::sim::loadScenarioWorld(scenario);
+  ExplorationLoop loop(world, scenario, 640, 480, 2.5);
+  timeSteps(state, loop, 480, 0.5);
+}
+BENCHMARK(BM_ExplorerStepMine)->UseManualTime()->Iterations(90)->Unit(benchmark::kMillisecond);
 
 }  // namespace
