@@ -135,20 +135,21 @@ void detail::AnchoredSubmaps::fuseInto(const Submap& s, const Eigen::Isometry3d&
   };
   // Submap values are already within the clamps, so add()'s rule (unset = 0) is the fusion rule.
   const auto fuse = [&](std::size_t target, float value) { out[target] = add(out[target], value); };
-
-  if (isIdentity(D)) {
+  // Every source voxel lands on source + k: a copy.
+  const auto fuseShifted = [&](const VoxelIndex& k) {
     for (int z = 0; z < s.dims.z(); ++z) {
       for (int y = 0; y < s.dims.y(); ++y) {
         for (int x = 0; x < s.dims.x(); ++x) {
           const float value = s.log_odds[boxSlot(VoxelIndex(x, y, z), s.dims)];
           if (std::isnan(value)) continue;
-          const VoxelIndex v = s.lo + VoxelIndex(x, y, z);
+          const VoxelIndex v = s.lo + VoxelIndex(x, y, z) + k;
           if (grid.contains(v)) fuse(grid.linear(v), value);
         }
       }
     }
-    return;
-  }
+  };
+
+  if (isIdentity(D)) return fuseShifted(VoxelIndex::Zero());
 
   // The moved box's bounding box in the target grid.
   const double res = map_->resolution();
@@ -162,6 +163,7 @@ void detail::AnchoredSubmaps::fuseInto(const Submap& s, const Eigen::Isometry3d&
     tlo = tlo.cwiseMin(q);
     thi = thi.cwiseMax(q);
   }
+  if (const auto k = voxelShift(s, D, tlo, thi)) return fuseShifted(*k);
   // Clipped to the grid in metres before any voxel index is taken: a correction may move the
   // box arbitrarily far, and the index of a point 1e12 m away does not fit an int (found by
   // fuzz_explorer). A box moved off the grid contributes nothing.
@@ -208,6 +210,39 @@ void detail::AnchoredSubmaps::fuseInto(const Submap& s, const Eigen::Isometry3d&
       }
     }
   }
+}
+
+// The nearest-neighbour resampling below is a shift by whole voxels k when the motion D moves
+// every source voxel centre to within 0.45 voxel (per axis) of its centre shifted by k, and
+// D^-1 every centre of the target box to within 0.45 voxel of its centre shifted by -k: then the
+// pull finds source v - k for every target v, and the push lands every occupied source voxel s
+// on s + k, where the pull already put the same value. Each component of D p - p is affine in
+// p, so its extremes over a box lie at the box's corners. This is the common case under a loop
+// correction (most submaps move by a near-translation), and it gives the same values as the
+// general path, in a fraction of the time (BM_MapReanchorFuseMine).
+std::optional<VoxelIndex> detail::AnchoredSubmaps::voxelShift(const Submap& s, const Eigen::Isometry3d& D,
+                                                              const Vec3& tlo, const Vec3& thi) const {
+  const double res = map_->resolution();
+  const double tolerance = 0.45 * res;
+  const Vec3 lo_c = map_->centerOf(s.lo);
+  const Vec3 hi_c = map_->centerOf(s.lo + s.dims - VoxelIndex::Ones());
+  const Vec3 mid_shift = D * (0.5 * (lo_c + hi_c)) - 0.5 * (lo_c + hi_c);
+  if (!(mid_shift.cwiseAbs().maxCoeff() < 1e6 * res)) return std::nullopt;  // far off: the general path clips
+  const VoxelIndex k = (mid_shift / res).array().round().cast<int>();
+  const Vec3 k_W = k.cast<double>() * res;
+  const auto within = [&](const Eigen::Isometry3d& M, const Vec3& lo, const Vec3& hi, const Vec3& expected) {
+    for (int c = 0; c < 8; ++c) {
+      const Vec3 p((c & 1) ? hi.x() : lo.x(), (c & 2) ? hi.y() : lo.y(), (c & 4) ? hi.z() : lo.z());
+      if (!((M * p - p - expected).cwiseAbs().maxCoeff() < tolerance)) return false;
+    }
+    return true;
+  };
+  if (!within(D, lo_c, hi_c, k_W)) return std::nullopt;
+  // The target box's voxel centres (the general path's a .. b before clipping to the grid).
+  const Vec3 a_c = map_->centerOf(map_->voxelOf(tlo));
+  const Vec3 b_c = map_->centerOf(map_->voxelOf(thi));
+  if (!within(D.inverse(), a_c, b_c, -k_W)) return std::nullopt;
+  return k;
 }
 
 std::vector<float> detail::AnchoredSubmaps::fuse(const AnchorPose& anchor_pose) {

@@ -127,6 +127,47 @@ TEST_CASE("A translated anchor carries its frames: the wall lands where the corr
   CHECK(map.knownCount() == reference.knownCount());
 }
 
+TEST_CASE("A near-translation by whole voxels re-fuses every value onto its voxel shifted by that many",
+          "[map][reanchor]") {
+  // Nearest-neighbour resampling under a motion that moves every voxel centre to within half a
+  // voxel of the centre k voxels away is a copy shifted by k: each fused value must be the
+  // unmoved fusion's value of the voxel k back, bit for bit, and nothing else may be known.
+  const Vec3 o(1.07, 4.53, 1.46);
+  const Eigen::Isometry3d A_then = pose(o, 0.0);
+  OccupancyMap map(hallOptions());
+  AnchoredSubmaps submaps(map);
+  submaps.record(map.insertPointCloud(wall(6.07), o), 0, A_then);
+  submaps.record(map.insertPointCloud(wall(5.83), o + Vec3(0.4, 0.2, 0.0)), 0, A_then);
+  const std::vector<float> unmoved = submaps.fuse([&](std::size_t) { return A_then; });
+  struct Case {
+    VoxelIndex k;
+    Vec3 off;     ///< [m] translation beyond k voxels, under half a voxel
+    double yaw;   ///< [rad] about the anchor, small enough to move no corner by half a voxel
+  };
+  const double res = map.resolution();
+  for (const Case& c : {Case{VoxelIndex(0, 0, 0), Vec3(0.08, -0.06, 0.05), 0.004},
+                        Case{VoxelIndex(2, 0, 0), Vec3(-0.1, 0.02, 0.0), -0.003},
+                        Case{VoxelIndex(-1, 3, 1), Vec3(0.05, 0.1, -0.09), 0.0},
+                        Case{VoxelIndex(1, -2, 0), Vec3(0.0, 0.0, 0.0), 0.005}}) {
+    const Eigen::Isometry3d D = Eigen::Translation3d(c.k.cast<double>() * res + c.off) * Eigen::Translation3d(o) *
+                                Eigen::AngleAxisd(c.yaw, Vec3::UnitZ()) * Eigen::Translation3d(-o);
+    const Eigen::Isometry3d A_now = D * A_then;
+    const std::vector<float> fused = submaps.fuse([&](std::size_t) { return A_now; });
+    submaps.fuse([&](std::size_t) { return A_then; });  // back, for the next case
+    std::size_t known = 0, mismatches = 0;
+    for (std::size_t i = 0; i < fused.size(); ++i) {
+      const VoxelIndex back = map.grid().voxel(i) - c.k;
+      const float expected = map.grid().contains(back) ? unmoved[map.grid().linear(back)]
+                                                       : std::numeric_limits<float>::quiet_NaN();
+      if (std::isnan(expected) != std::isnan(fused[i]) || (!std::isnan(expected) && expected != fused[i])) ++mismatches;
+      known += !std::isnan(fused[i]);
+    }
+    INFO("k " << c.k.transpose() << ", offset " << c.off.transpose() << ", yaw " << c.yaw);
+    CHECK(known > 800);
+    CHECK(mismatches == 0);
+  }
+}
+
 TEST_CASE("An anchor moved far outside V takes its frames out of the map", "[map][reanchor]") {
   // 1e12 m: a voxel index there does not fit an int, and converting one was undefined
   // behaviour (fuzz/regressions/explorer/far_reanchor). The frame's voxels leave V; a frame

@@ -81,6 +81,10 @@ class AnchoredSubmaps {
   Eigen::Isometry3d motion(const Submap& s, const AnchorPose& anchor_pose) const;
   void fuseInto(const Submap& s, const Eigen::Isometry3d& D, std::vector<float>& out,
                 std::vector<float>& scratch) const;
+  /// The whole-voxel shift k that fuseInto's resampling of `s` under D amounts to, when it is
+  /// one (tlo, thi: the moved box's bounds [m]); nullopt otherwise.
+  std::optional<VoxelIndex> voxelShift(const Submap& s, const Eigen::Isometry3d& D, const Vec3& tlo,
+                                       const Vec3& thi) const;
   float add(float value, float update) const;
 
   const OccupancyMap* map_;
