@@ -79,6 +79,7 @@ void visitFields(ExplorerOptions& o, CameraFields& cam, F&& f) {
   f("local.gamma", o.local.gamma);
   f("local.lambda", o.local.lambda);
   f("graph.node_spacing", o.graph.node_spacing);
+  f("graph.correction_tolerance", o.graph.correction_tolerance);
   f("global.zeta", o.global.zeta);
   f("global.sight_radius", o.global.sight_radius);
   f("global.sight_stop_distance", o.global.sight_stop_distance);

@@ -182,6 +182,45 @@ TEST_CASE("A pose update moves nodes, drops edges made invalid and adds new ones
   CHECK(g.nodesWithin(Vec3(8.5, 4.0, 1.2), 0.5).empty());
 }
 
+TEST_CASE("A correction within correction_tolerance moves a node without re-checking its edges",
+          "[planning][graph]") {
+  // Two nodes either side of a 0.3 m gap between wall boxes. A correction of 4 cm keeps the
+  // edges as they are, however the map changed, and counts the node; one of 0.3 m, or a
+  // re-check with the node's own pose, re-checks them.
+  real::GridMap map(real::Aabb{Vec3(0, 0, 0), Vec3(9, 6, 2.4)}, 0.3);
+  map.fill(Occupancy::Free);
+  real::PoseGraphOptions o = smallGraph();
+  o.correction_tolerance = 0.05;
+  real::PoseGraph g(o);
+  const std::size_t a = g.addNode(map, Vec3(2.0, 3.0, 1.2), 0.0, 0.0);
+  const std::size_t b = g.addNode(map, Vec3(5.0, 3.0, 1.2), 0.0, 1.0);
+  REQUIRE(g.hasEdge(a, b));
+  map.setBox(real::Aabb{Vec3(3.3, 0.0, 0.0), Vec3(3.6, 6.0, 2.4)}, Occupancy::Occupied);  // a wall between them
+  const real::GraphUpdateResult small = g.updateNodePoses(map, {{b, Vec3(5.04, 3.0, 1.2), 0.1}});
+  CHECK(small.nodes_within_tolerance == 1);
+  CHECK(small.edges_checked == 0);
+  CHECK(g.node(b).p_W == Vec3(5.04, 3.0, 1.2));  // moved all the same
+  CHECK(g.node(b).yaw == Approx(0.1));
+  CHECK(g.nodesWithin(Vec3(5.04, 3.0, 1.2), 0.01) == std::vector<std::size_t>{b});
+  CHECK(g.hasEdge(a, b));  // left for revalidateVoxels, which the wall's voxels would trigger
+  // The node's own pose: a repair, re-checked whatever the tolerance.
+  const real::GraphUpdateResult same = g.updateNodePoses(map, {{b, Vec3(5.04, 3.0, 1.2), 0.1}});
+  CHECK(same.nodes_within_tolerance == 0);
+  CHECK(same.edges_removed == 1);
+  CHECK_FALSE(g.hasEdge(a, b));
+  CHECK(edgeSet(g) == bruteForceEdges(g, map));
+  // Tolerance 0: every moved node is re-checked (the wall gone, the edge comes back).
+  map.setBox(real::Aabb{Vec3(3.3, 0.0, 0.0), Vec3(3.6, 6.0, 2.4)}, Occupancy::Free);
+  o.correction_tolerance = 0.0;
+  real::PoseGraph strict(o);
+  strict.addNode(map, Vec3(2.0, 3.0, 1.2), 0.0, 0.0);
+  strict.addNode(map, Vec3(5.0, 3.0, 1.2), 0.0, 1.0);
+  map.setBox(real::Aabb{Vec3(3.3, 0.0, 0.0), Vec3(3.6, 6.0, 2.4)}, Occupancy::Occupied);
+  const real::GraphUpdateResult checked = strict.updateNodePoses(map, {{1, Vec3(5.01, 3.0, 1.2), 0.0}});
+  CHECK(checked.nodes_within_tolerance == 0);
+  CHECK(checked.edges_removed == 1);
+}
+
 TEST_CASE("A pose update that stretches an edge beyond r_max drops it in free space",
           "[planning][graph]") {
   const real_test::OpenSpace map(real::Aabb{Vec3(0, 0, 0), Vec3(20, 10, 3)});
@@ -230,6 +269,11 @@ TEST_CASE("Pose graph rejects bad input and leaves its state intact", "[planning
   bad = {};
   bad.vehicle_radius = -0.1;
   REQUIRE_THROWS_WITH(real::PoseGraph(bad), Catch::Contains("PoseGraphOptions.vehicle_radius must be >= 0, got -0.1"));
+  bad = real::PoseGraphOptions{};
+  bad.correction_tolerance = -0.01;
+  REQUIRE_THROWS_WITH(real::PoseGraph(bad), Catch::Contains("PoseGraphOptions.correction_tolerance must be >= 0, got -0.01"));
+  bad.correction_tolerance = NAN;
+  REQUIRE_THROWS_WITH(real::PoseGraph(bad), Catch::Contains("PoseGraphOptions.correction_tolerance must be finite"));
 
   real::PoseGraph g;
   g.addNode(map, Vec3(2, 2, 1), 0.0, 0.0);

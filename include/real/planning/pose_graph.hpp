@@ -27,12 +27,22 @@ struct PoseGraphOptions {
   double r_max = 6.0;
   /// [m] radius of the sphere that encloses the vehicle; every edge keeps this clearance.
   double vehicle_radius = 0.4;
+  /// [m] a pose correction (updateNodePoses) that moves a node by less than this moves it but
+  /// does not re-check its edges or join it to new neighbours: under drift an estimator
+  /// corrects every node at every loop closure, mostly by centimetres, and re-checking all of
+  /// them cost a quarter of a mine run's time (docs/performance.md). An edge's clearance then
+  /// errs by at most twice this; where the map itself changed, revalidateVoxels re-checks it,
+  /// and every trajectory flown along the graph is checked against the map on its own. 0
+  /// re-checks every corrected node.
+  double correction_tolerance = 0.05;
 
   /// Throws real::Error naming the first bad field and its value.
   void validate() const {
     detail::requirePositive(node_spacing, "PoseGraphOptions.node_spacing");
     detail::requirePositive(r_max, "PoseGraphOptions.r_max");
     detail::requireNonNegative(vehicle_radius, "PoseGraphOptions.vehicle_radius");
+    detail::requireFinite(correction_tolerance, "PoseGraphOptions.correction_tolerance");
+    detail::requireNonNegative(correction_tolerance, "PoseGraphOptions.correction_tolerance");
   }
 };
 
@@ -62,6 +72,8 @@ struct GraphUpdateResult {
   std::size_t edges_checked = 0;  ///< clearance queries made against the map
   std::size_t edges_removed = 0;  ///< edges that were no longer clear (or too long)
   std::size_t edges_added = 0;    ///< new edges of moved nodes
+  /// Nodes moved by less than PoseGraphOptions::correction_tolerance: not re-checked.
+  std::size_t nodes_within_tolerance = 0;
 };
 
 /// The pose graph N_K of section III.C: nodes at regular intervals of travel, undirected edges
@@ -224,24 +236,31 @@ class PoseGraph {
   }
 
   /// Moves nodes to the poses the host's estimator corrected, then re-checks every edge of a
-  /// moved node (length <= r_max and clear), removes the invalid ones and joins moved nodes to
-  /// nodes that came within reach. All corrections are validated before anything changes.
+  /// node moved by at least options().correction_tolerance (length <= r_max and clear), removes
+  /// the invalid ones and joins those nodes to nodes that came within reach. A correction with
+  /// the node's own pose re-checks it whatever the tolerance (a repair after the map changed).
+  /// All corrections are validated before anything changes.
   GraphUpdateResult updateNodePoses(const MapView& map,
                                     const std::vector<NodePoseCorrection>& corrections) {
     validateCorrections(corrections);
     since_node_.clear();  // observed in the frame before the correction
     std::vector<std::size_t> moved;
+    GraphUpdateResult result;
     for (const NodePoseCorrection& c : corrections) {
       PoseNode& n = nodes_[c.index];
+      const double distance = (c.p_W - n.p_W).norm();
       hash_.move(c.index, n.p_W, c.p_W);
       n.p_W = c.p_W;
       n.yaw = wrapAngle(c.yaw);
+      if (distance > 0.0 && distance < options_.correction_tolerance) {
+        ++result.nodes_within_tolerance;
+        continue;
+      }
       moved.push_back(c.index);
     }
     std::sort(moved.begin(), moved.end());
     moved.erase(std::unique(moved.begin(), moved.end()), moved.end());
 
-    GraphUpdateResult result;
     std::unordered_set<std::uint64_t> seen;
     for (std::size_t a : moved) {
       const std::vector<PoseEdge> old = adjacency_[a];
