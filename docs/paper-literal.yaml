@@ -13,6 +13,10 @@ heading: follow-velocity
 # first time (docs/architecture.md, "New frontier under drift").
 new_frontier_unknown_only: false
 #
+# resume_after_correction: a global flight cut by a pose correction ends, and local
+# exploration plans from the corrected state; the default flies on to the same goal node.
+resume_after_correction: false
+#
 # Still beyond the paper with this file, because without them runs fail rather than differ
 # (docs/architecture.md explains each): the Blocked trigger (F_new in view, no clear step),
 # the recovery moves (escape, turns towards open space, graph bridges), the dormant frontier,

@@ -218,9 +218,10 @@ PlanResult Explorer::Impl::plan(const FlatState& s) {
       graph.revalidateVoxels(map(), changed_since_plan);
       changed_since_plan.clear();
     }
+    const bool corrected = pending_discontinuity;
     const bool on_track = !trajectory.empty() &&
                           (trajectory.sample(s.time).p_W - s.p_W).norm() <= options.tracking_tolerance &&
-                          !pending_discontinuity;
+                          !corrected;
     pending_discontinuity = false;
     std::optional<std::size_t> node;
     if (mode == ExplorerMode::Local) node = observeFlown(s, on_track, previous_plan_time);
@@ -228,10 +229,20 @@ PlanResult Explorer::Impl::plan(const FlatState& s) {
       r = result(PlanStatus::Finished, Trigger::None);
     } else if (!on_track) {
       // The old trajectory is no longer where the vehicle is (or in the frame it was planned
-      // in): drop it, so that no fallback below keeps flying it.
+      // in): drop it, so that no fallback below keeps flying it. A global or home flight cut by
+      // a pose correction flies on to the same goal node from the corrected state.
       trajectory = Trajectory(s.time);
-      mode = ExplorerMode::Local;
-      r = planLocal(s, Trigger::Discontinuity);
+      std::optional<PlanResult> resumed;
+      if (corrected && options.resume_after_correction &&
+          (mode == ExplorerMode::Global || mode == ExplorerMode::ReturnHome)) {
+        resumed = resumeFlight(s);
+      }
+      if (resumed) {
+        r = *resumed;
+      } else {
+        mode = ExplorerMode::Local;
+        r = planLocal(s, Trigger::Discontinuity);
+      }
     } else if (mode == ExplorerMode::Startup) {
       if (s.time >= trajectory.endTime() - 1e-9) {
         mode = ExplorerMode::Local;

@@ -66,6 +66,13 @@ struct Explorer::Impl {
   /// Pose-graph node where the current global flight ends, and the cluster it serves.
   Vec3 goal_W = Vec3::Zero();
   std::optional<Vec3> target_cluster_W;
+  /// The goal node and arrival yaw of the global or home flight being flown, so that a pose
+  /// correction flies on to it from the corrected state (resumeFlight).
+  struct FlightGoal {
+    std::size_t node = 0;
+    double final_yaw = 0.0;
+  };
+  std::optional<FlightGoal> flight_goal;
 
   // ---- recovery state (recovery.cpp) ----------------------------------------------------------
   struct ClusterVisits {
@@ -124,6 +131,9 @@ struct Explorer::Impl {
   std::optional<PlanResult> tryLoopClosing(const FlatState& s, std::size_t node);
   std::optional<Trajectory> flyPath(const FlatState& s, const GraphPath& path, double final_yaw,
                                     const std::string& what);
+  /// After a pose correction during a global or home flight: the same goal, a new graph path
+  /// and flight from the corrected state (ExplorerOptions::resume_after_correction).
+  std::optional<PlanResult> resumeFlight(const FlatState& s);
 
   // ---- flight.cpp (III.F-H) -------------------------------------------------------------------
   bool alongFlight(const FlatState& s, const Vec3& p_W) const;

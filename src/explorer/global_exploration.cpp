@@ -65,6 +65,7 @@ PlanResult Explorer::Impl::planGlobal(const FlatState& s, Trigger why) {
       handOut(flight.trajectory, ExplorerMode::Global, s.time + options.global_check_period);
       goal_W = gp.path.waypoints_W.back();
       target_cluster_W = gp.target_centre_W;
+      flight_goal = FlightGoal{gp.path.nodes.back(), gp.final_yaw};
       say("global flight to cluster " + std::to_string(gp.target_cluster_id) + " at " +
           detail::toString(gp.target_centre_W) + ": " + describe(flight));
       PlanResult r = result(PlanStatus::NewTrajectory, why);
@@ -91,6 +92,7 @@ PlanResult Explorer::Impl::planHome(const FlatState& s) {
     if (auto t = flyPath(s, path, graph.node(0).yaw, "return home")) {
       handOut(*t, ExplorerMode::ReturnHome);
       goal_W = graph.node(0).p_W;
+      flight_goal = FlightGoal{0, graph.node(0).yaw};
       say("exploration finished: returning home");
       PlanResult r = result(PlanStatus::NewTrajectory, Trigger::NoReachableFrontier);
       r.graph_path_W = path.waypoints_W;
@@ -98,6 +100,26 @@ PlanResult Explorer::Impl::planHome(const FlatState& s) {
     }
   }
   return finish(s, Trigger::NoReachableFrontier, "exploration finished; no clear way home found, holding position");
+}
+
+std::optional<PlanResult> Explorer::Impl::resumeFlight(const FlatState& s) {
+  if (!flight_goal || flight_goal->node >= graph.size()) return std::nullopt;
+  const ExplorerMode m = mode;
+  const auto links = graph.connectPosition(map(), s.p_W);
+  if (links.empty()) return std::nullopt;
+  const GraphPath path = findPathFrom(graph, s.p_W, links, flight_goal->node);
+  if (path.status != PathStatus::Found) return std::nullopt;
+  auto t = flyPath(s, path, flight_goal->final_yaw, "flight resumed after a pose correction");
+  if (!t) return std::nullopt;
+  if (m == ExplorerMode::ReturnHome) {
+    handOut(*t, m);
+  } else {
+    handOut(*t, m, s.time + options.global_check_period);
+  }
+  goal_W = graph.node(flight_goal->node).p_W;
+  PlanResult r = result(PlanStatus::NewTrajectory, Trigger::Discontinuity);
+  r.graph_path_W = path.waypoints_W;
+  return r;
 }
 
 /// Active loop-closing at a new node (III.G, eq. 7-9).

@@ -32,6 +32,7 @@ void visitFields(ExplorerOptions& o, CameraFields& cam, F&& f) {
   f("global_check_period", o.global_check_period);
   f("abort_new_frontier", o.abort_new_frontier);
   f("new_frontier_unknown_only", o.new_frontier_unknown_only);
+  f("resume_after_correction", o.resume_after_correction);
   f("abort_back_min_cells", o.abort_back_min_cells);
   f("min_cluster_size", o.min_cluster_size);
   f("max_cluster_visits", o.max_cluster_visits);

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
+#include <vector>
 
 #include <real/explorer.hpp>
 
@@ -93,4 +95,56 @@ TEST_CASE("An abort from a hard-braking state never hands out a first step far a
   // peak, so 1e-9 m/s is rounding.
   CHECK(worst <= explorer.options().peacock.speedLimitFrom(0.05) + 1e-9);
   CHECK(host.min_clearance >= explorer.options().vehicle_radius - 1e-6);
+}
+
+TEST_CASE("A pose correction during a global flight flies on to the same goal from the corrected state",
+          "[explorer][reanchor]") {
+  // The corridor above with the abort off, so the flight back towards the far end runs long.
+  // Mid-flight the host's estimator finds a 4 cm drift along the corridor: every node, every
+  // past pose and the vehicle's own estimate move by it. With resume_after_correction the plan
+  // at the corrected state is a new flight in Global mode, from that state, to the same goal
+  // node (moved with the rest); without it, local exploration plans from there, as before.
+  const ToyWorld world{real::Aabb{Vec3(0, 0, 0), Vec3(34, 3, 3)}, {}};
+  const Vec3 drift(0.04, 0.0, 0.0);
+  for (const bool resume : {true, false}) {
+    INFO("resume_after_correction " << (resume ? "on" : "off"));
+    real::ExplorerOptions o = real::test::toyOptions(world.room);
+    o.abort_new_frontier = 1000000;
+    o.resume_after_correction = resume;
+    real::Explorer explorer(o);
+    ToyHost host{world, explorer};
+    bool corrected = false;
+    Vec3 goal_then = Vec3::Zero();
+    host.before_plan = [&](real::FlatState& s) {
+      const real::Trajectory& t = explorer.trajectory();
+      if (corrected || explorer.mode() != ExplorerMode::Global || t.endTime() - s.time < 2.0) return;
+      std::vector<real::NodePoseCorrection> moved;
+      for (std::size_t k = 0; k < explorer.graph().size(); ++k) {
+        moved.push_back({k, explorer.graph().node(k).p_W + drift, explorer.graph().node(k).yaw});
+      }
+      goal_then = t.sample(t.endTime()).p_W;
+      explorer.correctPoses(moved, [&](double, const Eigen::Isometry3d& T_WB) { return Eigen::Translation3d(drift) * T_WB; });
+      s.p_W += drift;
+      corrected = true;
+    };
+    std::optional<std::size_t> at;
+    host.on_plan = [&](const real::test::PlanRecord&) {
+      if (corrected && !at) at = host.plans.size();  // the index this record gets
+    };
+    host.run(real::test::restAt(Vec3(9, 1.5, 1.5)), 400.0);
+    REQUIRE(corrected);
+    REQUIRE(at);
+    const real::test::PlanRecord& p = host.plans[*at];
+    REQUIRE(p.result.status == real::PlanStatus::NewTrajectory);
+    CHECK((p.trajectory.sample(p.t).p_W - p.state.p_W).norm() < 1e-6);  // from the corrected state
+    const bool resumed = p.result.mode == ExplorerMode::Global && p.result.trigger == Trigger::Discontinuity;
+    CHECK(resumed == resume);
+    if (resume) {
+      CHECK(!p.result.graph_path_W.empty());
+      CHECK((p.trajectory.sample(p.trajectory.endTime()).p_W - (goal_then + drift)).norm() < 1e-6);
+    }
+    // Without it the local planner ran first (its own trigger, a dead end or a blocked corridor,
+    // when it found no step and went global again).
+    CHECK(host.min_clearance >= explorer.options().vehicle_radius - 1e-6);
+  }
 }

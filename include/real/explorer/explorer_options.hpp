@@ -178,6 +178,13 @@ struct ExplorerOptions {
   /// (FrontierUpdate::F_new), the paper's literal reading. F_map and the clusters are the same
   /// either way (docs/architecture.md, "New frontier under drift").
   bool new_frontier_unknown_only = true;
+  /// Whether a global or return-home flight cut by a pose correction (correctPoses) flies on
+  /// to the same goal node: a new graph path and flight from the corrected state (III.F-H),
+  /// rather than local exploration from there. Under drift the estimator closes a loop every
+  /// few seconds, and two thirds of a small_maze run's closures came during a graph flight, which
+  /// each ended. false: the flight ends and local exploration plans from the corrected state.
+  /// A loop-closing flight ends either way: a correction during it is what it flew for.
+  bool resume_after_correction = true;
   /// [cells] extension for tunnel networks (not in the paper): a new-frontier abort whose best
   /// local step leads away from the global flight (its end more than 90 degrees off the
   /// flight's direction one Peacock step ahead) is made only when at least this many F_new
