@@ -81,6 +81,7 @@ void Explorer::Impl::say(const std::string& s) {
 }
 
 void Explorer::Impl::handOut(Trajectory t, ExplorerMode m, std::optional<double> due) {
+  held_turn = 0.0;  // holdAndRetry adds its own turn back
   trajectory = std::move(t);
   mode = m;
   next_plan_time = due ? *due : trajectory.endTime();

@@ -82,6 +82,8 @@ struct Explorer::Impl {
   };
   std::vector<ClusterVisits> cluster_visits;
   int turns_in_place = 0;  ///< consecutive turns in place without a local step in between
+  /// [rad] turned in holdAndRetry's waits since anything else was handed out.
+  double held_turn = 0.0;
   /// Set when local exploration stopped while moving: the plan after the brake is global.
   std::optional<Trigger> global_pending;
   int fragmented_retries = 0;  ///< global plans in a row that found only unreachable clusters

@@ -28,6 +28,8 @@ void RecoveryOptions::validate() const {
   detail::require(std::isfinite(wait_turn) && std::abs(wait_turn) > 0.0 && std::abs(wait_turn) <= 3.14159265358979323846,
                   "ExplorerOptions.recovery.wait_turn must be non-zero and within [-pi, pi] rad, got " +
                       detail::toString(wait_turn));
+  detail::require(max_hold_turn >= 0.0, "ExplorerOptions.recovery.max_hold_turn must be >= 0 rad, got " +
+                                            detail::toString(max_hold_turn));
   detail::requireNonNegative(escape_margin, "ExplorerOptions.recovery.escape_margin");
   detail::require(escape_margin <= 1.0, "ExplorerOptions.recovery.escape_margin must be <= 1 m, got " +
                                             detail::toString(escape_margin));

@@ -177,8 +177,20 @@ PlanResult Explorer::Impl::brakeThenGlobal(const FlatState& s, Trigger why) {
   return holdAndRetry(s, why);
 }
 
+/// Waits for the map to change: a turn in place of recovery.wait_turn, or, once
+/// recovery.max_hold_turn has been turned in such waits in a row, a hover as long as that turn.
 PlanResult Explorer::Impl::holdAndRetry(const FlatState& s, Trigger why) {
-  handOut(Trajectory::hoverTurn(s.p_W, s.yaw, wrapAngle(s.yaw + options.recovery.wait_turn), options.yaw_rate_max, s.time), ExplorerMode::Local);
+  const double turned = held_turn;
+  const double turn = options.recovery.wait_turn;
+  if (turned + std::abs(turn) <= options.recovery.max_hold_turn) {
+    handOut(Trajectory::hoverTurn(s.p_W, s.yaw, wrapAngle(s.yaw + turn), options.yaw_rate_max, s.time), ExplorerMode::Local);
+    held_turn = turned + std::abs(turn);
+  } else {
+    const double wait = Trajectory::hoverTurn(s.p_W, s.yaw, wrapAngle(s.yaw + turn), options.yaw_rate_max, s.time).duration();
+    handOut(Trajectory::hover(s.p_W, s.yaw, s.time, wait), ExplorerMode::Local);
+    held_turn = turned;
+    if (log) log("waiting without turning: " + detail::toString(turned) + " rad turned in place while waiting already");
+  }
   return result(PlanStatus::NewTrajectory, why);
 }
 

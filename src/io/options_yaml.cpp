@@ -46,6 +46,7 @@ void visitFields(ExplorerOptions& o, CameraFields& cam, F&& f) {
   f("recovery.turn_headings", o.recovery.turn_headings);
   f("recovery.turn_in_flight", o.recovery.turn_in_flight);
   f("recovery.wait_turn", o.recovery.wait_turn);
+  f("recovery.max_hold_turn", o.recovery.max_hold_turn);
   f("recovery.escape_margin", o.recovery.escape_margin);
   f("recovery.graph_repairs", o.recovery.graph_repairs);
   f("recovery.same_cluster_distance", o.recovery.same_cluster_distance);

@@ -262,6 +262,8 @@ TEST_CASE("Recovery options are validated, each bad value named", "[explorer][op
   rejects([](real::RecoveryOptions& r) { r.turn_headings = 1; }, "ExplorerOptions.recovery.turn_headings must be >= 2, got 1");
   rejects([](real::RecoveryOptions& r) { r.wait_turn = 0.0; }, "ExplorerOptions.recovery.wait_turn must be non-zero");
   rejects([](real::RecoveryOptions& r) { r.wait_turn = std::nan(""); }, "ExplorerOptions.recovery.wait_turn");
+  rejects([](real::RecoveryOptions& r) { r.max_hold_turn = -0.5; }, "ExplorerOptions.recovery.max_hold_turn must be >= 0 rad, got -0.5");
+  rejects([](real::RecoveryOptions& r) { r.max_hold_turn = std::nan(""); }, "ExplorerOptions.recovery.max_hold_turn");
   rejects([](real::RecoveryOptions& r) { r.escape_margin = -0.01; }, "ExplorerOptions.recovery.escape_margin must be >= 0");
   rejects([](real::RecoveryOptions& r) { r.graph_repairs = -2; }, "ExplorerOptions.recovery.graph_repairs must be >= 0, got -2");
   rejects([](real::RecoveryOptions& r) { r.same_cluster_distance = 0.0; },

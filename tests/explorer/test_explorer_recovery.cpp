@@ -17,6 +17,7 @@ using real::ExplorerMode;
 using real::PlanStatus;
 using real::Vec3;
 using real::VoxelIndex;
+using real::test::Box;
 using real::test::ToyHost;
 using real::test::ToyWorld;
 
@@ -240,4 +241,37 @@ TEST_CASE("turn_min_frontier keeps the turn towards open space where frontier is
   real::ExplorerOptions bad = real::test::toyOptions(world.room);
   bad.recovery.turn_min_frontier = -1;
   CHECK_THROWS_WITH(bad.validate(), "ExplorerOptions.recovery.turn_min_frontier must be >= 0, got -1");
+}
+
+TEST_CASE("A vehicle walled in turns in place at most max_hold_turn while it waits", "[explorer]") {
+  // A 4 x 4 m cell with a 0.3 m slit in its east wall: through it the camera sees the room
+  // beyond, frontier the vehicle (radius 0.4 m) cannot reach, so the Explorer holds and looks
+  // again, again and again. Under drift every turn in place moves the estimate (yawing is what
+  // makes a visual estimator drift, III.G), so the turns while waiting are bounded: once
+  // max_hold_turn is turned in a row, the vehicle hovers facing where it is.
+  const ToyWorld world{real::Aabb{Vec3(0, 0, 0), Vec3(12, 6, 3)},
+                       {Box{Vec3(0.7, 0.7, 0), Vec3(1.0, 5.3, 3)}, Box{Vec3(0.7, 0.7, 0), Vec3(5.3, 1.0, 3)},
+                        Box{Vec3(0.7, 5.0, 0), Vec3(5.3, 5.3, 3)}, Box{Vec3(5.0, 0.7, 0), Vec3(5.3, 2.85, 3)},
+                        Box{Vec3(5.0, 3.15, 0), Vec3(5.3, 5.3, 3)}}};
+  for (const double bound : {2.0 * M_PI, 1e9}) {
+    INFO("max_hold_turn " << bound);
+    real::ExplorerOptions o = real::test::toyOptions(world.room);
+    o.recovery.max_hold_turn = bound;
+    real::Explorer explorer(o);
+    ToyHost host{world, explorer};
+    host.run(real::test::restAt(Vec3(3, 3, 1.5)), 240.0);
+    // Yaw turned in place (below 5 cm/s) over the last 120 s, once the cell is explored.
+    double turned = 0.0;
+    for (std::size_t k = 1; k < host.flown.size(); ++k) {
+      if (host.flown[k].time < 120.0 || host.flown[k].v_W.norm() > 0.05) continue;
+      turned += std::abs(real::wrapAngle(host.flown[k].yaw - host.flown[k - 1].yaw));
+    }
+    CHECK_FALSE(host.finished);  // frontier is left: not "complete"
+    CHECK(host.min_clearance >= o.vehicle_radius - 1e-6);
+    if (bound < 1e6) {
+      CHECK(turned <= bound + o.recovery.wait_turn + 1e-6);
+    } else {
+      CHECK(turned > 4.0 * M_PI);  // without the bound it keeps turning
+    }
+  }
 }

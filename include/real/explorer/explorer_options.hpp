@@ -62,6 +62,13 @@ struct RecoveryOptions {
   /// [rad] the turn in place made while waiting for the map to change (no reachable cluster,
   /// a graph cut off from the vehicle, a flight with nothing clear).
   double wait_turn = 1.0;
+  /// [rad] at most this much is turned in such waits in a row; after that the vehicle hovers
+  /// without turning until a plan hands out anything else. A whole turn has shown everything
+  /// there is to see from the spot, and under drift every turn in place moves the estimate
+  /// (yawing is what makes a visual estimator drift, III.G): a vehicle that turned for a minute
+  /// in a mine drift walked into the floor with 3.9 m of pose error. A very large value (1e9)
+  /// turns the bound off.
+  double max_hold_turn = 6.283185307179586;
   /// [m] clearance above vehicle_radius an escape move aims for: more than the 0.0515 m that
   /// isTrajectoryClear adds at its 0.1 m sample spacing, so trajectories from its end pass.
   double escape_margin = 0.06;
