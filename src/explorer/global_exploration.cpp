@@ -65,7 +65,8 @@ PlanResult Explorer::Impl::planGlobal(const FlatState& s, Trigger why) {
       handOut(flight.trajectory, ExplorerMode::Global, s.time + options.global_check_period);
       goal_W = gp.path.waypoints_W.back();
       target_cluster_W = gp.target_centre_W;
-      flight_goal = FlightGoal{gp.path.nodes.back(), gp.final_yaw};
+      flight_goal.reset();
+      if (!gp.path.nodes.empty()) flight_goal = FlightGoal{gp.path.nodes.back(), gp.final_yaw};
       say("global flight to cluster " + std::to_string(gp.target_cluster_id) + " at " +
           detail::toString(gp.target_centre_W) + ": " + describe(flight));
       PlanResult r = result(PlanStatus::NewTrajectory, why);
