@@ -63,8 +63,7 @@ struct Explorer::Impl {
   std::vector<VoxelIndex> changed_since_plan;
   bool pending_discontinuity = false;
 
-  /// Pose-graph node where the current global flight ends, and the cluster it serves.
-  Vec3 goal_W = Vec3::Zero();
+  /// The frontier cluster the current global flight serves.
   std::optional<Vec3> target_cluster_W;
   /// The goal node and arrival yaw of the global or home flight being flown, so that a pose
   /// correction flies on to it from the corrected state (resumeFlight).
@@ -133,6 +132,15 @@ struct Explorer::Impl {
   std::optional<PlanResult> tryLoopClosing(const FlatState& s, std::size_t node);
   std::optional<Trajectory> flyPath(const FlatState& s, const GraphPath& path, double final_yaw,
                                     const std::string& what);
+  /// A graph path from the vehicle to a node and the flight along it.
+  struct NodeFlight {
+    GraphPath path;
+    Trajectory trajectory;
+  };
+  /// The graph path from `s` to `node` and its flight (flyPath, logged as `what`); nullopt
+  /// when the node cannot be reached from s or nothing along the path is clear.
+  std::optional<NodeFlight> flightToNode(const FlatState& s, std::size_t node, double final_yaw,
+                                         const std::string& what);
   /// After a pose correction during a global or home flight: the same goal, a new graph path
   /// and flight from the corrected state (ExplorerOptions::resume_after_correction).
   std::optional<PlanResult> resumeFlight(const FlatState& s);

@@ -63,7 +63,6 @@ PlanResult Explorer::Impl::planGlobal(const FlatState& s, Trigger why) {
     view_retries = 0;
     if (flight.status == GraphFlightStatus::Found) {
       handOut(flight.trajectory, ExplorerMode::Global, s.time + options.global_check_period);
-      goal_W = gp.path.waypoints_W.back();
       target_cluster_W = gp.target_centre_W;
       flight_goal.reset();
       if (!gp.path.nodes.empty()) flight_goal = FlightGoal{gp.path.nodes.back(), gp.final_yaw};
@@ -86,40 +85,38 @@ PlanResult Explorer::Impl::planGlobal(const FlatState& s, Trigger why) {
   return recoverOrFinish(s, gp, targets, why);
 }
 
-PlanResult Explorer::Impl::planHome(const FlatState& s) {
+std::optional<Explorer::Impl::NodeFlight> Explorer::Impl::flightToNode(const FlatState& s, std::size_t node,
+                                                                      double final_yaw, const std::string& what) {
   const auto links = graph.connectPosition(map(), s.p_W);
-  const GraphPath path = findPathFrom(graph, s.p_W, links, 0);
-  if (path.status == PathStatus::Found) {
-    if (auto t = flyPath(s, path, graph.node(0).yaw, "return home")) {
-      handOut(*t, ExplorerMode::ReturnHome);
-      goal_W = graph.node(0).p_W;
-      flight_goal = FlightGoal{0, graph.node(0).yaw};
-      say("exploration finished: returning home");
-      PlanResult r = result(PlanStatus::NewTrajectory, Trigger::NoReachableFrontier);
-      r.graph_path_W = path.waypoints_W;
-      return r;
-    }
+  GraphPath path = findPathFrom(graph, s.p_W, links, node);
+  if (path.status != PathStatus::Found) return std::nullopt;
+  auto t = flyPath(s, path, final_yaw, what);
+  if (!t) return std::nullopt;
+  return NodeFlight{std::move(path), std::move(*t)};
+}
+
+PlanResult Explorer::Impl::planHome(const FlatState& s) {
+  if (auto f = flightToNode(s, 0, graph.node(0).yaw, "return home")) {
+    handOut(std::move(f->trajectory), ExplorerMode::ReturnHome);
+    flight_goal = FlightGoal{0, graph.node(0).yaw};
+    say("exploration finished: returning home");
+    PlanResult r = result(PlanStatus::NewTrajectory, Trigger::NoReachableFrontier);
+    r.graph_path_W = f->path.waypoints_W;
+    return r;
   }
   return finish(s, Trigger::NoReachableFrontier, "exploration finished; no clear way home found, holding position");
 }
 
 std::optional<PlanResult> Explorer::Impl::resumeFlight(const FlatState& s) {
   if (!flight_goal || flight_goal->node >= graph.size()) return std::nullopt;
-  const ExplorerMode m = mode;
-  const auto links = graph.connectPosition(map(), s.p_W);
-  if (links.empty()) return std::nullopt;
-  const GraphPath path = findPathFrom(graph, s.p_W, links, flight_goal->node);
-  if (path.status != PathStatus::Found) return std::nullopt;
-  auto t = flyPath(s, path, flight_goal->final_yaw, "flight resumed after a pose correction");
-  if (!t) return std::nullopt;
-  if (m == ExplorerMode::ReturnHome) {
-    handOut(*t, m);
-  } else {
-    handOut(*t, m, s.time + options.global_check_period);
-  }
-  goal_W = graph.node(flight_goal->node).p_W;
+  auto f = flightToNode(s, flight_goal->node, flight_goal->final_yaw, "flight resumed after a pose correction");
+  if (!f) return std::nullopt;
+  // Due as the flight it replaces: the end of a flight home, the next check of a global one.
+  const std::optional<double> due =
+      mode == ExplorerMode::ReturnHome ? std::nullopt : std::optional<double>(s.time + options.global_check_period);
+  handOut(std::move(f->trajectory), mode, due);
   PlanResult r = result(PlanStatus::NewTrajectory, Trigger::Discontinuity);
-  r.graph_path_W = path.waypoints_W;
+  r.graph_path_W = f->path.waypoints_W;
   return r;
 }
 
@@ -136,7 +133,6 @@ std::optional<PlanResult> Explorer::Impl::tryLoopClosing(const FlatState& s, std
   if (auto t = flyPath(s, path, lc.target_yaw, "loop-closing to node " + std::to_string(lc.target_node))) {
     loop.commit(lc);  // only a closure that is flown makes the repeat guard wait
     handOut(*t, ExplorerMode::LoopClosing, s.time + options.global_check_period);
-    goal_W = graph.node(lc.target_node).p_W;
     ++diag.loop_closures_started;
     say("loop-closing flight to node " + std::to_string(lc.target_node));
     PlanResult r = result(PlanStatus::NewTrajectory, Trigger::LoopCandidate);

@@ -186,7 +186,7 @@ PlanResult Explorer::Impl::holdAndRetry(const FlatState& s, Trigger why) {
     handOut(Trajectory::hoverTurn(s.p_W, s.yaw, wrapAngle(s.yaw + turn), options.yaw_rate_max, s.time), ExplorerMode::Local);
     held_turn = turned + std::abs(turn);
   } else {
-    const double wait = Trajectory::hoverTurn(s.p_W, s.yaw, wrapAngle(s.yaw + turn), options.yaw_rate_max, s.time).duration();
+    const double wait = hoverTurnDuration(s.yaw, wrapAngle(s.yaw + turn), options.yaw_rate_max);
     handOut(Trajectory::hover(s.p_W, s.yaw, s.time, wait), ExplorerMode::Local);
     held_turn = turned;
     if (log) log("waiting without turning: " + detail::toString(turned) + " rad turned in place while waiting already");
