@@ -20,6 +20,11 @@ std::size_t boxSlot(const VoxelIndex& local, const VoxelIndex& dims) {
   return (static_cast<std::size_t>(local.z()) * dims.y() + local.y()) * dims.x() + local.x();
 }
 
+/// Corner c (0..7; bit 0 x, bit 1 y, bit 2 z: 1 takes hi) of the box [lo, hi].
+Vec3 boxCorner(const Vec3& lo, const Vec3& hi, int c) {
+  return Vec3((c & 1) ? hi.x() : lo.x(), (c & 2) ? hi.y() : lo.y(), (c & 4) ? hi.z() : lo.z());
+}
+
 bool isIdentity(const Eigen::Isometry3d& D) {
   return D.translation().norm() < 1e-12 && (D.linear() - Eigen::Matrix3d::Identity()).norm() < 1e-12;
 }
@@ -105,7 +110,7 @@ double detail::AnchoredSubmaps::maxShift(const AnchorPose& anchor_pose) const {
   const auto boxShift = [&](const Eigen::Isometry3d& D, const Vec3& lo_W, const Vec3& hi_W) {
     // A rigid motion moves a box's points farthest at one of its corners.
     for (int c = 0; c < 8; ++c) {
-      const Vec3 p((c & 1) ? hi_W.x() : lo_W.x(), (c & 2) ? hi_W.y() : lo_W.y(), (c & 4) ? hi_W.z() : lo_W.z());
+      const Vec3 p = boxCorner(lo_W, hi_W, c);
       shift = std::max(shift, (D * p - p).norm());
     }
   };
@@ -158,7 +163,7 @@ void detail::AnchoredSubmaps::fuseInto(const Submap& s, const Eigen::Isometry3d&
   Vec3 tlo = Vec3::Constant(std::numeric_limits<double>::infinity());
   Vec3 thi = -tlo;
   for (int c = 0; c < 8; ++c) {
-    const Vec3 p((c & 1) ? hi_W.x() : lo_W.x(), (c & 2) ? hi_W.y() : lo_W.y(), (c & 4) ? hi_W.z() : lo_W.z());
+    const Vec3 p = boxCorner(lo_W, hi_W, c);
     const Vec3 q = D * p;
     tlo = tlo.cwiseMin(q);
     thi = thi.cwiseMax(q);
@@ -232,7 +237,7 @@ std::optional<VoxelIndex> detail::AnchoredSubmaps::voxelShift(const Submap& s, c
   const Vec3 k_W = k.cast<double>() * res;
   const auto within = [&](const Eigen::Isometry3d& M, const Vec3& lo, const Vec3& hi, const Vec3& expected) {
     for (int c = 0; c < 8; ++c) {
-      const Vec3 p((c & 1) ? hi.x() : lo.x(), (c & 2) ? hi.y() : lo.y(), (c & 4) ? hi.z() : lo.z());
+      const Vec3 p = boxCorner(lo, hi, c);
       if (!((M * p - p - expected).cwiseAbs().maxCoeff() < tolerance)) return false;
     }
     return true;

@@ -8,8 +8,11 @@
 #include <real/map/detail/anchored_submaps.hpp>
 #include <real/map/occupancy_map.hpp>
 
+#include "voxel_sets.hpp"
+
 using namespace real;
 using real::detail::AnchoredSubmaps;
+using real_test::labelledVoxels;
 
 namespace {
 
@@ -41,17 +44,6 @@ Eigen::Isometry3d pose(const Vec3& p, double yaw) {
   T.linear() = Eigen::AngleAxisd(yaw, Vec3::UnitZ()).toRotationMatrix();
   T.translation() = p;
   return T;
-}
-
-/// Voxels of V whose label is `label`.
-std::vector<VoxelIndex> labelled(const OccupancyMap& map, Occupancy label) {
-  std::vector<VoxelIndex> out;
-  const VoxelIndex lo = map.minVoxel(), hi = map.maxVoxel();
-  for (int z = lo.z(); z <= hi.z(); ++z)
-    for (int y = lo.y(); y <= hi.y(); ++y)
-      for (int x = lo.x(); x <= hi.x(); ++x)
-        if (map.occupancy(VoxelIndex(x, y, z)) == label) out.emplace_back(x, y, z);
-  return out;
 }
 
 /// Is some voxel within `reach` voxels (per axis) of v labelled `label` in `map`?
@@ -205,13 +197,13 @@ TEST_CASE("A rotated anchor keeps every wall voxel and leaves no hole in the fre
 
   OccupancyMap reference(hallOptions());
   reference.insertPointCloud(moved(wall(6.07), D), o);
-  const std::vector<VoxelIndex> ref_occupied = labelled(reference, Occupancy::Occupied);
-  const std::vector<VoxelIndex> fused_occupied = labelled(map, Occupancy::Occupied);
+  const std::vector<VoxelIndex> ref_occupied = labelledVoxels(reference, Occupancy::Occupied);
+  const std::vector<VoxelIndex> fused_occupied = labelledVoxels(map, Occupancy::Occupied);
   REQUIRE(ref_occupied.size() > 100);
   int missing = 0, extra = 0, holes = 0, interior = 0;
   for (const VoxelIndex& v : ref_occupied) missing += !near(map, v, Occupancy::Occupied, 1);
   for (const VoxelIndex& v : fused_occupied) extra += !near(reference, v, Occupancy::Occupied, 1);
-  for (const VoxelIndex& v : labelled(reference, Occupancy::Free)) {
+  for (const VoxelIndex& v : labelledVoxels(reference, Occupancy::Free)) {
     // Interior: the reference's whole 3 x 3 x 3 block around v is free.
     bool inside = true;
     for (int dz = -1; dz <= 1 && inside; ++dz)

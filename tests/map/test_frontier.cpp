@@ -20,6 +20,7 @@ namespace {
 
 using Key = real_test::VoxelKey;
 using real_test::asSet;
+using real_test::labelledVoxels;
 std::set<Key> minus(const std::set<Key>& a, const std::set<Key>& b) {
   std::set<Key> out;
   std::set_difference(a.begin(), a.end(), b.begin(), b.end(), std::inserter(out, out.begin()));
@@ -36,24 +37,14 @@ OccupancyMapOptions mapOptions(const Aabb& bounds, InsertionMode mode) {
 /// The simulator's camera at a quarter of its resolution: 90 x 67.5 deg, r_max 6 m.
 PinholeCamera testCamera() { return PinholeCamera::fromFov(M_PI / 2, 67.5 * M_PI / 180, 80, 60, 6.0); }
 
-/// The voxels of V the map holds in `state`.
-std::set<Key> voxelsIn(const MapView& map, Occupancy state) {
-  std::set<Key> out;
-  const VoxelIndex lo = map.minVoxel(), hi = map.maxVoxel();
-  for (int z = lo.z(); z <= hi.z(); ++z)
-    for (int y = lo.y(); y <= hi.y(); ++y)
-      for (int x = lo.x(); x <= hi.x(); ++x)
-        if (map.occupancy(VoxelIndex(x, y, z)) == state) out.insert({x, y, z});
-  return out;
-}
-
 /// What an update is compared with: F_map and the map's labels before it.
 struct Before {
   std::set<Key> frontier, unknown, occupied;
 };
 
 Before snapshot(const Frontier& f) {
-  return Before{asSet(f.cells()), voxelsIn(f.map(), Occupancy::Unknown), voxelsIn(f.map(), Occupancy::Occupied)};
+  return Before{asSet(f.cells()), asSet(labelledVoxels(f.map(), Occupancy::Unknown)),
+                asSet(labelledVoxels(f.map(), Occupancy::Occupied))};
 }
 
 /// The cells of `entered` that were Unknown before, with no face neighbour Occupied before.

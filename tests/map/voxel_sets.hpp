@@ -1,5 +1,5 @@
 #pragma once
-// Voxel sets for comparing lists of cells regardless of order (frontier tests).
+// Voxel sets for comparing lists of cells regardless of order, and the voxels of a label (map tests).
 #include <set>
 #include <tuple>
 #include <vector>
@@ -9,6 +9,17 @@
 namespace real_test {
 
 using VoxelKey = std::tuple<int, int, int>;
+
+/// The voxels of the map's volume V that the map holds in `label`, in z, y, x order.
+inline std::vector<real::VoxelIndex> labelledVoxels(const real::MapView& map, real::Occupancy label) {
+  std::vector<real::VoxelIndex> out;
+  const real::VoxelIndex lo = map.minVoxel(), hi = map.maxVoxel();
+  for (int z = lo.z(); z <= hi.z(); ++z)
+    for (int y = lo.y(); y <= hi.y(); ++y)
+      for (int x = lo.x(); x <= hi.x(); ++x)
+        if (map.occupancy(real::VoxelIndex(x, y, z)) == label) out.emplace_back(x, y, z);
+  return out;
+}
 
 inline std::set<VoxelKey> asSet(const std::vector<real::VoxelIndex>& cells) {
   std::set<VoxelKey> s;
