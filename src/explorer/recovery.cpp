@@ -216,23 +216,17 @@ PlanResult Explorer::Impl::recoverOrFinish(const FlatState& s, const GlobalPlanR
   if (!out_of_reach.empty() && fragmented_retries < options.recovery.graph_repairs) {
     // Clusters are paired with nodes the start cannot reach: the graph lost edges (voxels
     // that turned occupied) and edges are never re-added by revalidation. Not the end:
-    // re-join the nodes around the vehicle to every node within r_max that is clear now
-    // (updateNodePoses with unchanged poses does exactly that), look around, and plan again.
+    // re-join the nodes around the vehicle by the straight edges clear now and, when those do
+    // not reach a target, by a way through the map (detail::repairGraph); look around, and plan
+    // again.
     ++fragmented_retries;
-    std::vector<NodePoseCorrection> same;
-    for (std::size_t k : graph.nodesWithin(s.p_W, 2.0 * options.max_range)) {
-      same.push_back(NodePoseCorrection{k, graph.node(k).p_W, graph.node(k).yaw});
-    }
-    const GraphUpdateResult g = graph.updateNodePoses(map(), same);
-    // No straight edge joins the parts: the way between them may still be in the map, bent
-    // round what cut the graph (a wall mapped at another time's drift next to a node on the
-    // only route). Search the map for it and add nodes along it.
+    const detail::GraphRepairResult g = detail::repairGraph(map(), graph, s.p_W, out_of_reach, 2.0 * options.max_range,
+                                                            s.time, bridgeOptions(options));
     std::string bridged;
-    if (g.edges_added == 0) {
-      const detail::GraphBridgeResult b = detail::bridgeGraph(map(), graph, s.p_W, out_of_reach, s.time, bridgeOptions(options));
-      bridged = b.status == detail::GraphBridgeStatus::Bridged
-                    ? ", bridged through the map with " + std::to_string(b.added.size()) + " nodes"
-                    : ", no way through the map (" + std::to_string(b.voxels_searched) + " voxels searched)";
+    if (g.bridge_tried) {
+      bridged = g.bridge.status == detail::GraphBridgeStatus::Bridged
+                    ? ", bridged through the map with " + std::to_string(g.bridge.added.size()) + " nodes"
+                    : ", no way through the map (" + std::to_string(g.bridge.voxels_searched) + " voxels searched)";
     }
     say("no reachable cluster but " + std::to_string(out_of_reach.size()) + " paired with nodes out of reach: re-joined the graph (" + std::to_string(g.edges_added) +
         " edges added" + bridged + "), looking again");

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "real/core/error.hpp"
+#include "real/planning/astar.hpp"
 
 namespace real::detail {
 
@@ -267,6 +268,32 @@ GraphBridgeResult bridgeToView(const MapView& map, PoseGraph& graph, const Vec3&
     return false;
   };
   return searchAndBridge(map, graph, start_W, seed_nodes, time, sees);
+}
+
+GraphRepairResult repairGraph(const MapView& map, PoseGraph& graph, const Vec3& start_W,
+                              const std::vector<std::size_t>& target_nodes, double radius, double time,
+                              const GraphBridgeOptions& options) {
+  options.validate();
+  requireFinite(start_W, "repairGraph start_W");
+  require(std::isfinite(radius) && radius >= 0.0, "repairGraph radius must be finite and >= 0, got " + std::to_string(radius));
+  for (std::size_t k : target_nodes) graph.node(k);  // throws for an unknown index
+  GraphRepairResult r;
+  std::vector<NodePoseCorrection> same;
+  for (std::size_t k : graph.nodesWithin(start_W, radius)) {
+    same.push_back(NodePoseCorrection{k, graph.node(k).p_W, graph.node(k).yaw});
+  }
+  r.edges_added = graph.updateNodePoses(map, same).edges_added;
+  const auto reachesATarget = [&] {
+    const ShortestPathTree tree = shortestPathTree(graph, start_W, graph.connectPosition(map, start_W), target_nodes);
+    return std::any_of(target_nodes.begin(), target_nodes.end(), [&](std::size_t k) { return tree.reachable(k); });
+  };
+  r.joined = r.edges_added > 0 && reachesATarget();
+  if (!r.joined) {
+    r.bridge_tried = true;
+    r.bridge = bridgeGraph(map, graph, start_W, target_nodes, time, options);
+    r.joined = r.bridge.status != GraphBridgeStatus::NotConnected && reachesATarget();
+  }
+  return r;
 }
 
 }  // namespace real::detail

@@ -201,3 +201,54 @@ TEST_CASE("reachableNodes counts the nodes the map connects to the vehicle", "[p
   CHECK(real::detail::reachableNodes(closed.map, closed.graph, Vec3(2, 4, 1.5)) == 0);
   REQUIRE_THROWS_WITH(real::detail::reachableNodes(open.map, open.graph, Vec3(2, NAN, 1.5)), Catch::Contains("reachableNodes p_W"));
 }
+
+// The room of the tests above with two nodes west of the wall, 1.5 m apart, whose edge a
+// passing obstacle removed: revalidation only removes edges, so a and a2 stay apart after the
+// voxel is free again, and b east of the wall was never joined by a straight edge.
+TEST_CASE("repairGraph bridges when re-joined straight edges leave every target out of reach", "[planning][bridge]") {
+  SplitRoom room(4.5);
+  const std::size_t a2 = room.graph.addNode(room.map, Vec3(3.5, 1, 1.5), 0.0, 2.0);
+  REQUIRE(room.graph.hasEdge(room.a, a2));
+  const real::Aabb obstacle{Vec3(2.5, 0.7, 1.2), Vec3(2.9, 1.3, 1.8)};  // voxel centres x 2.55, 2.85
+  std::vector<real::VoxelIndex> changed;
+  for (const double x : {2.55, 2.85}) {
+    for (const double y : {0.75, 1.05}) {
+      for (const double z : {1.35, 1.65}) changed.push_back(room.map.voxelOf(Vec3(x, y, z)));
+    }
+  }
+  room.map.setBox(obstacle, Occupancy::Occupied);
+  for (const real::VoxelIndex& v : changed) REQUIRE(room.map.occupancy(v) == Occupancy::Occupied);
+  room.graph.revalidateVoxels(room.map, changed);
+  REQUIRE(!room.graph.hasEdge(room.a, a2));
+  room.map.setBox(obstacle, Occupancy::Free);
+  const Vec3 start(2, 1, 1.5);
+
+  SECTION("a target the straight edges reach needs no bridge") {
+    const std::size_t before = room.graph.size();
+    const real::detail::GraphRepairResult r = real::detail::repairGraph(room.map, room.graph, start, {a2}, 12.0, 5.0);
+    CHECK(r.edges_added >= 1);
+    CHECK(r.joined);
+    CHECK(!r.bridge_tried);
+    CHECK(room.graph.size() == before);  // no node added
+    CHECK(room.graph.hasEdge(room.a, a2));
+  }
+  SECTION("edges re-joined inside the start's own part do not end the repair") {
+    const real::detail::GraphRepairResult r = real::detail::repairGraph(room.map, room.graph, start, {room.b}, 12.0, 5.0);
+    CHECK(r.edges_added >= 1);  // a - a2 again, which does not lead to b
+    CHECK(r.bridge_tried);
+    CHECK(r.bridge.status == GraphBridgeStatus::Bridged);
+    CHECK(r.joined);
+    CHECK(real::findPath(room.graph, room.a, room.b).status == real::PathStatus::Found);
+  }
+  SECTION("no way through the map: not joined, and said so") {
+    room.map.setBox(Aabb{Vec3(4.8, 0, 0), Vec3(5.2, 6, 3)}, Occupancy::Occupied);  // close the opening
+    const real::detail::GraphRepairResult r = real::detail::repairGraph(room.map, room.graph, start, {room.b}, 12.0, 5.0);
+    CHECK(r.bridge_tried);
+    CHECK(r.bridge.status == GraphBridgeStatus::NotConnected);
+    CHECK(!r.joined);
+  }
+  REQUIRE_THROWS_WITH(real::detail::repairGraph(room.map, room.graph, start, {room.b}, -1.0, 5.0),
+                      Catch::Contains("repairGraph radius must be finite and >= 0, got -1"));
+  REQUIRE_THROWS_WITH(real::detail::repairGraph(room.map, room.graph, Vec3(NAN, 0, 0), {room.b}, 1.0, 5.0),
+                      Catch::Contains("repairGraph start_W must be finite"));
+}

@@ -72,6 +72,25 @@ GraphBridgeResult bridgeGraph(const MapView& map, PoseGraph& graph, const Vec3& 
                               const std::vector<std::size_t>& target_nodes, double time,
                               const GraphBridgeOptions& options = {});
 
+/// What repairGraph did.
+struct GraphRepairResult {
+  std::size_t edges_added = 0;  ///< straight edges re-joined round the start (updateNodePoses)
+  bool joined = false;          ///< afterwards the start reaches at least one of the targets
+  bool bridge_tried = false;    ///< the straight edges joined none, so bridgeGraph ran
+  GraphBridgeResult bridge;     ///< its result (when bridge_tried)
+};
+
+/// Re-joins a graph that lost every way from `start_W` to `target_nodes` (the nodes paired with
+/// clusters that the global planner found out of reach): revalidation only removes edges, so
+/// first every node within `radius` of the start is re-joined to every node within r_max whose
+/// straight edge is clear now (PoseGraph::updateNodePoses with the nodes' own poses); when that
+/// still leaves every target out of reach, which happens when the new edges all lie inside the
+/// start's own part, bridgeGraph searches the map for the way round and adds nodes along it.
+/// Throws real::Error as bridgeGraph does, and for a negative or non-finite radius.
+GraphRepairResult repairGraph(const MapView& map, PoseGraph& graph, const Vec3& start_W,
+                              const std::vector<std::size_t>& target_nodes, double radius, double time,
+                              const GraphBridgeOptions& options = {});
+
 /// True when the bridges' search from `p_W` is confined to a pocket: the 6-connected voxels
 /// whose ball of `radius` + half a voxel is free (unknown is never free), flooded from p_W's
 /// voxel, number fewer than `pocket_voxels` (200 voxels of 0.3 m: 5.4 m³). The vehicle's own map
