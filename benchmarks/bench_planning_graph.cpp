@@ -17,6 +17,7 @@
 #include <vector>
 
 #include <real/planning/astar.hpp>
+#include <real/planning/frontier_tour.hpp>
 #include <real/planning/global_planner.hpp>
 #include <real/planning/graph_flight.hpp>
 #include <real/planning/loop_closing.hpp>
@@ -128,13 +129,14 @@ std::vector<real::FrontierTarget> clustersFor(const Scene& scene, std::size_t co
 }
 
 void globalPlan(benchmark::State& state, real::GlobalSearch search, std::size_t nodes = 2000, double spacing = 10.0,
-                std::size_t cluster_count = 100) {
+                std::size_t cluster_count = 100, real::TargetChoice choice = real::TargetChoice::Gain) {
   const Scene scene(nodes, spacing);
   const std::vector<real::FrontierTarget> clusters = clustersFor(scene, cluster_count);
   real::FlatState current;
   current.p_W = scene.graph.node(scene.graph.size() / 2).p_W + Vec3(0.3, 0.2, 0.0);
   real::GlobalPlannerOptions options;
   options.search = search;
+  options.choice = choice;
   real::GlobalPlanResult plan;
   real::GraphFlightResult flight;
   // A global planning step as the Explorer makes it: eq. 6, then the chosen path refined (III.H).
@@ -151,9 +153,41 @@ void globalPlan(benchmark::State& state, real::GlobalSearch search, std::size_t 
   state.counters["path_m"] = plan.path.length;
   state.counters["refined_points"] = static_cast<double>(flight.waypoints_W.size());
   state.counters["repair_rounds"] = static_cast<double>(flight.repair_iterations);
+  if (choice == real::TargetChoice::Tour) state.counters["tour_m"] = plan.tour_length;
 }
 void BM_GlobalPlan(benchmark::State& state) { globalPlan(state, real::GlobalSearch::SingleDijkstra); }
 BENCHMARK(BM_GlobalPlan)->Unit(benchmark::kMicrosecond);
+/// The same step with the tour over the 8 nearest clusters (docs/architecture.md, "Global
+/// target: a tour"): one Dijkstra per site and the exact open tour on top of BM_GlobalPlan.
+void BM_GlobalPlanTour(benchmark::State& state) {
+  globalPlan(state, real::GlobalSearch::SingleDijkstra, 2000, 10.0, 100, real::TargetChoice::Tour);
+}
+BENCHMARK(BM_GlobalPlanTour)->Unit(benchmark::kMicrosecond);
+void BM_GlobalPlanTourMine(benchmark::State& state) {
+  globalPlan(state, real::GlobalSearch::SingleDijkstra, 3000, 20.0, 300, real::TargetChoice::Tour);
+}
+BENCHMARK(BM_GlobalPlanTourMine)->Unit(benchmark::kMicrosecond);
+
+/// The exact open tour alone over random symmetric costs: the default 8 sites (tour_sites) and
+/// the largest size, kMaxTourSites = 12.
+void BM_OpenTour(benchmark::State& state) {
+  std::mt19937 rng(12);
+  std::uniform_real_distribution<double> cost(1.0, 30.0);
+  const auto n = static_cast<std::size_t>(state.range(0));
+  std::vector<double> from_start(n);
+  std::vector<std::vector<double>> between(n, std::vector<double>(n, 0.0));
+  for (std::size_t i = 0; i < n; ++i) {
+    from_start[i] = cost(rng);
+    for (std::size_t j = 0; j < i; ++j) between[i][j] = between[j][i] = cost(rng);
+  }
+  real::OpenTour tour;
+  for (auto _ : state) {
+    tour = real::shortestOpenTour(from_start, between);
+    benchmark::DoNotOptimize(std::as_const(tour));
+  }
+  state.counters["tour_m"] = tour.length;
+}
+BENCHMARK(BM_OpenTour)->Arg(8)->Arg(real::kMaxTourSites)->Unit(benchmark::kMicrosecond);
 /// At mine scale: the graph of a 3 km flight (3,000 nodes 1 m apart on a lattice of drifts
 /// 20 m apart, about pittsburgh_mine's 150 x 70 m) and 300 clusters. BM_GlobalPlan, in the
 /// same run, is its small-map counterpart.

@@ -20,6 +20,7 @@
 #include "real/map/occupancy_map.hpp"
 #include "real/planning/astar.hpp"
 #include "real/planning/escape.hpp"
+#include "real/planning/frontier_tour.hpp"
 #include "real/planning/global_planner.hpp"
 #include "real/planning/graph_flight.hpp"
 #include "real/planning/graph_path.hpp"

@@ -36,6 +36,7 @@ PlanResult Explorer::Impl::planFlight(const FlatState& s) {
       r = result(PlanStatus::Finished, Trigger::GoalReached);
     } else {
       if (mode == ExplorerMode::Global && target_cluster_W) visit(*target_cluster_W);
+      target_cluster_W.reset();  // served: the next global plan commits afresh
       mode = ExplorerMode::Local;
       // The local planner reports its own trigger when it finds no step from the goal.
       r = planLocal(s, Trigger::GoalReached);

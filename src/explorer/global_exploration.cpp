@@ -39,10 +39,10 @@ std::vector<FrontierTarget> Explorer::Impl::globalTargets() {
 PlanResult Explorer::Impl::planGlobal(const FlatState& s, Trigger why) {
   const auto t0 = std::chrono::steady_clock::now();
   const std::vector<FrontierTarget> targets = globalTargets();
-  GlobalPlanResult gp = real::planGlobal(map(), graph, s, targets, options.global);
+  GlobalPlanResult gp = real::planGlobal(map(), graph, s, targets, options.global, target_cluster_W);
   if (gp.status == GlobalPlanStatus::StartNotConnected) {
     graph.addNode(map(), s.p_W, s.yaw, s.time);
-    gp = real::planGlobal(map(), graph, s, targets, options.global);
+    gp = real::planGlobal(map(), graph, s, targets, options.global, target_cluster_W);
   }
   GraphFlightResult flight;
   if (gp.status == GlobalPlanStatus::Found) {
@@ -56,7 +56,11 @@ PlanResult Explorer::Impl::planGlobal(const FlatState& s, Trigger why) {
         " clusters, " + std::to_string(targets.size()) + " targets (reachable " + std::to_string(counts[0]) +
         ", no node in sight " + std::to_string(counts[1]) + ", unreachable " + std::to_string(counts[2]) +
         "), status " + toString(gp.status) + ", graph " +
-        std::to_string(graph.size()) + " nodes");
+        std::to_string(graph.size()) + " nodes" +
+        (gp.tour_cluster_ids.empty() ? std::string()
+                                     : ", tour of " + std::to_string(gp.tour_cluster_ids.size()) + " clusters, " +
+                                           detail::toString(gp.tour_length) + " m" +
+                                           (gp.kept_commitment ? ", committed target kept" : "")));
   }
   if (gp.status == GlobalPlanStatus::Found) {
     fragmented_retries = 0;

@@ -86,6 +86,11 @@ void visitFields(ExplorerOptions& o, CameraFields& cam, F&& f) {
   f("global.sight_radius", o.global.sight_radius);
   f("global.sight_stop_distance", o.global.sight_stop_distance);
   f("global.sight_point_nodes", o.global.sight_point_nodes);
+  f("global.choice", o.global.choice);
+  f("global.tour_sites", o.global.tour_sites);
+  f("global.keep_ratio", o.global.keep_ratio);
+  f("global.keep_margin", o.global.keep_margin);
+  f("global.keep_radius", o.global.keep_radius);
   // The graph flights (global, loop-closing, home) share ExplorerOptions::flight.
   f("flight.speed_factor", o.flight.speed_factor);
   f("flight.leg_acceleration_max", o.flight.leg_acceleration_max);

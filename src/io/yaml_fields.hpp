@@ -181,6 +181,12 @@ struct Reader {
     else if (name == toString(HeadingMode::FollowVelocity)) v = HeadingMode::FollowVelocity;
     else throw Error(where(key) + " must be 'lead' or 'follow-velocity', got '" + name + "'");
   }
+  static void read(const YAML::Node& n, TargetChoice& v, const std::string& key) {
+    const std::string name = as<std::string>(n, key, "'gain' or 'tour'");
+    if (name == toString(TargetChoice::Gain)) v = TargetChoice::Gain;
+    else if (name == toString(TargetChoice::Tour)) v = TargetChoice::Tour;
+    else throw Error(where(key) + " must be 'gain' or 'tour', got '" + name + "'");
+  }
   static void read(const YAML::Node& n, Vec3& v, const std::string& key) {
     require(n.IsSequence() && n.size() == 3, where(key) + " must be a list of 3 numbers, got " +
                                                  (n.IsSequence() ? std::to_string(n.size()) + " values" : describe(n)));
@@ -199,7 +205,7 @@ struct Writer {
       v = YAML::Node(YAML::NodeType::Sequence);
       v.SetStyle(YAML::EmitterStyle::Flow);
       for (int i = 0; i < 3; ++i) v.push_back(value(i));
-    } else if constexpr (std::is_same_v<T, HeadingMode>) {
+    } else if constexpr (std::is_same_v<T, HeadingMode> || std::is_same_v<T, TargetChoice>) {
       v = YAML::Node(std::string(toString(value)));
     } else if constexpr (std::is_same_v<T, InsertionMode>) {
       v = YAML::Node(std::string(value == InsertionMode::Exact ? "exact" : "downsampled"));

@@ -29,6 +29,9 @@ TEST_CASE("Options survive a YAML round trip field by field", "[io]") {
   o.peacock.max_speed_ratio = 1.05;
   o.map.insertion = real::InsertionMode::Exact;
   o.global.sight_point_nodes = 4;
+  o.global.choice = real::TargetChoice::Tour;
+  o.global.tour_sites = 5;
+  o.global.keep_margin = 1.5;
   o.flight.speed_factor = 1.25;
   o.flight.refinement.max_repair_iterations = 3;
   o.flight.turn_before_departure = false;
@@ -48,6 +51,9 @@ TEST_CASE("Options survive a YAML round trip field by field", "[io]") {
   CHECK(back.peacock.max_speed_ratio == 1.05);
   CHECK(back.map.insertion == real::InsertionMode::Exact);
   CHECK(back.global.sight_point_nodes == 4);
+  CHECK(back.global.choice == real::TargetChoice::Tour);
+  CHECK(back.global.tour_sites == 5);
+  CHECK(back.global.keep_margin == 1.5);
   CHECK(back.flight.speed_factor == 1.25);
   CHECK(back.flight.refinement.max_repair_iterations == 3);
   CHECK_FALSE(back.flight.turn_before_departure);
@@ -75,6 +81,10 @@ TEST_CASE("Bad option documents give errors naming the key", "[io]") {
   REQUIRE_THROWS_WITH(real::parseExplorerOptions("v_max: -1\n", base()), Catch::Contains("v_max"));
   REQUIRE_THROWS_WITH(real::parseExplorerOptions("map:\n  insertion: fast\n", base()),
                       Catch::Contains("'map.insertion' must be 'downsampled' or 'exact', got 'fast'"));
+  REQUIRE_THROWS_WITH(real::parseExplorerOptions("global:\n  choice: greedy\n", base()),
+                      Catch::Contains("'global.choice' must be 'gain' or 'tour', got 'greedy'"));
+  REQUIRE_THROWS_WITH(real::parseExplorerOptions("global:\n  tour_sites: 13\n", base()),
+                      Catch::Contains("GlobalPlannerOptions.tour_sites must be in [1, 12], got 13"));
   REQUIRE_THROWS_WITH(real::parseExplorerOptions("v_max: [1\n", base()), Catch::Contains("malformed"));
   REQUIRE_THROWS_WITH(real::loadExplorerOptions("/nonexistent/options.yaml", base()),
                       Catch::Contains("cannot read options file '/nonexistent/options.yaml'"));

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstddef>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -11,6 +12,7 @@
 #include "real/core/types.hpp"
 #include "real/map/map_view.hpp"
 #include "real/planning/astar.hpp"
+#include "real/planning/frontier_tour.hpp"
 #include "real/planning/pose_graph.hpp"
 
 namespace real {
@@ -45,6 +47,21 @@ inline const char* toString(GlobalSearch value) {
   return "unknown";
 }
 
+/// How the global planner picks its target among the reachable clusters.
+enum class TargetChoice {
+  Gain,  ///< the paper's eq. 6: argmax S_w exp(-zeta l_tot), chosen afresh at every plan
+  Tour,  ///< the first cluster of the shortest open tour over the nearest clusters, with commitment
+};
+
+/// The value's name, e.g. "gain" (static storage).
+inline const char* toString(TargetChoice value) {
+  switch (value) {
+    case TargetChoice::Gain: return "gain";
+    case TargetChoice::Tour: return "tour";
+  }
+  return "unknown";
+}
+
 /// Options of the global exploration planner (III.F).
 struct GlobalPlannerOptions {
   /// [1/m] zeta of eq. 6: each metre of path scales the gain by exp(-zeta). With S_w counted in
@@ -62,8 +79,31 @@ struct GlobalPlannerOptions {
   /// them when no node within r_max sees the centre itself (bounds the extra line-of-sight
   /// queries).
   int sight_point_nodes = 10;
+  /// How the target is chosen. Tour (not in the paper; docs/architecture.md, "Global target: a
+  /// tour") orders the tour_sites reachable clusters nearest by l_tot into the shortest open path
+  /// from the vehicle (graph distances, shortestOpenTour) and flies to its first; a target
+  /// committed to by an earlier plan is kept while the best tour that starts with it is at most
+  /// keep_ratio times the best tour plus keep_margin.
+  TargetChoice choice = TargetChoice::Gain;
+  /// [-] how many clusters (the nearest by graph distance) the tour orders; 1 .. kMaxTourSites.
+  int tour_sites = 8;
+  /// [-] hysteresis on the tour length for keeping the committed target (>= 1).
+  double keep_ratio = 1.25;
+  /// [m] hysteresis on the tour length for keeping the committed target, added to keep_ratio's.
+  double keep_margin = 3.0;
+  /// [m] a cluster whose centre lies this close to the committed target's centre is that target
+  /// (a cluster's id changes whenever its cells do).
+  double keep_radius = 2.0;
 
   void validate() const {
+    detail::require(tour_sites >= 1 && tour_sites <= static_cast<int>(kMaxTourSites),
+                    "GlobalPlannerOptions.tour_sites must be in [1, " + std::to_string(kMaxTourSites) + "], got " +
+                        std::to_string(tour_sites));
+    detail::require(std::isfinite(keep_ratio) && keep_ratio >= 1.0,
+                    "GlobalPlannerOptions.keep_ratio must be >= 1, got " + std::to_string(keep_ratio));
+    detail::requireNonNegative(keep_margin, "GlobalPlannerOptions.keep_margin");
+    detail::requireNonNegative(keep_radius, "GlobalPlannerOptions.keep_radius");
+
     detail::require(sight_point_nodes >= 0, "GlobalPlannerOptions.sight_point_nodes must be >= 0, got " +
                                                 std::to_string(sight_point_nodes));
     detail::requireNonNegative(zeta, "GlobalPlannerOptions.zeta");
@@ -126,6 +166,11 @@ struct GlobalPlanResult {
   double final_yaw = 0.0;          ///< [rad] heading at n_w that faces the cluster centre
   std::vector<GlobalCandidate> candidates;  ///< one per input cluster, in input order
   std::size_t sight_queries = 0;  ///< line-of-sight queries made while pairing
+  /// TargetChoice::Tour: the clusters of the tour flown, in visiting order (ids), its length
+  /// [m] from the current position, and whether the committed target was kept over the best tour.
+  std::vector<int> tour_cluster_ids;
+  double tour_length = 0.0;
+  bool kept_commitment = false;
 };
 
 namespace detail {
@@ -139,6 +184,67 @@ inline bool hasLineOfSight(const MapView& map, const Vec3& p_W, const Vec3& c_W,
   const double len = d.norm();
   if (len <= stop) return map.isSphereFree(p_W, radius);
   return map.isCapsuleFree(p_W, c_W - d * (stop / len), radius);
+}
+
+/// TargetChoice::Tour: the index (into `clusters`) of the first cluster of the tour flown, given
+/// the reachable candidates of `plan` (at least one). Fills the plan's tour fields.
+inline std::size_t tourTarget(const PoseGraph& graph, const std::vector<FrontierTarget>& clusters,
+                              const GlobalPlannerOptions& options, const std::optional<Vec3>& committed_W,
+                              GlobalPlanResult& plan) {
+  std::vector<std::size_t> sites;
+  for (std::size_t w = 0; w < clusters.size(); ++w) {
+    if (plan.candidates[w].status == CandidateStatus::Reachable) sites.push_back(w);
+  }
+  const auto cost = [&](std::size_t w) { return plan.candidates[w].path_length; };
+  std::stable_sort(sites.begin(), sites.end(), [&](std::size_t a, std::size_t b) { return cost(a) < cost(b); });
+  if (sites.size() > static_cast<std::size_t>(options.tour_sites)) sites.resize(static_cast<std::size_t>(options.tour_sites));
+  const std::size_t n = sites.size();
+  std::vector<double> from_start(n);
+  for (std::size_t i = 0; i < n; ++i) from_start[i] = cost(sites[i]);
+  // Graph distances between the sites' paired nodes: one Dijkstra per site, stopped when all are
+  // settled. Going back through the current position is always possible, so a pair the graph
+  // does not join costs at most the two legs from the start.
+  std::vector<std::vector<double>> between(n, std::vector<double>(n, 0.0));
+  std::vector<char> wanted(graph.size(), 0);
+  std::size_t count = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t k = plan.candidates[sites[i]].node;
+    if (!wanted[k]) ++count;
+    wanted[k] = 1;
+  }
+  for (std::size_t i = 0; i + 1 < n; ++i) {
+    const SearchState st = bestFirstSearch(graph, plan.candidates[sites[i]].node, {}, std::nullopt, wanted, count);
+    for (std::size_t j = i + 1; j < n; ++j) {
+      const std::size_t k = plan.candidates[sites[j]].node;
+      const double d = std::min(st.slot[k].closed ? st.slot[k].g : std::numeric_limits<double>::infinity(),
+                                from_start[i] + from_start[j]);
+      between[i][j] = between[j][i] = d;
+    }
+  }
+  OpenTour tour = shortestOpenTour(from_start, between);
+  plan.kept_commitment = false;
+  if (committed_W) {
+    std::size_t kept = n;
+    double nearest = options.keep_radius;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double d = (clusters[sites[i]].centre_W - *committed_W).norm();
+      if (d <= nearest) {
+        nearest = d;
+        kept = i;
+      }
+    }
+    if (kept < n && kept != tour.order.front()) {
+      OpenTour keeping = shortestOpenTour(from_start, between, kept);
+      if (keeping.length <= options.keep_ratio * tour.length + options.keep_margin) {
+        tour = std::move(keeping);
+        plan.kept_commitment = true;
+      }
+    }
+  }
+  plan.tour_length = tour.length;
+  plan.tour_cluster_ids.clear();
+  for (std::size_t i : tour.order) plan.tour_cluster_ids.push_back(clusters[sites[i]].id);
+  return sites[tour.order.front()];
 }
 
 }  // namespace detail
@@ -156,17 +262,22 @@ inline double yawFacing(const Vec3& p_W, const Vec3& target_W, double fallback) 
 ///     (detail::hasLineOfSight) is shortest;
 ///  2. find l_tot from the current position (joined to its visible nodes) to every n_w;
 ///  3. choose xi_G = argmax S_w exp(-zeta l_tot); ties go to the earlier cluster in the input.
+///     With TargetChoice::Tour, xi_G leads instead to the first cluster of the shortest open tour
+///     over the nearest clusters (detail::tourTarget), keeping `committed_W`'s cluster when its
+///     tour is within the options' hysteresis.
 /// xi_G is a path of straight edges; planGraphFlight refines it into the trajectory to fly
 /// (III.H, eq. 10), as it does the loop-closing and return-home paths. The path ends at n_w (the centre itself may lie in unknown space) with the yaw facing p_w.
 /// Extension (not in the paper): a cluster that no node sees at its centre is paired through
 /// its sight points (FrontierTarget::sight_points_W), and the final yaw faces the point seen.
-/// Throws real::Error for invalid options, a non-finite state, or a cluster with a non-finite
+/// Throws real::Error for invalid options, a non-finite state or committed_W, or a cluster with a non-finite
 /// centre or a size that is not > 0.
 inline GlobalPlanResult planGlobal(const MapView& map, const PoseGraph& graph, const FlatState& current,
                              const std::vector<FrontierTarget>& clusters,
-                             const GlobalPlannerOptions& options = {}) {
+                             const GlobalPlannerOptions& options = {},
+                             const std::optional<Vec3>& committed_W = std::nullopt) {
   options.validate();
   current.validate("planGlobal current");
+  if (committed_W) detail::requireFinite(*committed_W, "planGlobal committed_W");
   for (std::size_t w = 0; w < clusters.size(); ++w) {
     const std::string what = "FrontierTarget " + std::to_string(clusters[w].id);
     detail::requireFinite(clusters[w].centre_W, what + " centre_W");
@@ -276,6 +387,7 @@ inline GlobalPlanResult planGlobal(const MapView& map, const PoseGraph& graph, c
     plan.status = GlobalPlanStatus::NoReachableCluster;
     return plan;
   }
+  if (options.choice == TargetChoice::Tour) best = detail::tourTarget(graph, clusters, options, committed_W, plan);
 
   // 3. The chosen path xi_G and the yaw that faces the cluster on arrival.
   const std::size_t n_w = plan.candidates[best].node;
