@@ -244,3 +244,31 @@ TEST_CASE("Global planner rejects bad input naming it", "[planning][global]") {
                       Catch::Contains("planGlobal current.yaw must be finite"));
 }
 
+
+// The sight line's ball pre-checks only ever answer what the capsule would: over random maps
+// of free, occupied and unknown voxels and random segments, hasLineOfSight equals the capsule
+// (or, closer than `stop`, the ball at the node) exactly, for lines that pass and lines that fail.
+TEST_CASE("Line of sight gives exactly the capsule's answer", "[planning][global]") {
+  std::mt19937 rng(2024);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  real::GridMap map(real::Aabb{Vec3(0, 0, 0), Vec3(9, 9, 3)}, 0.3);
+  map.fill(Occupancy::Free);
+  for (int k = 0; k < 40; ++k) {  // small boxes, occupied or unknown
+    const Vec3 lo(8.5 * u(rng), 8.5 * u(rng), 2.5 * u(rng));
+    map.setBox(real::Aabb{lo, lo + Vec3(0.3 + u(rng), 0.3 + u(rng), 0.3 + u(rng))},
+               k % 2 == 0 ? Occupancy::Occupied : Occupancy::Unknown);
+  }
+  int free = 0, blocked = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    const Vec3 p(9 * u(rng), 9 * u(rng), 3 * u(rng));
+    const Vec3 c(9 * u(rng), 9 * u(rng), 3 * u(rng));
+    const double radius = 0.3 * u(rng), stop = trial % 3 == 0 ? 0.0 : 0.45;
+    const Vec3 d = c - p;
+    const bool expected = d.norm() <= stop ? map.isSphereFree(p, radius)
+                                           : map.isCapsuleFree(p, c - d * (stop / d.norm()), radius);
+    REQUIRE(real::detail::hasLineOfSight(map, p, c, radius, stop) == expected);
+    (expected ? free : blocked)++;
+  }
+  CHECK(free > 100);     // both answers are exercised
+  CHECK(blocked > 100);
+}

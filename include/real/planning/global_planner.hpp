@@ -178,12 +178,18 @@ namespace detail {
 /// Line of sight from a node at p_W to a cluster centre c_W: the capsule of `radius` around the
 /// segment from p_W to the point `stop` metres short of c_W is free. A node closer than `stop`
 /// to the centre sees it when the ball of `radius` at the node is free.
+/// The balls at the segment's far end and middle are tested first: each touches only voxels the
+/// capsule touches (MapView's contract), so a ball that is not free answers "no" exactly, and a
+/// sight line that fails mostly fails near the cluster (the unknown space round a frontier) or at
+/// a wall between, where the capsule's walk from the node would reach last.
 inline bool hasLineOfSight(const MapView& map, const Vec3& p_W, const Vec3& c_W, double radius,
                            double stop) {
   const Vec3 d = c_W - p_W;
   const double len = d.norm();
   if (len <= stop) return map.isSphereFree(p_W, radius);
-  return map.isCapsuleFree(p_W, c_W - d * (stop / len), radius);
+  const Vec3 end_W = c_W - d * (stop / len);
+  if (!map.isSphereFree(end_W, radius) || !map.isSphereFree(0.5 * (p_W + end_W), radius)) return false;
+  return map.isCapsuleFree(p_W, end_W, radius);
 }
 
 /// TargetChoice::Tour: the index (into `clusters`) of the first cluster of the tour flown, given
