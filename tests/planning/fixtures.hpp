@@ -68,4 +68,22 @@ inline std::vector<real::Vec3> randomPoints(std::mt19937& rng, std::size_t n, co
   return out;
 }
 
+/// A free 22 x 4 x 2.4 m corridor with nodes every metre along its axis, x = 1 ... 21 (node
+/// index x - 1), for the global planner's tests.
+struct Corridor {
+  real::GridMap map{real::Aabb{real::Vec3(0, 0, 0), real::Vec3(22, 4, 2.4)}, 0.3};
+  real::PoseGraph graph;
+  Corridor() {
+    map.fill(real::Occupancy::Free);
+    for (int x = 1; x <= 21; ++x) graph.addNode(map, real::Vec3(x, 2, 1.2), 0.0, x);
+  }
+};
+
+/// A state at rest at p_W, yaw 0, time 0.
+inline real::FlatState at(const real::Vec3& p_W) {
+  real::FlatState s;
+  s.p_W = p_W;
+  return s;
+}
+
 }  // namespace real_test

@@ -12,8 +12,11 @@
 #include <real/planning/frontier_tour.hpp>
 #include <real/planning/global_planner.hpp>
 
-using real::Occupancy;
+#include "fixtures.hpp"
+
 using real::Vec3;
+using real_test::at;
+using real_test::Corridor;
 
 namespace {
 
@@ -42,22 +45,6 @@ double lengthOf(const std::vector<std::size_t>& order, const std::vector<double>
   double length = from_start[order.front()];
   for (std::size_t i = 1; i < order.size(); ++i) length += between[order[i - 1]][order[i]];
   return length;
-}
-
-/// A free 22 x 4 x 2.4 m corridor with nodes every metre along its axis, x = 1 ... 21.
-struct Corridor {
-  real::GridMap map{real::Aabb{Vec3(0, 0, 0), Vec3(22, 4, 2.4)}, 0.3};
-  real::PoseGraph graph;
-  Corridor() {
-    map.fill(Occupancy::Free);
-    for (int x = 1; x <= 21; ++x) graph.addNode(map, Vec3(x, 2, 1.2), 0.0, x);
-  }
-};
-
-real::FlatState at(const Vec3& p) {
-  real::FlatState s;
-  s.p_W = p;
-  return s;
 }
 
 }  // namespace

@@ -13,26 +13,8 @@ using real::CandidateStatus;
 using real::GlobalPlanStatus;
 using real::Occupancy;
 using real::Vec3;
-
-namespace {
-
-/// A free 22 x 4 x 2.4 m corridor with nodes every metre along its axis, x = 1 ... 21.
-struct Corridor {
-  real::GridMap map{real::Aabb{Vec3(0, 0, 0), Vec3(22, 4, 2.4)}, 0.3};
-  real::PoseGraph graph;
-  Corridor() {
-    map.fill(Occupancy::Free);
-    for (int x = 1; x <= 21; ++x) graph.addNode(map, Vec3(x, 2, 1.2), 0.0, x);
-  }
-};
-
-real::FlatState at(const Vec3& p) {
-  real::FlatState s;
-  s.p_W = p;
-  return s;
-}
-
-}  // namespace
+using real_test::at;
+using real_test::Corridor;
 
 TEST_CASE("Global gain trades cluster size against path length as eq. 6 says",
           "[planning][global]") {
