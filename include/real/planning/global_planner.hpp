@@ -201,12 +201,13 @@ inline std::size_t tourTarget(const PoseGraph& graph, const std::vector<Frontier
   for (std::size_t w = 0; w < clusters.size(); ++w) {
     if (plan.candidates[w].status == CandidateStatus::Reachable) sites.push_back(w);
   }
-  const auto cost = [&](std::size_t w) { return plan.candidates[w].path_length; };
-  std::stable_sort(sites.begin(), sites.end(), [&](std::size_t a, std::size_t b) { return cost(a) < cost(b); });
+  std::stable_sort(sites.begin(), sites.end(), [&](std::size_t a, std::size_t b) {
+    return plan.candidates[a].path_length < plan.candidates[b].path_length;
+  });
   if (sites.size() > static_cast<std::size_t>(options.tour_sites)) sites.resize(static_cast<std::size_t>(options.tour_sites));
   const std::size_t n = sites.size();
   std::vector<double> from_start(n);
-  for (std::size_t i = 0; i < n; ++i) from_start[i] = cost(sites[i]);
+  for (std::size_t i = 0; i < n; ++i) from_start[i] = plan.candidates[sites[i]].path_length;
   // Graph distances between the sites' paired nodes: one Dijkstra per site, stopped when all are
   // settled. Going back through the current position is always possible, so a pair the graph
   // does not join costs at most the two legs from the start.
