@@ -88,6 +88,12 @@ ExplorerOptions ExplorerOptions::resolved() const {
   o.local.vehicle_radius = vehicle_radius;
   o.local.yaw_rate_max = yaw_rate_max;
   o.graph.r_max = max_range;
+  if (pair_within_view && !o.global.sight_elevation_limit) {
+    const Vec3 axis_B = T_BC.linear() * Vec3::UnitZ();  // the optical axis
+    const double pitch = std::asin(std::clamp(axis_B.z(), -1.0, 1.0));
+    const double limit = 0.5 * camera.verticalFov() - std::abs(pitch);
+    if (limit > 0.0) o.global.sight_elevation_limit = limit;
+  }
   // Graph edges keep the clearance a flown trajectory is checked with (isTrajectoryClear: balls
   // of clearanceRadius at samples <= 0.1 m apart), not the bare vehicle radius: a stop-and-go
   // flight along edges clear only by the radius failed that check (and the in-flight re-check)

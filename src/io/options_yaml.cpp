@@ -33,6 +33,7 @@ void visitFields(ExplorerOptions& o, CameraFields& cam, F&& f) {
   f("abort_new_frontier", o.abort_new_frontier);
   f("new_frontier_unknown_only", o.new_frontier_unknown_only);
   f("resume_after_correction", o.resume_after_correction);
+  f("pair_within_view", o.pair_within_view);
   f("abort_back_min_cells", o.abort_back_min_cells);
   f("min_cluster_size", o.min_cluster_size);
   f("max_cluster_visits", o.max_cluster_visits);
@@ -86,6 +87,7 @@ void visitFields(ExplorerOptions& o, CameraFields& cam, F&& f) {
   f("global.sight_radius", o.global.sight_radius);
   f("global.sight_stop_distance", o.global.sight_stop_distance);
   f("global.sight_point_nodes", o.global.sight_point_nodes);
+  f("global.sight_elevation_limit", o.global.sight_elevation_limit);
   f("global.choice", o.global.choice);
   f("global.tour_sites", o.global.tour_sites);
   f("global.keep_ratio", o.global.keep_ratio);

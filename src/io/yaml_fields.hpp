@@ -182,10 +182,11 @@ struct Reader {
     else throw Error(where(key) + " must be 'lead' or 'follow-velocity', got '" + name + "'");
   }
   static void read(const YAML::Node& n, TargetChoice& v, const std::string& key) {
-    const std::string name = as<std::string>(n, key, "'gain' or 'tour'");
+    const std::string name = as<std::string>(n, key, "'gain', 'tour' or 'gain-then-tour'");
     if (name == toString(TargetChoice::Gain)) v = TargetChoice::Gain;
     else if (name == toString(TargetChoice::Tour)) v = TargetChoice::Tour;
-    else throw Error(where(key) + " must be 'gain' or 'tour', got '" + name + "'");
+    else if (name == toString(TargetChoice::GainThenTour)) v = TargetChoice::GainThenTour;
+    else throw Error(where(key) + " must be 'gain', 'tour' or 'gain-then-tour', got '" + name + "'");
   }
   static void read(const YAML::Node& n, Vec3& v, const std::string& key) {
     require(n.IsSequence() && n.size() == 3, where(key) + " must be a list of 3 numbers, got " +

@@ -313,6 +313,17 @@ TEST_CASE("With the leading yaw (the default), the fan spans kLeadYawSpread with
   real::ExplorerOptions narrow = optionsFor(room);
   narrow.camera = real::PinholeCamera::fromFov(0.8, 0.6, 160, 120, 6.0);
   CHECK(narrow.resolved().peacock.yaw_spread == Approx(0.4));
+  // pair_within_view: half the vertical FoV, less the optical axis' pitch; a limit set is kept.
+  narrow.pair_within_view = true;
+  REQUIRE(narrow.resolved().global.sight_elevation_limit);
+  CHECK(*narrow.resolved().global.sight_elevation_limit == Approx(0.3));
+  real::ExplorerOptions pitched = narrow;
+  pitched.T_BC.linear() = Eigen::AngleAxisd(0.2, Vec3::UnitY()).toRotationMatrix() * pitched.T_BC.linear();
+  CHECK(*pitched.resolved().global.sight_elevation_limit == Approx(0.1));
+  pitched.global.sight_elevation_limit = 0.5;
+  CHECK(*pitched.resolved().global.sight_elevation_limit == 0.5);
+  narrow.pair_within_view = false;
+  CHECK(!narrow.resolved().global.sight_elevation_limit);
   real::ExplorerOptions clash = optionsFor(room);
   clash.heading = real::HeadingMode::FollowVelocity;
   clash.peacock.heading = real::HeadingMode::Lead;

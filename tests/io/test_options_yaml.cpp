@@ -82,7 +82,7 @@ TEST_CASE("Bad option documents give errors naming the key", "[io]") {
   REQUIRE_THROWS_WITH(real::parseExplorerOptions("map:\n  insertion: fast\n", base()),
                       Catch::Contains("'map.insertion' must be 'downsampled' or 'exact', got 'fast'"));
   REQUIRE_THROWS_WITH(real::parseExplorerOptions("global:\n  choice: greedy\n", base()),
-                      Catch::Contains("'global.choice' must be 'gain' or 'tour', got 'greedy'"));
+                      Catch::Contains("'global.choice' must be 'gain', 'tour' or 'gain-then-tour', got 'greedy'"));
   REQUIRE_THROWS_WITH(real::parseExplorerOptions("global:\n  tour_sites: 13\n", base()),
                       Catch::Contains("GlobalPlannerOptions.tour_sites must be in [1, 12], got 13"));
   REQUIRE_THROWS_WITH(real::parseExplorerOptions("v_max: [1\n", base()), Catch::Contains("malformed"));

@@ -157,6 +157,18 @@ TEST_CASE("The tour flies to the nearer end of a corridor; eq. 6 to the nearest 
     CHECK(other.target_cluster_id == 2);
     CHECK(!other.kept_commitment);
   }
+  SECTION("gain-then-tour flies eq. 6 while more clusters are reachable than the tour orders") {
+    real::GlobalPlannerOptions hybrid = gain;
+    hybrid.choice = real::TargetChoice::GainThenTour;
+    hybrid.tour_sites = 3;  // all three fit: the tour
+    const real::GlobalPlanResult all_fit = real::planGlobal(c.map, c.graph, s, clusters, hybrid);
+    CHECK(all_fit.target_cluster_id == 2);
+    CHECK(all_fit.tour_cluster_ids == std::vector<int>{2, 1, 3});
+    hybrid.tour_sites = 2;  // three reachable, two sites: eq. 6, as with Gain
+    const real::GlobalPlanResult greedy_again = real::planGlobal(c.map, c.graph, s, clusters, hybrid);
+    CHECK(greedy_again.target_cluster_id == greedy.target_cluster_id);
+    CHECK(greedy_again.tour_cluster_ids.empty());
+  }
   SECTION("a tour over one site is the nearest cluster") {
     tour.tour_sites = 1;
     const real::GlobalPlanResult nearest = real::planGlobal(c.map, c.graph, s, clusters, tour);

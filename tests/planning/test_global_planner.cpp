@@ -254,3 +254,34 @@ TEST_CASE("Line of sight gives exactly the capsule's answer", "[planning][global
   CHECK(free > 100);     // both answers are exercised
   CHECK(blocked > 100);
 }
+
+TEST_CASE("With an elevation limit a floor cluster pairs with a node that has it in view", "[planning][global]") {
+  // Frontier on the floor at x = 10 is in line of sight from the node right above it (0.9 m up)
+  // but 90 degrees below the horizontal, outside a level camera's view; the nearest nodes
+  // within 33.75 degrees (half of Table I's 67.5 degree vertical FoV) are 2 m away.
+  Corridor c;
+  const real::FrontierTarget floor{5, Vec3(10, 2, 0.3), 20.0, {}};
+  const real::FlatState s = at(Vec3(1, 2, 1.2));
+  const real::GlobalPlanResult plain = real::planGlobal(c.map, c.graph, s, {floor});
+  REQUIRE(plain.status == GlobalPlanStatus::Found);
+  CHECK(plain.candidates[0].node == 9);  // x = 10, straight above
+
+  real::GlobalPlannerOptions in_view;
+  in_view.sight_elevation_limit = 0.5890486225480862;
+  const real::GlobalPlanResult viewed = real::planGlobal(c.map, c.graph, s, {floor}, in_view);
+  REQUIRE(viewed.status == GlobalPlanStatus::Found);
+  const real::GlobalCandidate& k = viewed.candidates[0];
+  const Vec3 d = floor.centre_W - c.graph.node(k.node).p_W;
+  CHECK(std::abs(std::atan2(d.z(), std::hypot(d.x(), d.y()))) <= *in_view.sight_elevation_limit);
+  CHECK(std::abs(d.x()) == Approx(2.0));  // the nearest in view (x = 8 or 12), not x = 11 at 1 m
+  CHECK(k.sight_length == Approx(std::hypot(2.0, 0.9)));
+  CHECK(k.path_length == Approx(7.0));  // x = 1 to x = 8 along the nodes
+  // No node in view within r_max: the nearest with line of sight still pairs, as without a limit.
+  in_view.sight_elevation_limit = 0.1;  // in view from 9 m away or more, beyond r_max = 6 m
+  const real::GlobalPlanResult fallback = real::planGlobal(c.map, c.graph, s, {floor}, in_view);
+  CHECK(fallback.candidates[0].node == 9);
+  CHECK(fallback.candidates[0].status == CandidateStatus::Reachable);
+  in_view.sight_elevation_limit = 0.0;
+  CHECK_THROWS_WITH(in_view.validate(),
+                    Catch::Contains("GlobalPlannerOptions.sight_elevation_limit must be in (0, pi/2], got 0"));
+}

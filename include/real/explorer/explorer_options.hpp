@@ -192,6 +192,12 @@ struct ExplorerOptions {
   /// each ended. false: the flight ends and local exploration plans from the corrected state.
   /// A loop-closing flight ends either way: a correction during it is what it flew for.
   bool resume_after_correction = true;
+  /// Whether the global planner pairs a cluster first with nodes that have it within the
+  /// camera's view: global.sight_elevation_limit, unless set, becomes half the camera's vertical
+  /// FoV less the pitch of its optical axis (T_BC). Frontier on the floor or the ceiling is in
+  /// line of sight from the node right above or below it but outside a level camera's view;
+  /// the flight there saw nothing (docs/architecture.md, "Pairing within the camera's view").
+  bool pair_within_view = false;
   /// [cells] extension for tunnel networks (not in the paper): a new-frontier abort whose best
   /// local step leads away from the global flight (its end more than 90 degrees off the
   /// flight's direction one Peacock step ahead) is made only when at least this many F_new

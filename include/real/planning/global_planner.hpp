@@ -51,6 +51,9 @@ inline const char* toString(GlobalSearch value) {
 enum class TargetChoice {
   Gain,  ///< the paper's eq. 6: argmax S_w exp(-zeta l_tot), chosen afresh at every plan
   Tour,  ///< the first cluster of the shortest open tour over the nearest clusters, with commitment
+  /// Gain while more clusters are reachable than the tour orders (tour_sites), Tour once they
+  /// all fit in it: the end of an exploration, where eq. 6 alternates between far ends.
+  GainThenTour,
 };
 
 /// The value's name, e.g. "gain" (static storage).
@@ -58,6 +61,7 @@ inline const char* toString(TargetChoice value) {
   switch (value) {
     case TargetChoice::Gain: return "gain";
     case TargetChoice::Tour: return "tour";
+    case TargetChoice::GainThenTour: return "gain-then-tour";
   }
   return "unknown";
 }
@@ -79,6 +83,14 @@ struct GlobalPlannerOptions {
   /// them when no node within r_max sees the centre itself (bounds the extra line-of-sight
   /// queries).
   int sight_point_nodes = 10;
+  /// [rad] prefer nodes that see a cluster within this elevation (the sight line's angle above
+  /// or below the horizontal): a level camera sees only within half its vertical FoV, and a
+  /// node right above a frontier on the floor has it in line of sight but never in view, so
+  /// the vehicle arrived, saw nothing and came back (docs/architecture.md, "Pairing within the
+  /// camera's view"). Nodes beyond the limit are tried only when no node within it sees the
+  /// cluster, so no cluster loses its pairing. nullopt: elevation is not looked at (the paper).
+  /// The Explorer sets it to half the camera's vertical FoV less the mount's pitch.
+  std::optional<double> sight_elevation_limit;
   /// How the target is chosen. Tour (not in the paper; docs/architecture.md, "Global target: a
   /// tour") orders the tour_sites reachable clusters nearest by l_tot into the shortest open path
   /// from the vehicle (graph distances, shortestOpenTour) and flies to its first; a target
@@ -104,6 +116,11 @@ struct GlobalPlannerOptions {
     detail::requireNonNegative(keep_margin, "GlobalPlannerOptions.keep_margin");
     detail::requireNonNegative(keep_radius, "GlobalPlannerOptions.keep_radius");
 
+    if (sight_elevation_limit) {
+      detail::require(*sight_elevation_limit > 0.0 && *sight_elevation_limit <= 1.5707963267948966,
+                      "GlobalPlannerOptions.sight_elevation_limit must be in (0, pi/2], got " +
+                          detail::toString(*sight_elevation_limit));
+    }
     detail::require(sight_point_nodes >= 0, "GlobalPlannerOptions.sight_point_nodes must be >= 0, got " +
                                                 std::to_string(sight_point_nodes));
     detail::requireNonNegative(zeta, "GlobalPlannerOptions.zeta");
@@ -264,6 +281,84 @@ inline double yawFacing(const Vec3& p_W, const Vec3& target_W, double fallback) 
   return std::atan2(d.y(), d.x());
 }
 
+namespace detail {
+
+/// Pairs one cluster with the node that sees it (step 1 of planGlobal): the nodes within r_max
+/// of its centre, nearest first, until one has line of sight to the centre; failing that, the
+/// sight_point_nodes nodes nearest to its sight points try those, nearest point first (a cell
+/// is known free, so that sight line runs all the way to it). The nodes are looked up round the
+/// cells, not the centre: the centre of a large cluster (the unknown room behind a doorway) can
+/// be farther than r_max from every node that sees its cells (small_maze seed 2 ended
+/// "finished" with a room unexplored). With sight_elevation_limit all of that is done first for
+/// the node-point pairs within the limit, then for the others; each pair is tried once.
+/// On success c.status becomes Unreachable (costs come next) with node, sight_length, seen_W.
+inline void pairCluster(const MapView& map, const PoseGraph& graph, const FrontierTarget& cluster,
+                        const GlobalPlannerOptions& options, GlobalCandidate& c, std::size_t& sight_queries) {
+  const double r_max = graph.options().r_max;
+  const auto inView = [&](const Vec3& p_n, const Vec3& q) {
+    if (!options.sight_elevation_limit) return true;
+    const Vec3 d = q - p_n;
+    return std::abs(std::atan2(d.z(), std::hypot(d.x(), d.y()))) <= *options.sight_elevation_limit;
+  };
+  const auto pair = [&](std::size_t k, const Vec3& seen_W, double length) {
+    c.status = CandidateStatus::Unreachable;
+    c.node = k;
+    c.sight_length = length;
+    c.seen_W = seen_W;
+  };
+  const Vec3& p_w = cluster.centre_W;
+  std::vector<std::pair<double, std::size_t>> near;
+  for (std::size_t k : graph.nodesWithin(p_w, r_max)) near.emplace_back((graph.node(k).p_W - p_w).squaredNorm(), k);
+  std::sort(near.begin(), near.end());
+  std::vector<std::pair<double, std::size_t>> by_cell;  // (distance to the nearest cell, node)
+  bool by_cell_listed = false;
+  const int passes = options.sight_elevation_limit ? 2 : 1;
+  for (int pass = 0; pass < passes; ++pass) {
+    const bool want_in_view = pass == 0;
+    for (const auto& [d2, k] : near) {
+      if (inView(graph.node(k).p_W, p_w) != want_in_view) continue;
+      ++sight_queries;
+      if (hasLineOfSight(map, graph.node(k).p_W, p_w, options.sight_radius, options.sight_stop_distance)) {
+        pair(k, p_w, std::sqrt(d2));
+        return;
+      }
+    }
+    if (options.sight_point_nodes <= 0) continue;
+    if (!by_cell_listed) {
+      by_cell_listed = true;
+      for (const Vec3& q : cluster.sight_points_W) {
+        for (std::size_t k : graph.nodesWithin(q, r_max)) by_cell.emplace_back((graph.node(k).p_W - q).norm(), k);
+      }
+      std::sort(by_cell.begin(), by_cell.end());
+      std::vector<std::pair<double, std::size_t>> unique;
+      for (const auto& e : by_cell) {
+        const bool listed = std::any_of(unique.begin(), unique.end(), [&](const auto& u) { return u.second == e.second; });
+        if (!listed) unique.push_back(e);
+        if (unique.size() == static_cast<std::size_t>(options.sight_point_nodes)) break;
+      }
+      by_cell = std::move(unique);
+    }
+    for (const auto& [unused, k] : by_cell) {
+      const Vec3& p_n = graph.node(k).p_W;
+      std::vector<std::pair<double, Vec3>> points;
+      for (const Vec3& q : cluster.sight_points_W) {
+        const double d = (q - p_n).norm();
+        if (d <= r_max && inView(p_n, q) == want_in_view) points.emplace_back(d, q);
+      }
+      std::sort(points.begin(), points.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+      for (const auto& [d, q] : points) {
+        ++sight_queries;
+        if (hasLineOfSight(map, p_n, q, options.sight_radius, 0.0)) {
+          pair(k, q, d);
+          return;
+        }
+      }
+    }
+  }
+}
+
+}  // namespace detail
+
 /// One global planning step (III.F, eq. 6):
 ///  1. pair every cluster C_w with the node n_w within r_max of p_w whose line of sight to p_w
 ///     (detail::hasLineOfSight) is shortest;
@@ -293,69 +388,13 @@ inline GlobalPlanResult planGlobal(const MapView& map, const PoseGraph& graph, c
   GlobalPlanResult plan;
   plan.candidates.resize(clusters.size());
 
-  // 1. Pairing: nearest node first, so the first node with line of sight is the answer.
-  const double r_max = graph.options().r_max;
+  // 1. Pairing (detail::pairCluster).
   std::vector<std::size_t> paired;
   for (std::size_t w = 0; w < clusters.size(); ++w) {
     GlobalCandidate& c = plan.candidates[w];
     c.cluster_id = clusters[w].id;
-    const Vec3& p_w = clusters[w].centre_W;
-    std::vector<std::pair<double, std::size_t>> near;
-    for (std::size_t k : graph.nodesWithin(p_w, r_max)) {
-      near.emplace_back((graph.node(k).p_W - p_w).squaredNorm(), k);
-    }
-    std::sort(near.begin(), near.end());
-    for (const auto& [d2, k] : near) {
-      ++plan.sight_queries;
-      if (detail::hasLineOfSight(map, graph.node(k).p_W, p_w, options.sight_radius,
-                                 options.sight_stop_distance)) {
-        c.status = CandidateStatus::Unreachable;
-        c.node = k;
-        c.sight_length = std::sqrt(d2);
-        c.seen_W = p_w;
-        paired.push_back(k);
-        break;
-      }
-    }
-    // No node sees the centre: the nodes nearest to the member cells try them, nearest cell
-    // first. A cell is known free, so the sight line may run all the way to it (stop 0). The
-    // nodes are looked up round the cells, not the centre: the centre of a large cluster (the
-    // unknown room behind a doorway) can be farther than r_max from every node that sees its
-    // cells (small_maze seed 2 ended "finished" with a room unexplored).
-    std::vector<std::pair<double, std::size_t>> by_cell;  // (distance to the nearest cell, node)
-    if (c.status == CandidateStatus::NoNodeInSight && options.sight_point_nodes > 0) {
-      for (const Vec3& q : clusters[w].sight_points_W) {
-        for (std::size_t k : graph.nodesWithin(q, r_max)) by_cell.emplace_back((graph.node(k).p_W - q).norm(), k);
-      }
-      std::sort(by_cell.begin(), by_cell.end());
-      std::vector<std::pair<double, std::size_t>> unique;
-      for (const auto& e : by_cell) {
-        const bool listed = std::any_of(unique.begin(), unique.end(), [&](const auto& u) { return u.second == e.second; });
-        if (!listed) unique.push_back(e);
-        if (unique.size() == static_cast<std::size_t>(options.sight_point_nodes)) break;
-      }
-      by_cell = std::move(unique);
-    }
-    for (std::size_t i = 0; i < by_cell.size() && c.status == CandidateStatus::NoNodeInSight; ++i) {
-      const Vec3& p_n = graph.node(by_cell[i].second).p_W;
-      std::vector<std::pair<double, Vec3>> points;
-      for (const Vec3& q : clusters[w].sight_points_W) {
-        const double d = (q - p_n).norm();
-        if (d <= r_max) points.emplace_back(d, q);
-      }
-      std::sort(points.begin(), points.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
-      for (const auto& [d, q] : points) {
-        ++plan.sight_queries;
-        if (detail::hasLineOfSight(map, p_n, q, options.sight_radius, 0.0)) {
-          c.status = CandidateStatus::Unreachable;
-          c.node = by_cell[i].second;
-          c.sight_length = d;
-          c.seen_W = q;
-          paired.push_back(c.node);
-          break;
-        }
-      }
-    }
+    detail::pairCluster(map, graph, clusters[w], options, c, plan.sight_queries);
+    if (c.status != CandidateStatus::NoNodeInSight) paired.push_back(c.node);
   }
 
   // 2. Costs from the current position.
@@ -394,7 +433,13 @@ inline GlobalPlanResult planGlobal(const MapView& map, const PoseGraph& graph, c
     plan.status = GlobalPlanStatus::NoReachableCluster;
     return plan;
   }
-  if (options.choice == TargetChoice::Tour) best = detail::tourTarget(graph, clusters, options, committed_W, plan);
+  const auto reachable = std::count_if(plan.candidates.begin(), plan.candidates.end(), [](const GlobalCandidate& c) {
+    return c.status == CandidateStatus::Reachable;
+  });
+  if (options.choice == TargetChoice::Tour ||
+      (options.choice == TargetChoice::GainThenTour && reachable <= options.tour_sites)) {
+    best = detail::tourTarget(graph, clusters, options, committed_W, plan);
+  }
 
   // 3. The chosen path xi_G and the yaw that faces the cluster on arrival.
   const std::size_t n_w = plan.candidates[best].node;
