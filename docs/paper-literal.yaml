@@ -17,6 +17,12 @@ new_frontier_unknown_only: false
 # exploration plans from the corrected state; the default flies on to the same goal node.
 resume_after_correction: false
 #
+# small_cluster_min_unknown: every cluster of min_cluster_size cells is a global target (eq. 6
+# weighs clusters by size alone); the default skips small clusters with little unknown space
+# next to them, the slivers over the floor and under the top of V (docs/architecture.md,
+# "Small clusters").
+small_cluster_min_unknown: 0
+#
 # Still beyond the paper with this file, because without them runs fail rather than differ
 # (docs/architecture.md explains each): the Blocked trigger (F_new in view, no clear step),
 # the recovery moves (escape, turns towards open space, graph bridges), the dormant frontier,

@@ -154,6 +154,12 @@ void ExplorerOptions::validate() const {
                                                std::to_string(abort_new_frontier));
   detail::require(abort_back_min_cells >= 0, "ExplorerOptions.abort_back_min_cells must be >= 0, got " +
                                                  std::to_string(abort_back_min_cells));
+  detail::require(small_cluster_min_unknown >= 0, "ExplorerOptions.small_cluster_min_unknown must be >= 0, got " +
+                                                      std::to_string(small_cluster_min_unknown));
+  detail::require(large_cluster_size >= 1,
+                  "ExplorerOptions.large_cluster_size must be >= 1, got " + std::to_string(large_cluster_size));
+  // A ball wider than the map's range would scan a large part of V for each small cluster.
+  detail::requireInRange(unknown_probe_radius, 0.0, 10.0, "ExplorerOptions.unknown_probe_radius", "m");
   detail::require(min_cluster_size >= 1, "ExplorerOptions.min_cluster_size must be >= 1, got " +
                                              std::to_string(min_cluster_size));
   detail::require(cluster_sight_points >= 1, "ExplorerOptions.cluster_sight_points must be >= 1, got " +

@@ -20,13 +20,19 @@ std::optional<Trajectory> Explorer::Impl::flyPath(const FlatState& s, const Grap
   return flight.trajectory;
 }
 
-/// The clusters that are global targets: large enough (min_cluster_size) and not given up
+/// The clusters that are global targets: large enough (min_cluster_size; below
+/// large_cluster_size, bordering small_cluster_min_unknown Unknown voxels) and not given up
 /// (max_cluster_visits), each with about cluster_sight_points of its cells spread over it.
 std::vector<FrontierTarget> Explorer::Impl::globalTargets() {
   std::vector<FrontierTarget> targets;
   for (const FrontierCluster& c : perception.clusters().clusters()) {
     if (static_cast<int>(c.size) < options.min_cluster_size) continue;
     if (visits(c.p_W) >= options.max_cluster_visits) continue;
+    if (options.small_cluster_min_unknown > 0 && static_cast<int>(c.size) < options.large_cluster_size &&
+        map().unknownWithin(c.p_W, options.unknown_probe_radius, options.small_cluster_min_unknown) <
+            options.small_cluster_min_unknown) {
+      continue;
+    }
     FrontierTarget t{static_cast<int>(c.id), c.p_W, static_cast<double>(c.size), {}};
     const std::size_t stride = std::max<std::size_t>(1, c.cells.size() / static_cast<std::size_t>(options.cluster_sight_points));
     for (std::size_t i = 0; i < c.cells.size(); i += stride) t.sight_points_W.push_back(map().centerOf(c.cells[i]));
@@ -70,7 +76,11 @@ PlanResult Explorer::Impl::planGlobal(const FlatState& s, Trigger why) {
       target_cluster_W = gp.target_centre_W;
       flight_goal.reset();
       if (!gp.path.nodes.empty()) flight_goal = FlightGoal{gp.path.nodes.back(), gp.final_yaw};
-      say("global flight to cluster " + std::to_string(gp.target_cluster_id) + " at " +
+      const auto target = std::find_if(targets.begin(), targets.end(),
+                                       [&](const FrontierTarget& t) { return t.id == gp.target_cluster_id; });
+      const std::string cells =
+          target == targets.end() ? std::string() : " (" + detail::toString(target->size) + " cells)";
+      say("global flight to cluster " + std::to_string(gp.target_cluster_id) + cells + " at " +
           detail::toString(gp.target_centre_W) + ": " + describe(flight));
       PlanResult r = result(PlanStatus::NewTrajectory, why);
       r.graph_path_W = gp.path.waypoints_W;

@@ -37,6 +37,9 @@ void visitFields(ExplorerOptions& o, CameraFields& cam, F&& f) {
   f("abort_back_min_cells", o.abort_back_min_cells);
   f("min_cluster_size", o.min_cluster_size);
   f("max_cluster_visits", o.max_cluster_visits);
+  f("small_cluster_min_unknown", o.small_cluster_min_unknown);
+  f("large_cluster_size", o.large_cluster_size);
+  f("unknown_probe_radius", o.unknown_probe_radius);
   f("cluster_sight_points", o.cluster_sight_points);
   f("escape.max_distance", o.escape.max_distance);
   f("escape.step", o.escape.step);

@@ -79,6 +79,7 @@ const std::vector<std::pair<std::string, Setter>>& doubleFields() {
       {"tau_offset", [](O& o, double v) { o.loop.tau_offset = v; }},
       {"kappa_slope", [](O& o, double v) { o.loop.kappa_slope = v; }},
       {"kappa_offset", [](O& o, double v) { o.loop.kappa_offset = v; }},
+      {"unknown_probe_radius", [](O& o, double v) { o.unknown_probe_radius = v; }},
   };
   return fields;
 }
@@ -119,6 +120,12 @@ TEST_CASE("Absurd magnitudes are rejected with the field, the value and the acce
   rejects([](auto& o) { o.flight.speed_factor = std::numeric_limits<double>::infinity(); },
           "GraphFlightOptions.speed_factor must be in [1, 2], got inf");
   rejects([](auto& o) { o.flight.speed_factor = 1e300; }, "GraphFlightOptions.speed_factor must be in [1, 2], got 1e+300");
+  rejects([](auto& o) { o.unknown_probe_radius = 1e300; },
+          "ExplorerOptions.unknown_probe_radius must be in (0, 10] m, got 1e+300");
+  rejects([](auto& o) { o.unknown_probe_radius = 0.0; }, "ExplorerOptions.unknown_probe_radius must be in (0, 10] m, got 0");
+  rejects([](auto& o) { o.small_cluster_min_unknown = -1; },
+          "ExplorerOptions.small_cluster_min_unknown must be >= 0, got -1");
+  rejects([](auto& o) { o.large_cluster_size = 0; }, "ExplorerOptions.large_cluster_size must be >= 1, got 0");
   // The ends of each range are accepted.
   real::ExplorerOptions edge = base();
   edge.max_range = 100.0;

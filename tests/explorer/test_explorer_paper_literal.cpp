@@ -51,7 +51,10 @@ TEST_CASE("docs/paper-literal.yaml sets the paper's rules and nothing else", "[e
   CHECK(literal.heading == real::HeadingMode::FollowVelocity);  // III.D
   CHECK_FALSE(literal.new_frontier_unknown_only);               // III.B's F_new as written
   CHECK_FALSE(literal.resume_after_correction);
+  CHECK(literal.small_cluster_min_unknown == 0);  // every cluster of min_cluster_size is a target
+  CHECK(defaults.small_cluster_min_unknown > 0);
   // Everything else is the library's default.
+  literal.small_cluster_min_unknown = defaults.small_cluster_min_unknown;
   literal.heading = defaults.heading;
   literal.new_frontier_unknown_only = defaults.new_frontier_unknown_only;
   literal.resume_after_correction = defaults.resume_after_correction;

@@ -1,5 +1,6 @@
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <random>
 
 #include <real/map/grid_map.hpp>
@@ -90,5 +91,33 @@ TEST_CASE("Segment-to-box distance agrees with dense sampling", "[map]") {
     // Sampling at 1/20000 of <= 7 m overestimates the minimum by at most ~2e-4 m.
     CHECK(real::detail::distanceSegmentBox(a, b, lo, hi) <= dense + 1e-12);
     CHECK(real::detail::distanceSegmentBox(a, b, lo, hi) == Approx(dense).margin(3e-4));
+  }
+}
+
+TEST_CASE("unknownWithin counts the Unknown voxels of V whose centre lies in the ball", "[map][grid]") {
+  std::mt19937 rng(31);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  real::GridMap map(real::Aabb{real::Vec3(0, 0, 0), real::Vec3(6, 5, 3)}, 0.3);
+  map.fill(real::Occupancy::Free);
+  for (int k = 0; k < 25; ++k) {
+    const real::Vec3 lo(5.5 * u(rng), 4.5 * u(rng), 2.5 * u(rng));
+    map.setBox(real::Aabb{lo, lo + real::Vec3(0.3 + u(rng), 0.3 + u(rng), 0.3 + u(rng))},
+               k % 3 == 0 ? real::Occupancy::Occupied : real::Occupancy::Unknown);
+  }
+  for (int trial = 0; trial < 200; ++trial) {
+    // Centres inside and just outside V: voxels outside V are never counted.
+    const real::Vec3 c(-0.5 + 7 * u(rng), -0.5 + 6 * u(rng), -0.5 + 4 * u(rng));
+    const double radius = 0.1 + 1.9 * u(rng);
+    int expected = 0;  // every voxel of V, brute force
+    for (int x = 0; x < 20; ++x)
+      for (int y = 0; y < 17; ++y)
+        for (int z = 0; z < 10; ++z) {
+          const real::VoxelIndex v(x, y, z);
+          if (!map.inBounds(v) || (map.centerOf(v) - c).norm() > radius) continue;
+          expected += map.occupancy(v) == real::Occupancy::Unknown;
+        }
+    CAPTURE(trial, c.transpose(), radius);
+    REQUIRE(map.unknownWithin(c, radius) == expected);
+    REQUIRE(map.unknownWithin(c, radius, 3) == std::min(expected, 3));  // stops at the limit
   }
 }

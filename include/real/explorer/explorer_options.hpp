@@ -210,6 +210,16 @@ struct ExplorerOptions {
   /// the ceiling or over the floor, re-created by loop corrections (docs/performance.md,
   /// "Defaults chosen by whole-run measurement").
   int min_cluster_size = 12;
+  /// [voxels] beyond the paper: a cluster smaller than `large_cluster_size` is a global target
+  /// only when at least this many Unknown voxels of V have their centre within
+  /// `unknown_probe_radius` of its centre (MapView::unknownWithin). A thin sliver over the floor
+  /// or under the top of V borders a layer of unknown voxels one thick; a small cluster in a
+  /// doorway borders the room behind it. Flights to such slivers were a third of a small_maze
+  /// run (docs/architecture.md, "Small clusters"). 0: off, every cluster of min_cluster_size is
+  /// a target.
+  int small_cluster_min_unknown = 45;
+  int large_cluster_size = 40;        ///< [cells] clusters this large are always targets
+  double unknown_probe_radius = 1.5;  ///< [m] ball round a small cluster's centre
   /// [-] about how many of a cluster's cells, spread over it, are handed to the global planner
   /// as sight points (FrontierTarget::sight_points_W) for pairing a cluster whose centre no
   /// node sees.

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 
 #include <Eigen/Core>
 
@@ -126,6 +127,22 @@ class MapView {
     return (v.cast<double>().array() + 0.5).matrix() * resolution();
   }
   bool inBounds(const VoxelIndex& v) const { return bounds().contains(centerOf(v)); }
+
+  /// How many voxels of V with their centre within `radius` [m] of c_W are Unknown, counted up
+  /// to `limit` (the scan stops there). A measure of the unknown space next to a frontier.
+  int unknownWithin(const Vec3& c_W, double radius, int limit = std::numeric_limits<int>::max()) const {
+    const VoxelIndex lo = voxelOf(c_W.array() - radius).cwiseMax(minVoxel());
+    const VoxelIndex hi = voxelOf(c_W.array() + radius).cwiseMin(maxVoxel());
+    int count = 0;
+    for (int x = lo.x(); x <= hi.x(); ++x)
+      for (int y = lo.y(); y <= hi.y(); ++y)
+        for (int z = lo.z(); z <= hi.z(); ++z) {
+          const VoxelIndex v(x, y, z);
+          if ((centerOf(v) - c_W).squaredNorm() > radius * radius) continue;
+          if (occupancy(v) == Occupancy::Unknown && ++count >= limit) return count;
+        }
+    return count;
+  }
 
   /// Lowest and highest voxel index whose centre is inside V.
   VoxelIndex minVoxel() const {
