@@ -1,6 +1,7 @@
 #include <catch2/catch.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <random>
 
 #include <real/map/grid_map.hpp>
@@ -120,4 +121,8 @@ TEST_CASE("unknownWithin counts the Unknown voxels of V whose centre lies in the
     REQUIRE(map.unknownWithin(c, radius) == expected);
     REQUIRE(map.unknownWithin(c, radius, 3) == std::min(expected, 3));  // stops at the limit
   }
+  REQUIRE_THROWS_WITH(map.unknownWithin(real::Vec3(1, 1, 1), std::nan("")),
+                      Catch::Contains("MapView::unknownWithin radius must be finite and >= 0, got nan"));
+  REQUIRE_THROWS_WITH(map.unknownWithin(real::Vec3(1, std::nan(""), 1), 1.0),
+                      Catch::Contains("MapView::unknownWithin c_W must be finite"));
 }

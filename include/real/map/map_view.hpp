@@ -130,7 +130,11 @@ class MapView {
 
   /// How many voxels of V with their centre within `radius` [m] of c_W are Unknown, counted up
   /// to `limit` (the scan stops there). A measure of the unknown space next to a frontier.
+  /// Throws real::Error for a non-finite centre or a radius that is not finite and >= 0.
   int unknownWithin(const Vec3& c_W, double radius, int limit = std::numeric_limits<int>::max()) const {
+    detail::requireFinite(c_W, "MapView::unknownWithin c_W");
+    detail::require(std::isfinite(radius) && radius >= 0.0,
+                    "MapView::unknownWithin radius must be finite and >= 0, got " + detail::toString(radius));
     const VoxelIndex lo = voxelOf(c_W.array() - radius).cwiseMax(minVoxel());
     const VoxelIndex hi = voxelOf(c_W.array() + radius).cwiseMin(maxVoxel());
     int count = 0;
