@@ -214,9 +214,10 @@ struct ExplorerOptions {
   /// only when at least this many Unknown voxels of V have their centre within
   /// `unknown_probe_radius` of its centre (MapView::unknownWithin). A thin sliver over the floor
   /// or under the top of V borders a layer of unknown voxels one thick; a small cluster in a
-  /// doorway borders the room behind it. Flights to such slivers were a third of a small_maze
-  /// run (docs/architecture.md, "Small clusters"). 0: off, every cluster of min_cluster_size is
-  /// a target.
+  /// doorway borders the room behind it. On small_maze the last 10 % of the known volume took
+  /// half a run, and in one run half of the global flights went to such slivers
+  /// (docs/architecture.md, "Small clusters"). 0: off, every cluster of min_cluster_size is a
+  /// target.
   int small_cluster_min_unknown = 45;
   int large_cluster_size = 40;        ///< [cells] clusters this large are always targets
   double unknown_probe_radius = 1.5;  ///< [m] ball round a small cluster's centre
