@@ -104,6 +104,7 @@ void visitFields(ExplorerOptions& o, CameraFields& cam, F&& f) {
   f("flight.turn_on_approach", o.flight.turn_on_approach);
   f("flight.turn_before_departure", o.flight.turn_before_departure);
   f("flight.turn_while_braking", o.flight.turn_while_braking);
+  f("flight.slow_down_steps", o.flight.slow_down_steps);
   f("flight.sample_spacing", o.flight.refinement.sample_spacing);
   f("flight.max_repair_iterations", o.flight.refinement.max_repair_iterations);
   f("loop.tau_slope", o.loop.tau_slope);

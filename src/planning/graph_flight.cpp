@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 #include "real/planning/trajectory_check.hpp"
 #include "real/trajectory/detail/derivative_bound.hpp"
@@ -108,6 +109,37 @@ RefinementResult refineFrom(const MapView& map, const FlatState& start, const st
   return r;
 }
 
+/// The brake `brake` (clear, from `start`) cut where its speed has fallen to k / (n + 1) of the
+/// start's, k = n ... 1 (n = slow_down_steps), and the path re-routed from there and refined
+/// from that moving state, appended; of those that refine, the one that arrives first. nullopt
+/// when none does.
+std::optional<RefinementResult> slowThenRefine(const MapView& map, const PoseGraph& graph, const FlatState& start,
+                                               const Trajectory& brake, const GraphPath& path, double final_yaw,
+                                               const GraphFlightOptions& o) {
+  if (o.slow_down_steps <= 0 || path.nodes.empty()) return std::nullopt;
+  const double v0 = start.v_W.norm();
+  const double t0 = brake.startTime(), t1 = brake.endTime();
+  constexpr int kSearchSamples = 200;  // the instant is found to half a percent of the brake
+  double t = t0;
+  std::optional<RefinementResult> best;
+  for (int k = o.slow_down_steps; k >= 1; --k) {
+    const double speed = v0 * k / (o.slow_down_steps + 1);
+    while (t < t1 && brake.sample(t).v_W.norm() > speed) t += (t1 - t0) / kSearchSamples;
+    if (!(t < t1)) break;
+    Trajectory prefix = brake.slice(t0, t);
+    const FlatState slowed = prefix.endState();
+    const GraphPath route = findPathFrom(graph, slowed.p_W, graph.connectPosition(map, slowed.p_W), path.nodes.back());
+    if (route.status != PathStatus::Found) continue;
+    RefineReport report;
+    RefinementResult r = refineFrom(map, slowed, route.waypoints_W, final_yaw, o, report);
+    if (r.status != RefinementStatus::Found) continue;
+    prefix.concatenate(r.trajectory);
+    r.trajectory = std::move(prefix);
+    if (!best || r.trajectory.endTime() < best->trajectory.endTime()) best = std::move(r);
+  }
+  return best;
+}
+
 void take(GraphFlightResult& flight, GraphFlightMethod method, RefinementResult&& r) {
   flight.status = GraphFlightStatus::Found;
   flight.method = method;
@@ -125,6 +157,8 @@ void GraphFlightOptions::validate() const {
   detail::requireInRange(speed_factor, 1.0, 2.0, "GraphFlightOptions.speed_factor", "", true);
   detail::requirePositive(leg_acceleration_max, "GraphFlightOptions.leg_acceleration_max");
   detail::requirePositive(max_acceleration, "GraphFlightOptions.max_acceleration");
+  detail::require(slow_down_steps >= 0 && slow_down_steps <= 10,
+                  "GraphFlightOptions.slow_down_steps must be in [0, 10], got " + std::to_string(slow_down_steps));
   detail::require(max_time_stretches >= 0, "GraphFlightOptions.max_time_stretches must be >= 0, got " +
                                                std::to_string(max_time_stretches));
   refinement.validate();
@@ -142,6 +176,7 @@ const char* toString(GraphFlightStatus status) {
 const char* toString(GraphFlightMethod method) {
   switch (method) {
     case GraphFlightMethod::Refined: return "refined";
+    case GraphFlightMethod::SlowedThenRefined: return "slowed-then-refined";
     case GraphFlightMethod::BrakedThenRefined: return "braked-then-refined";
     case GraphFlightMethod::StopAndGo: return "stop-and-go";
   }
@@ -170,6 +205,9 @@ std::string describe(const GraphFlightResult& flight) {
   }
   switch (flight.method) {
     case GraphFlightMethod::Refined: return "refined from the current state (" + points + ")";
+    case GraphFlightMethod::SlowedThenRefined:
+      return std::string("refinement from the moving state failed (") + first() +
+             "): slowing down, then refined from the slower state (" + points + ")";
     case GraphFlightMethod::BrakedThenRefined:
       return std::string("refinement from the moving state failed (") + first() +
              "): braking, then refined from rest (" + points + ")";
@@ -233,7 +271,8 @@ GraphFlightResult planGraphFlight(const MapView& map, const PoseGraph& graph, co
     return flight;
   }
 
-  // 2. Brake to rest (when moving), re-route from the rest point, refine from rest.
+  // 2. Brake (when moving): refine from a state on the brake where the vehicle has slowed
+  // down, else re-route from the rest point and refine from rest.
   Trajectory prefix(start.time);
   FlatState rest = start;
   GraphPath route = path;
@@ -244,8 +283,15 @@ GraphFlightResult planGraphFlight(const MapView& map, const PoseGraph& graph, co
         !isTrajectoryClear(map, b.trajectory, options.vehicle_radius, options.refinement.sample_spacing)) {
       return flight;
     }
+    // A slowed flight is taken unless the one from rest arrives sooner (a reversal from
+    // speed can swing wide and, stretched for the speed bound as a whole, fly slower).
+    std::optional<RefinementResult> slowed = slowThenRefine(map, graph, start, b.trajectory, path, final_yaw, options);
+    const auto takeSlowed = [&] {
+      take(flight, GraphFlightMethod::SlowedThenRefined, std::move(*slowed));
+      return flight;
+    };
     prefix = b.trajectory;
-    if (!settle(prefix)) return flight;
+    if (!settle(prefix)) return slowed ? takeSlowed() : flight;
     rest = prefix.endState();
     rest.v_W.setZero();
     rest.a_W.setZero();
@@ -253,7 +299,7 @@ GraphFlightResult planGraphFlight(const MapView& map, const PoseGraph& graph, co
     route = path.nodes.empty() ? GraphPath{}
                                : findPathFrom(graph, rest.p_W, graph.connectPosition(map, rest.p_W),
                                               path.nodes.back());
-    if (route.status != PathStatus::Found) return flight;
+    if (route.status != PathStatus::Found) return slowed ? takeSlowed() : flight;
     RefineReport report;
     RefinementResult second = refineFrom(map, rest, route.waypoints_W, final_yaw, options, report);
     const double leave_yaw = report.leave_yaw;
@@ -278,10 +324,12 @@ GraphFlightResult planGraphFlight(const MapView& map, const PoseGraph& graph, co
       } else {
         t.appendYawTurn(final_yaw, options.yaw_rate_max);
       }
+      if (slowed && slowed->trajectory.endTime() <= t.endTime()) return takeSlowed();
       second.trajectory = std::move(t);
       take(flight, GraphFlightMethod::BrakedThenRefined, std::move(second));
       return flight;
     }
+    if (slowed) return takeSlowed();
   }
 
   // 3. Stop and go along the straight edges, from rest.

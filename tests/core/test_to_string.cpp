@@ -51,7 +51,8 @@ TEST_CASE("Every public status enum has one name per value through toString", "[
   requireNames({LoopCandidateVerdict::Accepted, LoopCandidateVerdict::GeodesicallyNear,
                 LoopCandidateVerdict::BelowThreshold, LoopCandidateVerdict::AlreadyClosed}, "LoopCandidateVerdict");
   requireNames({GraphFlightStatus::Found, GraphFlightStatus::NoClearTrajectory}, "GraphFlightStatus");
-  requireNames({GraphFlightMethod::Refined, GraphFlightMethod::BrakedThenRefined, GraphFlightMethod::StopAndGo},
+  requireNames({GraphFlightMethod::Refined, GraphFlightMethod::SlowedThenRefined, GraphFlightMethod::BrakedThenRefined,
+                GraphFlightMethod::StopAndGo},
                "GraphFlightMethod");
   requireNames({PathStatus::Found, PathStatus::Unreachable}, "PathStatus");
   requireNames({EscapeStatus::NotNeeded, EscapeStatus::Found, EscapeStatus::NoEscape}, "EscapeStatus");

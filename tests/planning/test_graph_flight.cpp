@@ -564,3 +564,70 @@ TEST_CASE("Every graph flight keeps the yaw rate limit, also where its heading t
   INFO(violating_headings << " of " << flights << " flights turn their heading faster than the limit");
   CHECK(violating_headings >= 6);  // the case is a real test of the limit
 }
+
+TEST_CASE("With slow_down_steps a flight that cannot be refined from the moving state slows down when that arrives sooner",
+          "[planning][flight]") {
+  // Starts at v_max in leg A, along it or up to 1 rad off, and in leg B in five directions, to
+  // every node: ahead, round the corner, and behind the vehicle (a reversal at speed). Where
+  // the refinement from the moving state fails, the flight may slow down on the brake instead
+  // of stopping. Every slowed flight must be one the library may hand out (joins the state,
+  // clear, within the speed and yaw-rate bounds, ends at the goal at rest facing final_yaw)
+  // and must not arrive later than braking to rest would.
+  LCorridor c(Occupancy::Occupied);
+  real::GraphFlightOptions o = flightOptions();
+  const real::GraphFlightOptions off = o;
+  REQUIRE(off.slow_down_steps == 0);  // off by default
+  o.slow_down_steps = 2;
+  std::vector<real::FlatState> starts;
+  for (const double x : {5.0, 6.0, 7.0, 7.5, 8.0, 8.5, 9.0}) {
+    for (const double dir : {-0.6, -0.3, 0.0, 0.3, 0.6, 1.0}) {
+      starts.push_back(moving(Vec3(x, 1.8, 1.5), 1.5 * Vec3(std::cos(dir), std::sin(dir), 0), Vec3::Zero(),
+                              Vec3::Zero(), 2.0));
+    }
+  }
+  for (const double y : {3.0, 6.0, 9.0}) {
+    for (const double dir : {0.0, 0.8, 1.6, 2.4, 3.14}) {
+      starts.push_back(moving(Vec3(9.6, y, 1.5), 1.5 * Vec3(std::cos(dir), std::sin(dir), 0), Vec3::Zero(),
+                              Vec3::Zero(), 2.0));
+    }
+  }
+  const double final_yaw = 0.7;
+  int slowed = 0, sooner = 0, only = 0;
+  for (const real::FlatState& s : starts) {
+    for (std::size_t goal = 0; goal < c.graph.size(); goal += 3) {
+      const real::GraphPath path = real::findPathFrom(c.graph, s.p_W, c.graph.connectPosition(c.map, s.p_W), goal);
+      REQUIRE(path.status == real::PathStatus::Found);
+      const real::GraphFlightResult f = real::planGraphFlight(c.map, c.graph, s, path, final_yaw, o);
+      CAPTURE(s.p_W.transpose(), s.v_W.transpose(), goal, real::describe(f));
+      // (Some starts near a wall, heading into it, have no clear brake at all.)
+      if (f.status != GraphFlightStatus::Found || f.method != GraphFlightMethod::SlowedThenRefined) continue;
+      ++slowed;
+      CHECK(f.first_attempt != real::RefinementStatus::Found);
+      requireJoins(f.trajectory, s);
+      requireDenseClear(c.map, f.trajectory, o.vehicle_radius);
+      CHECK(maxSpeed(f.trajectory) <= o.speed_factor * o.refinement.v_max * (1.0 + 1e-3));
+      double yaw_rate = 0.0;
+      for (double t = f.trajectory.startTime(); t <= f.trajectory.endTime(); t += 0.01) {
+        yaw_rate = std::max(yaw_rate, std::abs(f.trajectory.sample(t).yaw_rate));
+      }
+      CHECK(yaw_rate <= o.yaw_rate_max * (1.0 + 1e-6));
+      const real::FlatState end = f.trajectory.endState();
+      CHECK((end.p_W - c.graph.node(goal).p_W).norm() < 1e-6);
+      CHECK(end.v_W.norm() < 1e-6);
+      CHECK(std::abs(real::wrapAngle(end.yaw - final_yaw)) < 1e-6);
+      const real::GraphFlightResult g = real::planGraphFlight(c.map, c.graph, s, path, final_yaw, off);
+      CHECK(g.method != GraphFlightMethod::SlowedThenRefined);
+      if (g.status != GraphFlightStatus::Found) {
+        ++only;  // braking to rest found no flight at all: the slowed one is the only flight
+        continue;
+      }
+      CHECK(f.trajectory.endTime() <= g.trajectory.endTime());
+      if (f.trajectory.endTime() < g.trajectory.endTime() - 1.0) ++sooner;
+    }
+  }
+  // The option is not idle here: many of these flights slow down, and many arrive a second or
+  // more before the stop and the turn in place would have let them.
+  INFO(slowed << " slowed, " << sooner << " a second sooner, " << only << " the only flight");
+  CHECK(slowed >= 100);
+  CHECK(sooner >= 70);
+}

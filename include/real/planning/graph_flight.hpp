@@ -66,6 +66,17 @@ struct GraphFlightOptions {
   /// checked clear in. Off: it measured within the noise (docs/performance.md, "Defaults
   /// chosen by whole-run measurement"); a brake from v_max is too short for much of a half turn.
   bool turn_while_braking = false;
+  /// When the refinement from a moving start fails (too fast, or a curve that cannot be
+  /// repaired clear), also try slowing down instead of stopping: the fallback's brake
+  /// (GraphFlightMethod::BrakedThenRefined) cut where its speed has fallen to k / (n + 1) of the
+  /// start's, k = n ... 1 for n = slow_down_steps, and the path re-routed and refined from that
+  /// moving state (GraphFlightMethod::SlowedThenRefined). Of these and the flight from rest,
+  /// the one that arrives first is flown; a slowed reversal leaves without the turn in place,
+  /// the yaw turning in flight within yaw_rate_max. 0 (default): off, the brake to rest as
+  /// before. Measured on small_maze with drift (docs/performance.md, "Defaults chosen by
+  /// whole-run measurement"): with 2, a third less rest and 8 % less exploration time at
+  /// 1.5 m/s, but 5 % more at 2.5 m/s, so it is not the default.
+  int slow_down_steps = 0;
 
   /// Throws real::Error naming the field and value.
   void validate() const;
@@ -80,10 +91,11 @@ enum class GraphFlightStatus {
 /// | Method            | how planGraphFlight found the flight                                 |
 /// |-------------------|----------------------------------------------------------------------|
 /// | Refined           | one refinement (eq. 10) from the given state, moving or not          |
+/// | SlowedThenRefined | that failed: slow down on the brake, re-route, refine from there     |
 /// | BrakedThenRefined | that failed: brake to rest, re-route from the rest point, refine     |
 /// | StopAndGo         | no clear refinement: each straight edge flown rest to rest, turning  |
 /// |                   | in place at the corners (slow, but never leaves the checked edges)   |
-enum class GraphFlightMethod { Refined, BrakedThenRefined, StopAndGo };
+enum class GraphFlightMethod { Refined, SlowedThenRefined, BrakedThenRefined, StopAndGo };
 
 const char* toString(GraphFlightStatus status);
 const char* toString(GraphFlightMethod method);
@@ -125,7 +137,10 @@ struct GraphFlightResult {
 ///     re-solved with longer segment times while the speed bound exceeds speed_factor v_max
 ///     (from a moving start it fails when it still does after max_time_stretches);
 ///  2. if that fails and the start moves: a clear brake (planBraking), a new A* path from the
-///     rest point to the same goal node, and its refinement from rest appended;
+///     rest point to the same goal node, and its refinement from rest appended; with
+///     slow_down_steps > 0, also the brake cut where the speed has fallen to k /
+///     (slow_down_steps + 1) of the start's and the refinement from that moving state along a
+///     new A* path from there, and whichever of these flights arrives first is taken;
 ///  3. if that fails too: the stop-and-go flight along the (re-routed) path's straight edges.
 /// Throws real::Error on invalid options, a non-finite state or final_yaw, or a path that is
 /// not Found.
