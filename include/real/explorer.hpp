@@ -89,6 +89,7 @@ struct ExplorerDiagnostics {
   int loop_closures_started = 0;
   int escapes = 0;              ///< escape moves made (planning/escape.hpp)
   int reanchors = 0;            ///< pose corrections that rebuilt the map (MapReanchorOptions)
+  int carried_corrections = 0;  ///< corrections the trajectory was flown on through (carry_through_correction)
   /// Brakes handed out that the map could not clear: moving with no clear trajectory at all,
   /// the vehicle stops along its motion rather than hover in no time (docs/architecture.md).
   int unchecked_stops = 0;

@@ -219,11 +219,15 @@ PlanResult Explorer::Impl::plan(const FlatState& s) {
       graph.revalidateVoxels(map(), changed_since_plan);
       changed_since_plan.clear();
     }
-    const bool corrected = pending_discontinuity;
-    const bool on_track = !trajectory.empty() &&
-                          (trajectory.sample(s.time).p_W - s.p_W).norm() <= options.tracking_tolerance &&
-                          !corrected;
+    const bool near_track = !trajectory.empty() &&
+                            (trajectory.sample(s.time).p_W - s.p_W).norm() <= options.tracking_tolerance;
+    // A trajectory carried through a correction is flown on where the corrected state is on it
+    // and its rest is clear in the corrected map; otherwise a correction drops it.
+    const bool corrected = pending_discontinuity && !(carried && near_track && restClear(s.time));
+    const bool on_track = near_track && !corrected;
+    if (pending_discontinuity && !corrected) ++diag.carried_corrections;
     pending_discontinuity = false;
+    carried = false;
     std::optional<std::size_t> node;
     if (mode == ExplorerMode::Local) node = observeFlown(s, on_track, previous_plan_time);
     if (mode == ExplorerMode::Finished) {
@@ -325,6 +329,19 @@ void Explorer::correctPoses(const std::vector<NodePoseCorrection>& corrections, 
   }
   x.graph.updateNodePoses(x.map(), corrections);
   x.pending_discontinuity = true;
+  x.carried = false;
+  if (x.options.carry_through_correction && past && !x.trajectory.empty()) {
+    // The trajectory's own correction: the newest keyframe's, which moved the host's current
+    // estimate; applied at its end point, it is the rigid motion D = past(X) X^-1.
+    const double t_end = x.trajectory.endTime();
+    const Eigen::Isometry3d X = Impl::bodyPose(x.trajectory.sample(t_end));
+    const Eigen::Isometry3d D = past(t_end, X) * X.inverse();
+    const Eigen::Matrix3d R = D.linear();
+    if (D.matrix().allFinite() && (R * Vec3::UnitZ() - Vec3::UnitZ()).norm() <= 1e-9) {
+      x.trajectory = x.trajectory.transformed(D);
+      x.carried = true;
+    }
+  }
 }
 
 void Explorer::setLogCallback(std::function<void(const std::string&)> log) { impl_->log = std::move(log); }

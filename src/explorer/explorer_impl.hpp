@@ -62,6 +62,8 @@ struct Explorer::Impl {
   /// Voxels whose label changed since the last plan (the graph's edges are re-checked).
   std::vector<VoxelIndex> changed_since_plan;
   bool pending_discontinuity = false;
+  /// The trajectory was moved with the last correction (ExplorerOptions::carry_through_correction).
+  bool carried = false;
 
   /// The frontier cluster the current global flight serves.
   std::optional<Vec3> target_cluster_W;

@@ -33,6 +33,7 @@ void visitFields(ExplorerOptions& o, CameraFields& cam, F&& f) {
   f("abort_new_frontier", o.abort_new_frontier);
   f("new_frontier_unknown_only", o.new_frontier_unknown_only);
   f("resume_after_correction", o.resume_after_correction);
+  f("carry_through_correction", o.carry_through_correction);
   f("pair_within_view", o.pair_within_view);
   f("abort_back_min_cells", o.abort_back_min_cells);
   f("min_cluster_size", o.min_cluster_size);

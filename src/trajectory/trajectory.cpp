@@ -419,6 +419,29 @@ void Trajectory::appendYawTurnOnApproach(double yaw_to, double yaw_rate_max) {
   concatenate(hoverTurn(endState().p_W, reached, yaw_to, yaw_rate_max, endTime()));
 }
 
+Trajectory Trajectory::transformed(const Eigen::Isometry3d& D) const {
+  const Eigen::Matrix3d R = D.linear();
+  detail::require(R.allFinite() && D.translation().allFinite(), "Trajectory::transformed needs a finite transform");
+  detail::require((R * Vec3::UnitZ() - Vec3::UnitZ()).norm() <= 1e-9 && (R.transpose() * R - Eigen::Matrix3d::Identity()).norm() <= 1e-9,
+                  "Trajectory::transformed needs a rotation about z and a translation, got a rotation that moves z to " +
+                      detail::toString(Vec3(R * Vec3::UnitZ())));
+  const double turn = std::atan2(R(1, 0), R(0, 0));
+  Trajectory out(start_time_);
+  out.pieces_ = pieces_;
+  for (TrajectoryPiece& piece : out.pieces_) {
+    piece.position_W = piece.position_W.transformed(R, D.translation());
+    piece.yaw.fallback_yaw += turn;
+    if (piece.yaw.mode == YawMode::Profile) {
+      PolynomialSegment<1>::Coefficients c = piece.yaw.profile.coefficients();
+      c(0, 0) += turn;
+      piece.yaw.profile = PolynomialSegment<1>(c, piece.yaw.profile.duration());
+    }
+    piece.rest_yaw_begin += turn;
+    piece.rest_yaw_end += turn;
+  }
+  return out;
+}
+
 Trajectory Trajectory::slice(double t_begin, double t_end) const {
   detail::requireFinite(t_begin, "Trajectory::slice t_begin");
   detail::requireFinite(t_end, "Trajectory::slice t_end");

@@ -148,3 +148,78 @@ TEST_CASE("A pose correction during a global flight flies on to the same goal fr
     CHECK(host.min_clearance >= explorer.options().vehicle_radius - 1e-6);
   }
 }
+
+TEST_CASE("With carry_through_correction a pose correction moves the flight with it, unless that makes it unsafe",
+          "[explorer][reanchor]") {
+  // The corridor above, a global flight under way with at least 4 s left. The host's estimator
+  // corrects every pose by D: a 4 cm shift and a turn about the vehicle's position. A small
+  // turn keeps the moved flight clear: it is flown on, nothing replanned. A turn of 0.6 rad
+  // swings the flight's far end into the wall: it is dropped, and the Explorer plans again
+  // from the corrected state. With the option off every correction replans.
+  const ToyWorld world{real::Aabb{Vec3(0, 0, 0), Vec3(34, 3, 3)}, {}};
+  struct Case {
+    bool carry;
+    double angle;
+    bool kept;
+  };
+  for (const Case& c : {Case{true, 0.01, true}, Case{true, 0.6, false}, Case{false, 0.01, false}}) {
+    INFO("carry " << c.carry << ", turn " << c.angle << " rad");
+    real::ExplorerOptions o = real::test::toyOptions(world.room);
+    o.abort_new_frontier = 1000000;
+    o.carry_through_correction = c.carry;
+    real::Explorer explorer(o);
+    ToyHost host{world, explorer};
+    bool corrected = false;
+    Eigen::Isometry3d D = Eigen::Isometry3d::Identity();
+    real::Trajectory before;
+    host.before_plan = [&](real::FlatState& s) {
+      const real::Trajectory& t = explorer.trajectory();
+      if (corrected || explorer.mode() != ExplorerMode::Global || t.endTime() - s.time < 4.0) return;
+      D = Eigen::Translation3d(s.p_W + Vec3(0.04, 0, 0)) * Eigen::AngleAxisd(c.angle, Vec3::UnitZ()) *
+          Eigen::Translation3d(-s.p_W);
+      std::vector<real::NodePoseCorrection> moved;
+      for (std::size_t k = 0; k < explorer.graph().size(); ++k) {
+        moved.push_back({k, D * explorer.graph().node(k).p_W, explorer.graph().node(k).yaw + c.angle});
+      }
+      before = t;
+      explorer.correctPoses(moved, [&](double, const Eigen::Isometry3d& T_WB) { return D * T_WB; });
+      s.p_W = D * s.p_W;
+      s.v_W = D.linear() * s.v_W;
+      s.a_W = D.linear() * s.a_W;
+      s.j_W = D.linear() * s.j_W;
+      s.yaw += c.angle;
+      corrected = true;
+    };
+    std::optional<std::size_t> at;
+    real::Trajectory after;  // what the Explorer flies after its plan at the corrected state
+    host.on_plan = [&](const real::test::PlanRecord&) {
+      if (corrected && !at) {
+        at = host.plans.size();
+        after = explorer.trajectory();
+      }
+    };
+    host.run(real::test::restAt(Vec3(9, 1.5, 1.5)), 400.0);
+    REQUIRE(corrected);
+    REQUIRE(at);
+    const real::test::PlanRecord& p = host.plans[*at];
+    CHECK((explorer.diagnostics().carried_corrections >= 1) == c.kept);
+    if (c.kept) {
+      CHECK(p.result.status == real::PlanStatus::Unchanged);
+      CHECK(p.result.trigger != Trigger::Discontinuity);
+      CHECK(p.result.mode == ExplorerMode::Global);
+    } else {
+      // Replanned from the corrected state: the flight resumed (Discontinuity), or, when no
+      // flight to the goal is clear from there, whatever the local planner found first.
+      REQUIRE(p.result.status == real::PlanStatus::NewTrajectory);
+      CHECK((p.trajectory.sample(p.t).p_W - p.state.p_W).norm() < 1e-6);
+      if (!c.carry) CHECK(p.result.trigger == Trigger::Discontinuity);
+    }
+    // A kept flight is the old one moved by D, instant by instant.
+    if (c.kept) {
+      for (double te = p.t; te <= before.endTime(); te += 0.1) {
+        CHECK((after.sample(te).p_W - D * before.sample(te).p_W).norm() < 1e-6);
+      }
+    }
+    CHECK(host.min_clearance >= explorer.options().vehicle_radius - 1e-6);
+  }
+}

@@ -313,3 +313,46 @@ TEST_CASE("A turn in place follows a short braking piece late in a run, whose en
   REQUIRE_NOTHROW(t.appendYawTurn(1.0, 1.0));
   CHECK(std::abs(t.endState().yaw - 1.0) < 1e-9);
 }
+
+TEST_CASE("A trajectory moved by a pose correction is the same flight, turned and shifted rigidly",
+          "[traj][trajectory]") {
+  // Pieces of every yaw kind: minimum-snap pieces that follow the velocity, a hover turn (a
+  // yaw profile) and a hover (a fallback yaw). Moved by D (a turn about z and a shift, as a
+  // 4-DoF loop correction moves the estimate), every sample must be D applied to the sample at
+  // the same time: p -> D p, v, a, j turned by D, yaw turned by D's angle, yaw rate unchanged.
+  std::mt19937 rng(11);
+  real::Trajectory t = twoPieces(rng, 3.0);
+  const real::FlatState end = t.endState();
+  // Brake the second piece's end to rest with a minimum-snap stop, then turn and hover there.
+  BoundaryState<3> from, to = BoundaryState<3>::Zero();
+  from << end.p_W.transpose(), end.v_W.transpose(), end.a_W.transpose(), end.j_W.transpose();
+  to.row(0) = (end.p_W + 0.5 * end.v_W).transpose();
+  t.append(real::minSnapSegment<3>(from, to, 1.0), real::YawPlan::followVelocity(end.yaw));
+  t.appendYawTurn(end.yaw + 2.0, 1.0);
+  t.concatenate(real::Trajectory::hover(t.endState().p_W, t.endState().yaw, t.endTime(), 0.5));
+  for (const double angle : {0.0, 0.3, -2.9}) {
+    const Eigen::Isometry3d D = Eigen::Translation3d(Vec3(0.4, -1.1, 0.2)) *
+                                Eigen::AngleAxisd(angle, Vec3::UnitZ());
+    const real::Trajectory m = t.transformed(D);
+    REQUIRE(m.pieceCount() == t.pieceCount());
+    CHECK(m.startTime() == t.startTime());
+    CHECK(m.endTime() == t.endTime());
+    for (double s = t.startTime(); s <= t.endTime(); s += 0.013) {
+      const real::FlatState a = t.sample(s), b = m.sample(s);
+      CAPTURE(angle, s);
+      CHECK((b.p_W - D * a.p_W).norm() < 1e-9);
+      CHECK((b.v_W - D.linear() * a.v_W).norm() < 1e-9);
+      CHECK((b.a_W - D.linear() * a.a_W).norm() < 1e-9);
+      CHECK((b.j_W - D.linear() * a.j_W).norm() < 1e-8);
+      CHECK(std::abs(wrapAngle(b.yaw - a.yaw - angle)) < 1e-9);
+      CHECK(b.yaw_rate == Approx(a.yaw_rate).margin(1e-9));
+    }
+  }
+  // Only a turn about z and a shift: anything that tilts the vertical, or is not finite, is
+  // refused by name.
+  const Eigen::Isometry3d tilt(Eigen::AngleAxisd(0.1, Vec3::UnitX()));
+  CHECK_THROWS_WITH(t.transformed(tilt), Catch::Contains("rotation about z"));
+  Eigen::Isometry3d bad = Eigen::Isometry3d::Identity();
+  bad.translation().x() = std::numeric_limits<double>::quiet_NaN();
+  CHECK_THROWS_WITH(t.transformed(bad), Catch::Contains("finite"));
+}

@@ -192,6 +192,12 @@ struct ExplorerOptions {
   /// each ended. false: the flight ends and local exploration plans from the corrected state.
   /// A loop-closing flight ends either way: a correction during it is what it flew for.
   bool resume_after_correction = true;
+  /// Whether the trajectory being flown is carried through a pose correction (correctPoses
+  /// with a PastPoseCorrection): moved rigidly with the correction of its end time (the newest
+  /// keyframe's), and flown on when the host's corrected state is on it and what is left of it
+  /// is clear in the corrected map; nothing is replanned then. false: every correction drops
+  /// the trajectory and plans again from the corrected state (Trigger::Discontinuity).
+  bool carry_through_correction = false;
   /// Whether the global planner pairs a cluster first with nodes that have it within the
   /// camera's view: global.sight_elevation_limit, unless set, becomes half the camera's vertical
   /// FoV less the pitch of its optical axis (T_BC). Frontier on the floor or the ceiling is in

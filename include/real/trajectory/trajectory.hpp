@@ -4,6 +4,8 @@
 #include <string_view>
 #include <vector>
 
+#include <Eigen/Geometry>
+
 #include "real/core/types.hpp"
 #include "real/trajectory/polynomial.hpp"
 
@@ -178,6 +180,12 @@ class Trajectory {
   /// check made on it still holds. Falls back to appendYawTurn when no piece qualifies or when
   /// the approach would not leave less to turn in place. Same precondition as appendYawTurn.
   void appendYawTurnOnApproach(double yaw_to, double yaw_rate_max);
+
+  /// This trajectory moved rigidly by D, a rotation about z and a translation (a 4-DoF pose
+  /// correction, as a VINS-style estimator makes): every position p becomes D p, velocity and
+  /// its derivatives turn with D, and the yaw (profiles, fallbacks) turns by D's angle. Times
+  /// are unchanged. Throws real::Error when D is not finite or tilts the z axis.
+  Trajectory transformed(const Eigen::Isometry3d& D) const;
 
   /// The part on [t_begin, t_end] (absolute times, clamped to the trajectory's span).
   Trajectory slice(double t_begin, double t_end) const;
