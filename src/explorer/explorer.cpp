@@ -336,8 +336,7 @@ void Explorer::correctPoses(const std::vector<NodePoseCorrection>& corrections, 
     const double t_end = x.trajectory.endTime();
     const Eigen::Isometry3d X = Impl::bodyPose(x.trajectory.sample(t_end));
     const Eigen::Isometry3d D = past(t_end, X) * X.inverse();
-    const Eigen::Matrix3d R = D.linear();
-    if (D.matrix().allFinite() && (R * Vec3::UnitZ() - Vec3::UnitZ()).norm() <= 1e-9) {
+    if (D.matrix().allFinite() && detail::isTurnAboutZ(D.linear())) {
       x.trajectory = x.trajectory.transformed(D);
       x.carried = true;
     }

@@ -109,6 +109,11 @@ RefinementResult refineFrom(const MapView& map, const FlatState& start, const st
   return r;
 }
 
+/// A new A* path from p_W to the goal node of `path` (the last of its nodes).
+GraphPath rerouteFrom(const MapView& map, const PoseGraph& graph, const Vec3& p_W, const GraphPath& path) {
+  return findPathFrom(graph, p_W, graph.connectPosition(map, p_W), path.nodes.back());
+}
+
 /// The brake `brake` (clear, from `start`) cut where its speed has fallen to k / (n + 1) of the
 /// start's, k = n ... 1 (n = slow_down_steps), and the path re-routed from there and refined
 /// from that moving state, appended; of those that refine, the one that arrives first. nullopt
@@ -128,7 +133,7 @@ std::optional<RefinementResult> slowThenRefine(const MapView& map, const PoseGra
     if (!(t < t1)) break;
     Trajectory prefix = brake.slice(t0, t);
     const FlatState slowed = prefix.endState();
-    const GraphPath route = findPathFrom(graph, slowed.p_W, graph.connectPosition(map, slowed.p_W), path.nodes.back());
+    const GraphPath route = rerouteFrom(map, graph, slowed.p_W, path);
     if (route.status != PathStatus::Found) continue;
     RefineReport report;
     RefinementResult r = refineFrom(map, slowed, route.waypoints_W, final_yaw, o, report);
@@ -288,7 +293,7 @@ GraphFlightResult planGraphFlight(const MapView& map, const PoseGraph& graph, co
     std::optional<RefinementResult> slowed = slowThenRefine(map, graph, start, b.trajectory, path, final_yaw, options);
     const auto takeSlowed = [&] {
       take(flight, GraphFlightMethod::SlowedThenRefined, std::move(*slowed));
-      return flight;
+      return std::move(flight);  // returned at once by the caller
     };
     prefix = b.trajectory;
     if (!settle(prefix)) return slowed ? takeSlowed() : flight;
@@ -296,9 +301,7 @@ GraphFlightResult planGraphFlight(const MapView& map, const PoseGraph& graph, co
     rest.v_W.setZero();
     rest.a_W.setZero();
     rest.j_W.setZero();
-    route = path.nodes.empty() ? GraphPath{}
-                               : findPathFrom(graph, rest.p_W, graph.connectPosition(map, rest.p_W),
-                                              path.nodes.back());
+    route = path.nodes.empty() ? GraphPath{} : rerouteFrom(map, graph, rest.p_W, path);
     if (route.status != PathStatus::Found) return slowed ? takeSlowed() : flight;
     RefineReport report;
     RefinementResult second = refineFrom(map, rest, route.waypoints_W, final_yaw, options, report);

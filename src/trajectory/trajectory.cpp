@@ -419,10 +419,15 @@ void Trajectory::appendYawTurnOnApproach(double yaw_to, double yaw_rate_max) {
   concatenate(hoverTurn(endState().p_W, reached, yaw_to, yaw_rate_max, endTime()));
 }
 
+bool detail::isTurnAboutZ(const Eigen::Matrix3d& R) {
+  return (R * Vec3::UnitZ() - Vec3::UnitZ()).norm() <= 1e-9 &&
+         (R.transpose() * R - Eigen::Matrix3d::Identity()).norm() <= 1e-9;
+}
+
 Trajectory Trajectory::transformed(const Eigen::Isometry3d& D) const {
   const Eigen::Matrix3d R = D.linear();
   detail::require(R.allFinite() && D.translation().allFinite(), "Trajectory::transformed needs a finite transform");
-  detail::require((R * Vec3::UnitZ() - Vec3::UnitZ()).norm() <= 1e-9 && (R.transpose() * R - Eigen::Matrix3d::Identity()).norm() <= 1e-9,
+  detail::require(detail::isTurnAboutZ(R),
                   "Trajectory::transformed needs a rotation about z and a translation, got a rotation that moves z to " +
                       detail::toString(Vec3(R * Vec3::UnitZ())));
   const double turn = std::atan2(R(1, 0), R(0, 0));

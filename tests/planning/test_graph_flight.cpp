@@ -606,11 +606,7 @@ TEST_CASE("With slow_down_steps a flight that cannot be refined from the moving 
       requireJoins(f.trajectory, s);
       requireDenseClear(c.map, f.trajectory, o.vehicle_radius);
       CHECK(maxSpeed(f.trajectory) <= o.speed_factor * o.refinement.v_max * (1.0 + 1e-3));
-      double yaw_rate = 0.0;
-      for (double t = f.trajectory.startTime(); t <= f.trajectory.endTime(); t += 0.01) {
-        yaw_rate = std::max(yaw_rate, std::abs(f.trajectory.sample(t).yaw_rate));
-      }
-      CHECK(yaw_rate <= o.yaw_rate_max * (1.0 + 1e-6));
+      CHECK(denseYawRate(f.trajectory) <= o.yaw_rate_max * (1.0 + 1e-6));
       const real::FlatState end = f.trajectory.endState();
       CHECK((end.p_W - c.graph.node(goal).p_W).norm() < 1e-6);
       CHECK(end.v_W.norm() < 1e-6);

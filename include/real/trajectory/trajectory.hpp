@@ -226,6 +226,10 @@ class Trajectory {
 
 namespace detail {
 
+/// Whether R is a rotation about z alone (orthonormal to 1e-9, z kept to 1e-9): the rotations
+/// Trajectory::transformed accepts, those of a 4-DoF pose correction.
+bool isTurnAboutZ(const Eigen::Matrix3d& R);
+
 /// Uniform-in-time samples of one segment with arc length <= `spacing` [m] between
 /// consecutive points, appended to `out`; the first point only when `include_first`. Returns
 /// the arc-length bound.
