@@ -23,14 +23,23 @@ std::optional<Trajectory> Explorer::Impl::flyPath(const FlatState& s, const Grap
 /// The clusters that are global targets: large enough (min_cluster_size; below
 /// large_cluster_size, bordering small_cluster_min_unknown Unknown voxels) and not given up
 /// (max_cluster_visits), each with about cluster_sight_points of its cells spread over it.
+/// Counts the clusters left out, by reason, in target_filter.
 std::vector<FrontierTarget> Explorer::Impl::globalTargets() {
   std::vector<FrontierTarget> targets;
+  target_filter = {};
   for (const FrontierCluster& c : perception.clusters().clusters()) {
-    if (static_cast<int>(c.size) < options.min_cluster_size) continue;
-    if (visits(c.p_W) >= options.max_cluster_visits) continue;
+    if (static_cast<int>(c.size) < options.min_cluster_size) {
+      ++target_filter.small;
+      continue;
+    }
+    if (visits(c.p_W) >= options.max_cluster_visits) {
+      ++target_filter.given_up;
+      continue;
+    }
     if (options.small_cluster_min_unknown > 0 && static_cast<int>(c.size) < options.large_cluster_size &&
         map().unknownWithin(c.p_W, options.unknown_probe_radius, options.small_cluster_min_unknown) <
             options.small_cluster_min_unknown) {
+      ++target_filter.no_unknown;
       continue;
     }
     FrontierTarget t{static_cast<int>(c.id), c.p_W, static_cast<double>(c.size), {}};
@@ -59,7 +68,9 @@ PlanResult Explorer::Impl::planGlobal(const FlatState& s, Trigger why) {
     int counts[3] = {0, 0, 0};
     for (const GlobalCandidate& c : gp.candidates) ++counts[static_cast<int>(c.status)];
     log("t " + detail::toString(s.time) + " global plan at " + detail::toString(s.p_W) + ": " + std::to_string(perception.clusters().clusters().size()) +
-        " clusters, " + std::to_string(targets.size()) + " targets (reachable " + std::to_string(counts[0]) +
+        " clusters (" + std::to_string(target_filter.small) + " small, " + std::to_string(target_filter.given_up) +
+        " given up, " + std::to_string(target_filter.no_unknown) + " without unknown round them), " +
+        std::to_string(targets.size()) + " targets (reachable " + std::to_string(counts[0]) +
         ", no node in sight " + std::to_string(counts[1]) + ", unreachable " + std::to_string(counts[2]) +
         "), status " + toString(gp.status) + ", graph " +
         std::to_string(graph.size()) + " nodes" +
