@@ -128,14 +128,13 @@ struct Explorer::Impl {
   PlanResult planLocal(const FlatState& s, Trigger why);
 
   // ---- global_exploration.cpp (III.F, III.G, return home) -----------------------------------
-  /// Why clusters were left out of the last globalTargets() (for the log).
+  /// Why clusters were left out of globalTargets() (for the log).
   struct TargetFilterCounts {
     int small = 0;       ///< below min_cluster_size
     int given_up = 0;    ///< visited max_cluster_visits times
     int no_unknown = 0;  ///< small, with too few Unknown voxels round it
   };
-  TargetFilterCounts target_filter;
-  std::vector<FrontierTarget> globalTargets();
+  std::vector<FrontierTarget> globalTargets(TargetFilterCounts& dropped);
   PlanResult planGlobal(const FlatState& s, Trigger why);
   PlanResult planHome(const FlatState& s);
   std::optional<PlanResult> tryLoopClosing(const FlatState& s, std::size_t node);

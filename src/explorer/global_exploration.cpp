@@ -23,23 +23,23 @@ std::optional<Trajectory> Explorer::Impl::flyPath(const FlatState& s, const Grap
 /// The clusters that are global targets: large enough (min_cluster_size; below
 /// large_cluster_size, bordering small_cluster_min_unknown Unknown voxels) and not given up
 /// (max_cluster_visits), each with about cluster_sight_points of its cells spread over it.
-/// Counts the clusters left out, by reason, in target_filter.
-std::vector<FrontierTarget> Explorer::Impl::globalTargets() {
+/// Counts the clusters left out, by reason, in `dropped`.
+std::vector<FrontierTarget> Explorer::Impl::globalTargets(TargetFilterCounts& dropped) {
   std::vector<FrontierTarget> targets;
-  target_filter = {};
+  dropped = {};
   for (const FrontierCluster& c : perception.clusters().clusters()) {
     if (static_cast<int>(c.size) < options.min_cluster_size) {
-      ++target_filter.small;
+      ++dropped.small;
       continue;
     }
     if (visits(c.p_W) >= options.max_cluster_visits) {
-      ++target_filter.given_up;
+      ++dropped.given_up;
       continue;
     }
     if (options.small_cluster_min_unknown > 0 && static_cast<int>(c.size) < options.large_cluster_size &&
         map().unknownWithin(c.p_W, options.unknown_probe_radius, options.small_cluster_min_unknown) <
             options.small_cluster_min_unknown) {
-      ++target_filter.no_unknown;
+      ++dropped.no_unknown;
       continue;
     }
     FrontierTarget t{static_cast<int>(c.id), c.p_W, static_cast<double>(c.size), {}};
@@ -53,7 +53,8 @@ std::vector<FrontierTarget> Explorer::Impl::globalTargets() {
 /// Global exploration (III.F, eq. 6); when no cluster can be flown to, recoverOrFinish.
 PlanResult Explorer::Impl::planGlobal(const FlatState& s, Trigger why) {
   const auto t0 = std::chrono::steady_clock::now();
-  const std::vector<FrontierTarget> targets = globalTargets();
+  TargetFilterCounts dropped;
+  const std::vector<FrontierTarget> targets = globalTargets(dropped);
   GlobalPlanResult gp = real::planGlobal(map(), graph, s, targets, options.global, target_cluster_W);
   if (gp.status == GlobalPlanStatus::StartNotConnected) {
     graph.addNode(map(), s.p_W, s.yaw, s.time);
@@ -68,8 +69,8 @@ PlanResult Explorer::Impl::planGlobal(const FlatState& s, Trigger why) {
     int counts[3] = {0, 0, 0};
     for (const GlobalCandidate& c : gp.candidates) ++counts[static_cast<int>(c.status)];
     log("t " + detail::toString(s.time) + " global plan at " + detail::toString(s.p_W) + ": " + std::to_string(perception.clusters().clusters().size()) +
-        " clusters (" + std::to_string(target_filter.small) + " small, " + std::to_string(target_filter.given_up) +
-        " given up, " + std::to_string(target_filter.no_unknown) + " without unknown round them), " +
+        " clusters (" + std::to_string(dropped.small) + " small, " + std::to_string(dropped.given_up) +
+        " given up, " + std::to_string(dropped.no_unknown) + " without unknown round them), " +
         std::to_string(targets.size()) + " targets (reachable " + std::to_string(counts[0]) +
         ", no node in sight " + std::to_string(counts[1]) + ", unreachable " + std::to_string(counts[2]) +
         "), status " + toString(gp.status) + ", graph " +
