@@ -176,6 +176,61 @@ void BM_MapReanchorFuseMine(benchmark::State& state) {
 }
 BENCHMARK(BM_MapReanchorFuseMine)->Unit(benchmark::kMillisecond)->Iterations(5);
 
+/// A loop closure's usual correction: the newest tenth of the anchors moved by up to 0.3 m
+/// and 0.01 rad (growing towards the newest), every older one by 5 mm (under min_shift).
+std::vector<Eigen::Isometry3d> closedLoop(const std::vector<Eigen::Isometry3d>& anchors_then) {
+  std::vector<Eigen::Isometry3d> now;
+  const std::size_t n = anchors_then.size(), from = n - n / 10;
+  for (std::size_t k = 0; k < n; ++k) {
+    const double f = k < from ? 0.0 : double(k - from + 1) / double(n - from);
+    Eigen::Isometry3d D = Eigen::Isometry3d::Identity();
+    D.linear() = Eigen::AngleAxisd(0.01 * f, Vec3::UnitZ()).toRotationMatrix();
+    D.translation() = Vec3(0.005 + 0.3 * f, -0.1 * f, 0.0);
+    now.push_back(D * anchors_then[k]);
+  }
+  return now;
+}
+
+/// refuse() + the partial replaceLogOdds() under closedLoop(): the incremental re-anchoring
+/// the Explorer does (MapReanchorOptions' default submap_min_shift), then back (not timed). Counters:
+/// submaps placed anew, voxels rewritten.
+void refuseClosedLoop(benchmark::State& state, OccupancyMap& map, AnchoredSubmaps& submaps,
+                      const std::vector<Eigen::Isometry3d>& anchors_then) {
+  const std::vector<Eigen::Isometry3d> now = closedLoop(anchors_then);
+  const auto then = [&](std::size_t k) { return anchors_then[k]; };
+  const double min_shift = MapReanchorOptions{}.submap_min_shift;
+  map.replaceLogOdds(submaps.fuse(then));
+  std::size_t moved = 0, rewritten = 0;
+  for (auto _ : state) {
+    const AnchoredSubmaps::Refused r = submaps.refuse([&](std::size_t k) { return now[k]; }, min_shift);
+    benchmark::DoNotOptimize(map.replaceLogOdds(r.voxels, r.values).changed.size());
+    moved = r.moved;
+    rewritten = r.voxels.size();
+    state.PauseTiming();
+    const AnchoredSubmaps::Refused back = submaps.refuse(then, min_shift);
+    map.replaceLogOdds(back.voxels, back.values);
+    state.ResumeTiming();
+  }
+  state.counters["moved"] = static_cast<double>(moved);
+  state.counters["submaps"] = static_cast<double>(submaps.submaps());
+  state.counters["rewritten"] = static_cast<double>(rewritten);
+}
+
+/// The incremental re-anchoring in the room (BM_MapReanchorFuse's record).
+void BM_MapReanchorRefuse(benchmark::State& state) {
+  Recorded& r = Recorded::get();
+  refuseClosedLoop(state, *r.map, *r.submaps, r.anchors_then);
+}
+BENCHMARK(BM_MapReanchorRefuse)->Unit(benchmark::kMillisecond)->Iterations(20);
+
+/// The incremental re-anchoring at mine scale (BM_MapReanchorFuseMine's record): what a loop
+/// closure costs the Explorer after a kilometre.
+void BM_MapReanchorRefuseMine(benchmark::State& state) {
+  RecordedMine& r = RecordedMine::get();
+  refuseClosedLoop(state, *r.map, *r.submaps, r.anchors_then);
+}
+BENCHMARK(BM_MapReanchorRefuseMine)->Unit(benchmark::kMillisecond)->Iterations(10);
+
 /// record() of one frame's updates into a fresh submap: the per-frame cost re-anchoring adds to
 /// Explorer::integrate.
 void BM_MapReanchorRecord(benchmark::State& state) {

@@ -323,8 +323,9 @@ void Explorer::correctPoses(const std::vector<NodePoseCorrection>& corrections, 
     x.diag.clusters = x.perception.clusters().clusters().size();
     if (x.log) {
       x.log("map re-anchored: voxels moved up to " + detail::toString(re.shift) + " m, " +
-            std::to_string(re.update.changed.size()) + " labels changed, " + std::to_string(x.perception.submapCount()) +
-            " submaps, " + detail::toString(x.diag.reanchor_ms) + " ms");
+            std::to_string(re.update.changed.size()) + " labels changed, " + std::to_string(re.submaps_moved) + " of " +
+            std::to_string(x.perception.submapCount()) + " submaps moved, " + detail::toString(x.diag.reanchor_ms) +
+            " ms");
     }
   }
   x.graph.updateNodePoses(x.map(), corrections);

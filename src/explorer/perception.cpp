@@ -122,7 +122,11 @@ ReanchorResult Perception::reanchor(const std::vector<Eigen::Isometry3d>& moved)
   out.shift = submaps_.maxShift(anchor_pose);
   if (out.shift < reanchor_options_.min_shift) return out;
   const auto t0 = std::chrono::steady_clock::now();
-  const InsertResult replaced = map_.replaceLogOdds(submaps_.fuse(anchor_pose));
+  // Only the submaps whose anchors moved by submap_min_shift are placed anew (AnchoredSubmaps::refuse).
+  const detail::AnchoredSubmaps::Refused fused = submaps_.refuse(anchor_pose, reanchor_options_.submap_min_shift);
+  const InsertResult replaced =
+      fused.full ? map_.replaceLogOdds(fused.values) : map_.replaceLogOdds(fused.voxels, fused.values);
+  out.submaps_moved = fused.moved;
   const double map_ms = msSince(t0);
   out.update = updateFrontier(replaced.changed);
   dormant_.forget(replaced.changed);

@@ -42,6 +42,7 @@ struct PerceptionUpdate {
 struct ReanchorResult {
   bool rebuilt = false;   ///< the map was rebuilt (some voxel moved by at least min_shift)
   double shift = 0.0;     ///< [m] largest voxel motion since the last rebuild
+  std::size_t submaps_moved = 0;  ///< submaps placed anew (AnchoredSubmaps::refuse)
   PerceptionUpdate update;
 };
 

@@ -67,6 +67,7 @@ void visitFields(ExplorerOptions& o, CameraFields& cam, F&& f) {
   visitMap("map.", o.map, f);
   f("reanchor.enabled", o.reanchor.enabled);
   f("reanchor.min_shift", o.reanchor.min_shift);
+  f("reanchor.submap_min_shift", o.reanchor.submap_min_shift);
   f("reanchor.anchor_spacing", o.reanchor.anchor_spacing);
   f("reanchor.anchor_yaw", o.reanchor.anchor_yaw);
   f("clusters.max_radius", o.clusters.max_radius);

@@ -34,6 +34,8 @@ bool isIdentity(const Eigen::Isometry3d& D) {
 void MapReanchorOptions::validate() const {
   detail::requireFinite(min_shift, "MapReanchorOptions.min_shift");
   detail::requireNonNegative(min_shift, "MapReanchorOptions.min_shift");
+  detail::requireFinite(submap_min_shift, "MapReanchorOptions.submap_min_shift");
+  detail::requireNonNegative(submap_min_shift, "MapReanchorOptions.submap_min_shift");
   detail::requirePositive(anchor_spacing, "MapReanchorOptions.anchor_spacing");
   detail::requirePositive(anchor_yaw, "MapReanchorOptions.anchor_yaw");
 }
@@ -100,11 +102,6 @@ void detail::AnchoredSubmaps::close() {
   open_.reset();
 }
 
-Eigen::Isometry3d detail::AnchoredSubmaps::motion(const Submap& s, const AnchorPose& anchor_pose) const {
-  if (!s.anchor) return Eigen::Isometry3d::Identity();
-  return anchor_pose(*s.anchor) * s.T_WA_then.inverse();
-}
-
 double detail::AnchoredSubmaps::maxShift(const AnchorPose& anchor_pose) const {
   double shift = 0.0;
   const auto boxShift = [&](const Eigen::Isometry3d& D, const Vec3& lo_W, const Vec3& hi_W) {
@@ -130,8 +127,52 @@ double detail::AnchoredSubmaps::maxShift(const AnchorPose& anchor_pose) const {
   return shift;
 }
 
+namespace {
+
+/// The bounds [m] of the box [lo, hi] (metres) moved by D.
+void movedBounds(const Eigen::Isometry3d& D, const Vec3& lo_W, const Vec3& hi_W, Vec3& tlo, Vec3& thi) {
+  tlo = Vec3::Constant(std::numeric_limits<double>::infinity());
+  thi = -tlo;
+  for (int c = 0; c < 8; ++c) {
+    const Vec3 q = D * boxCorner(lo_W, hi_W, c);
+    tlo = tlo.cwiseMin(q);
+    thi = thi.cwiseMax(q);
+  }
+}
+
+}  // namespace
+
+Eigen::Isometry3d detail::AnchoredSubmaps::placedMotion(const Submap& s) const {
+  if (!s.anchor) return Eigen::Isometry3d::Identity();
+  return s.T_WA_fused * s.T_WA_then.inverse();
+}
+
+std::optional<detail::AnchoredSubmaps::Box> detail::AnchoredSubmaps::targetBox(const Submap& s,
+                                                                               const Eigen::Isometry3d& D) const {
+  const detail::VoxelGrid& grid = map_->grid();
+  const VoxelIndex g_lo = grid.lowest();
+  const VoxelIndex g_hi = grid.lowest() + grid.dims() - VoxelIndex::Ones();
+  const auto clipped = [&](const VoxelIndex& lo, const VoxelIndex& hi) -> std::optional<Box> {
+    const Box b{lo.cwiseMax(g_lo), hi.cwiseMin(g_hi)};
+    if ((b.hi.array() < b.lo.array()).any()) return std::nullopt;
+    return b;
+  };
+  const VoxelIndex last = s.lo + s.dims - VoxelIndex::Ones();
+  if (isIdentity(D)) return clipped(s.lo, last);
+  const double res = map_->resolution();
+  Vec3 tlo, thi;
+  movedBounds(D, s.lo.cast<double>() * res, (s.lo + s.dims).cast<double>() * res, tlo, thi);
+  if (const auto k = voxelShift(s, D, tlo, thi)) return clipped(s.lo + *k, last + *k);
+  // fuseInto's general path writes only inside its clipped target box a .. b.
+  const Vec3 grid_lo_W = grid.lowest().cast<double>() * res;
+  const Vec3 grid_hi_W = (grid.lowest() + grid.dims()).cast<double>() * res;
+  if (!((thi.array() >= grid_lo_W.array()).all() && (tlo.array() <= grid_hi_W.array()).all())) return std::nullopt;
+  return clipped(map_->voxelOf(tlo.cwiseMax(grid_lo_W)), map_->voxelOf(thi.cwiseMin(grid_hi_W)));
+}
+
 void detail::AnchoredSubmaps::fuseInto(const Submap& s, const Eigen::Isometry3d& D, std::vector<float>& out,
-                               std::vector<float>& scratch) const {
+                                       std::vector<float>& scratch, const Box* clip,
+                                       const std::vector<std::uint8_t>* mask) const {
   const detail::VoxelGrid& grid = map_->grid();
   const auto boxIndex = [&](const VoxelIndex& v) -> std::optional<std::size_t> {
     const VoxelIndex l = v - s.lo;
@@ -139,12 +180,20 @@ void detail::AnchoredSubmaps::fuseInto(const Submap& s, const Eigen::Isometry3d&
     return boxSlot(l, s.dims);
   };
   // Submap values are already within the clamps, so add()'s rule (unset = 0) is the fusion rule.
-  const auto fuse = [&](std::size_t target, float value) { out[target] = add(out[target], value); };
-  // Every source voxel lands on source + k: a copy.
+  const auto fuse = [&](std::size_t target, float value) {
+    if (mask && !(*mask)[target]) return;
+    out[target] = add(out[target], value);
+  };
+  // Every source voxel lands on source + k: a copy (of the sources whose target is in clip).
   const auto fuseShifted = [&](const VoxelIndex& k) {
-    for (int z = 0; z < s.dims.z(); ++z) {
-      for (int y = 0; y < s.dims.y(); ++y) {
-        for (int x = 0; x < s.dims.x(); ++x) {
+    VoxelIndex from = VoxelIndex::Zero(), to = s.dims - VoxelIndex::Ones();
+    if (clip) {
+      from = from.cwiseMax(clip->lo - k - s.lo);
+      to = to.cwiseMin(clip->hi - k - s.lo);
+    }
+    for (int z = from.z(); z <= to.z(); ++z) {
+      for (int y = from.y(); y <= to.y(); ++y) {
+        for (int x = from.x(); x <= to.x(); ++x) {
           const float value = s.log_odds[boxSlot(VoxelIndex(x, y, z), s.dims)];
           if (std::isnan(value)) continue;
           const VoxelIndex v = s.lo + VoxelIndex(x, y, z) + k;
@@ -158,16 +207,8 @@ void detail::AnchoredSubmaps::fuseInto(const Submap& s, const Eigen::Isometry3d&
 
   // The moved box's bounding box in the target grid.
   const double res = map_->resolution();
-  const Vec3 lo_W = s.lo.cast<double>() * res;
-  const Vec3 hi_W = (s.lo + s.dims).cast<double>() * res;
-  Vec3 tlo = Vec3::Constant(std::numeric_limits<double>::infinity());
-  Vec3 thi = -tlo;
-  for (int c = 0; c < 8; ++c) {
-    const Vec3 p = boxCorner(lo_W, hi_W, c);
-    const Vec3 q = D * p;
-    tlo = tlo.cwiseMin(q);
-    thi = thi.cwiseMax(q);
-  }
+  Vec3 tlo, thi;
+  movedBounds(D, s.lo.cast<double>() * res, (s.lo + s.dims).cast<double>() * res, tlo, thi);
   if (const auto k = voxelShift(s, D, tlo, thi)) return fuseShifted(*k);
   // Clipped to the grid in metres before any voxel index is taken: a correction may move the
   // box arbitrarily far, and the index of a point 1e12 m away does not fit an int (found by
@@ -175,8 +216,14 @@ void detail::AnchoredSubmaps::fuseInto(const Submap& s, const Eigen::Isometry3d&
   const Vec3 grid_lo_W = grid.lowest().cast<double>() * res;
   const Vec3 grid_hi_W = (grid.lowest() + grid.dims()).cast<double>() * res;
   if (!((thi.array() >= grid_lo_W.array()).all() && (tlo.array() <= grid_hi_W.array()).all())) return;
-  const VoxelIndex a = map_->voxelOf(tlo.cwiseMax(grid_lo_W)).cwiseMax(grid.lowest());
-  const VoxelIndex b = map_->voxelOf(thi.cwiseMin(grid_hi_W)).cwiseMin(grid.lowest() + grid.dims() - VoxelIndex::Ones());
+  VoxelIndex a = map_->voxelOf(tlo.cwiseMax(grid_lo_W)).cwiseMax(grid.lowest());
+  VoxelIndex b = map_->voxelOf(thi.cwiseMin(grid_hi_W)).cwiseMin(grid.lowest() + grid.dims() - VoxelIndex::Ones());
+  if (clip) {
+    // Each target voxel's value depends on its own pull and the pushes onto it only, so a
+    // sub-box of the target gives the same values there.
+    a = a.cwiseMax(clip->lo);
+    b = b.cwiseMin(clip->hi);
+  }
   if ((b.array() < a.array()).any()) return;
   const VoxelIndex tdims = (b - a).array() + 1;
   scratch.assign(static_cast<std::size_t>(tdims.prod()), kNone);
@@ -255,16 +302,104 @@ std::vector<float> detail::AnchoredSubmaps::fuse(const AnchorPose& anchor_pose) 
   std::vector<float> out(map_->grid().size(), kNone);
   std::vector<float> scratch;
   for (Submap& s : closed_) {
-    fuseInto(s, motion(s, anchor_pose), out, scratch);
     if (s.anchor) s.T_WA_fused = anchor_pose(*s.anchor);
+    const Eigen::Isometry3d D = placedMotion(s);
+    fuseInto(s, D, out, scratch);
+    s.placed = true;
+    s.target = targetBox(s, D);
   }
+  fused_once_ = true;
   return out;
+}
+
+std::vector<float> detail::AnchoredSubmaps::fuseAsPlaced() const {
+  std::vector<float> out(map_->grid().size(), kNone);
+  std::vector<float> scratch;
+  for (const Submap& s : closed_) fuseInto(s, placedMotion(s), out, scratch);
+  return out;
+}
+
+detail::AnchoredSubmaps::Refused detail::AnchoredSubmaps::refuse(const AnchorPose& anchor_pose, double min_shift) {
+  Refused r;
+  if (!fused_once_) {
+    r.full = true;
+    r.values = fuse(anchor_pose);
+    r.moved = closed_.size();
+    return r;
+  }
+  close();
+  // Place anew what needs it; the old and new footprints of those are what changes.
+  std::vector<Box> dirty;
+  for (Submap& s : closed_) {
+    bool renew = !s.placed;
+    if (!renew && s.anchor) {
+      const Eigen::Isometry3d D = anchor_pose(*s.anchor) * s.T_WA_fused.inverse();
+      const Vec3 lo_W = map_->centerOf(s.lo);
+      const Vec3 hi_W = map_->centerOf(s.lo + s.dims - VoxelIndex::Ones());
+      for (int c = 0; c < 8 && !renew; ++c) {  // as maxShift: farthest at a corner
+        const Vec3 p = boxCorner(lo_W, hi_W, c);
+        renew = (D * p - p).norm() >= min_shift;
+      }
+    }
+    if (!renew) continue;
+    ++r.moved;
+    // Where its values are in the map now: where it was placed, or, never placed, where its
+    // frames were integrated.
+    const std::optional<Box> before = s.placed ? s.target : targetBox(s, Eigen::Isometry3d::Identity());
+    if (before) dirty.push_back(*before);
+    if (s.anchor) s.T_WA_fused = anchor_pose(*s.anchor);
+    s.placed = true;
+    s.target = targetBox(s, placedMotion(s));
+    if (s.target) dirty.push_back(*s.target);
+  }
+  if (dirty.empty()) return r;
+
+  const detail::VoxelGrid& grid = map_->grid();
+  if (work_.size() != grid.size()) {
+    work_.assign(grid.size(), kNone);
+    mask_.assign(grid.size(), 0);
+  }
+  for (const Box& d : dirty) {
+    for (int z = d.lo.z(); z <= d.hi.z(); ++z) {
+      for (int y = d.lo.y(); y <= d.hi.y(); ++y) {
+        for (int x = d.lo.x(); x <= d.hi.x(); ++x) {
+          const auto idx = static_cast<std::uint32_t>(grid.linear(VoxelIndex(x, y, z)));
+          if (mask_[idx]) continue;
+          mask_[idx] = 1;
+          r.voxels.push_back(idx);
+        }
+      }
+    }
+  }
+  // Every submap that writes into the changed voxels, in recording order: the same additions
+  // as fuse() makes there.
+  std::vector<float> scratch;
+  for (const Submap& s : closed_) {
+    if (!s.target) continue;
+    std::optional<Box> clip;
+    for (const Box& d : dirty) {
+      if (!d.intersects(*s.target)) continue;
+      clip = clip ? Box{clip->lo.cwiseMin(d.lo), clip->hi.cwiseMax(d.hi)} : d;
+    }
+    if (!clip) continue;
+    const Box c{clip->lo.cwiseMax(s.target->lo), clip->hi.cwiseMin(s.target->hi)};
+    fuseInto(s, placedMotion(s), work_, scratch, &c, &mask_);
+  }
+  std::sort(r.voxels.begin(), r.voxels.end());
+  r.values.reserve(r.voxels.size());
+  for (const std::uint32_t idx : r.voxels) {
+    r.values.push_back(work_[idx]);
+    work_[idx] = kNone;
+    mask_[idx] = 0;
+  }
+  return r;
 }
 
 std::size_t detail::AnchoredSubmaps::memoryBytes() const {
   std::size_t bytes = 0;
   for (const Submap& s : closed_) bytes += s.log_odds.capacity() * sizeof(float) + sizeof(Submap);
   if (open_) bytes += open_->log_odds.size() * (sizeof(std::uint32_t) + sizeof(float) + 2 * sizeof(void*));
+  bytes += work_.capacity() * sizeof(float) + mask_.capacity();
   return bytes;
 }
 

@@ -147,7 +147,12 @@ void OccupancyMap::syncOctree() const {
     const octomap::OcTreeKey key(static_cast<octomap::key_type>(v.x() + 32768),
                                  static_cast<octomap::key_type>(v.y() + 32768),
                                  static_cast<octomap::key_type>(v.z() + 32768));
-    tree_->setNodeValue(key, log_odds_[idx], false);
+    // A voxel made Unknown again (a re-fused map) leaves the octree.
+    if (std::isnan(log_odds_[idx])) {
+      tree_->deleteNode(key);
+    } else {
+      tree_->setNodeValue(key, log_odds_[idx], false);
+    }
     dirty_flag_[idx] = 0;
   }
   dirty_.clear();
@@ -259,6 +264,39 @@ InsertResult OccupancyMap::replaceLogOdds(const std::vector<float>& log_odds) {
   }
   known_count_ = known;
   tree_ = std::move(tree);
+  return result;
+}
+
+InsertResult OccupancyMap::replaceLogOdds(const std::vector<std::uint32_t>& voxels, const std::vector<float>& log_odds) {
+  detail::require(voxels.size() == log_odds.size(), "OccupancyMap::replaceLogOdds needs one value per voxel, got " +
+                                                        std::to_string(log_odds.size()) + " for " +
+                                                        std::to_string(voxels.size()));
+  for (std::size_t i = 0; i < voxels.size(); ++i) {
+    detail::require(voxels[i] < grid_.size(), "OccupancyMap::replaceLogOdds got voxel index " +
+                                                  std::to_string(voxels[i]) + " outside the grid of " +
+                                                  std::to_string(grid_.size()));
+    detail::require(!std::isinf(log_odds[i]), "OccupancyMap::replaceLogOdds got an infinite log-odds");
+  }
+  InsertResult result;
+  for (std::size_t i = 0; i < voxels.size(); ++i) {
+    const std::uint32_t idx = voxels[i];
+    const float value = log_odds[i];
+    const auto state = static_cast<std::uint8_t>(
+        std::isnan(value) ? Occupancy::Unknown : value >= occ_log_ ? Occupancy::Occupied : Occupancy::Free);
+    const bool was_known = !std::isnan(log_odds_[idx]);
+    if (state != state_[idx]) result.changed.push_back(grid_.voxel(idx));
+    if (was_known != !std::isnan(value)) {
+      if (was_known) {
+        --known_count_;
+      } else {
+        ++known_count_;
+      }
+    }
+    // Bitwise: a NaN never equals itself, and an unchanged value need not reach the octree.
+    if (!(value == log_odds_[idx]) && !(std::isnan(value) && !was_known)) markDirty(idx);
+    log_odds_[idx] = value;
+    state_[idx] = state;
+  }
   return result;
 }
 

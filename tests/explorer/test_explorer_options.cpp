@@ -51,6 +51,7 @@ const std::vector<std::pair<std::string, Setter>>& doubleFields() {
       {"clamp_max", [](O& o, double v) { o.map.clamp_max = v; }},
       {"occupancy_threshold", [](O& o, double v) { o.map.occupancy_threshold = v; }},
       {"min_shift", [](O& o, double v) { o.reanchor.min_shift = v; }},
+      {"submap_min_shift", [](O& o, double v) { o.reanchor.submap_min_shift = v; }},
       {"anchor_spacing", [](O& o, double v) { o.reanchor.anchor_spacing = v; }},
       {"anchor_yaw", [](O& o, double v) { o.reanchor.anchor_yaw = v; }},
       {"max_radius", [](O& o, double v) { o.clusters.max_radius = v; }},

@@ -1,13 +1,18 @@
 // Map re-anchoring (AnchoredSubmaps): frames filed under anchors, re-fused when anchors move.
+#include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
+#include <random>
 #include <vector>
 
 #include <catch2/catch.hpp>
+#include <octomap/OcTree.h>
 
 #include <real/map/detail/anchored_submaps.hpp>
 #include <real/map/occupancy_map.hpp>
 
+#include "box_scene.hpp"
 #include "voxel_sets.hpp"
 
 using namespace real;
@@ -54,6 +59,59 @@ bool near(const OccupancyMap& map, const VoxelIndex& v, Occupancy label, int rea
         if (map.occupancy(v + VoxelIndex(dx, dy, dz)) == label) return true;
   return false;
 }
+
+/// Bit-for-bit equality of two log-odds (NaN equals NaN).
+bool sameBits(float a, float b) { return std::memcmp(&a, &b, sizeof a) == 0 || (std::isnan(a) && std::isnan(b)); }
+
+/// How many voxels of `map` differ from `values` (bitwise, NaN = Unknown); also checks the
+/// dense mirror and the known count against the values.
+std::size_t differences(const OccupancyMap& map, const std::vector<float>& values) {
+  std::size_t differ = 0, known = 0;
+  const float occupied = static_cast<float>(std::log(map.options().occupancy_threshold /
+                                                     (1.0 - map.options().occupancy_threshold)));
+  for (std::uint32_t i = 0; i < values.size(); ++i) {
+    const VoxelIndex v = map.grid().voxel(i);
+    const Occupancy label = std::isnan(values[i]) ? Occupancy::Unknown
+                            : values[i] >= occupied ? Occupancy::Occupied
+                                                    : Occupancy::Free;
+    known += !std::isnan(values[i]);
+    differ += !sameBits(map.logOdds(v), values[i]) || map.occupancy(v) != label ||
+              map.denseStates()[i] != static_cast<std::uint8_t>(label);
+  }
+  return differ + (known != map.knownCount() ? 1 : 0);
+}
+
+/// A room flown round twice, a frame per step and an anchor every three frames, each frame
+/// recorded under its anchor (as the Explorer does).
+struct RoomFlight {
+  PinholeCamera camera = PinholeCamera::fromFov(M_PI / 2, 67.5 * M_PI / 180, 80, 60, 6.0);
+  std::vector<Aabb> boxes = test::roomScene(3, 10);
+  OccupancyMap map;
+  AnchoredSubmaps submaps;
+  std::vector<Eigen::Isometry3d> anchors;  ///< as recorded
+  int frames = 0;
+
+  RoomFlight() : map(roomOptions()), submaps(map) {}
+  static OccupancyMapOptions roomOptions() {
+    OccupancyMapOptions o;
+    o.bounds = Aabb{Vec3(0.05, 0.05, 0.05), Vec3(11.95, 9.95, 2.95)};
+    return o;
+  }
+  /// Flies `n` more frames; `now` (the anchors' current poses) places each new anchor where
+  /// the estimator would put it now, and the frame is seen from there.
+  void fly(int n, std::vector<Eigen::Isometry3d>& now) {
+    for (int k = 0; k < n; ++k, ++frames) {
+      const Eigen::Isometry3d T_WC = test::roomLoopPose(frames, 40);
+      const std::size_t anchor = static_cast<std::size_t>(frames / 3);
+      if (anchor == anchors.size()) {
+        anchors.push_back(pose(T_WC.translation(), 0.0));
+        now.push_back(anchors.back());
+      }
+      submaps.record(map.insertDepthImage(test::renderBoxes(boxes, camera, T_WC), camera, T_WC), anchor,
+                     now[anchor]);
+    }
+  }
+};
 
 }  // namespace
 
@@ -243,4 +301,143 @@ TEST_CASE("Re-anchoring rejects bad input by name and leaves the map as it was",
   MapReanchorOptions o;
   o.min_shift = -0.1;
   REQUIRE_THROWS_WITH(o.validate(), Catch::Contains("MapReanchorOptions.min_shift"));
+}
+
+TEST_CASE("An incremental re-fuse gives the map a whole re-fuse gives, bit for bit", "[map][reanchor]") {
+  // Corrections of every size (most anchors a few centimetres, some by voxels, some rotated),
+  // with frames flown between them: after each refuse() the map must hold exactly what fusing
+  // every submap from scratch where it is placed gives, and no submap may lag its anchor by
+  // min_shift or more.
+  const double min_shift = 0.1;
+  RoomFlight f;
+  std::vector<Eigen::Isometry3d> now;
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  f.fly(30, now);
+  std::size_t moved_total = 0, partial = 0, rewritten = 0;
+  for (int round = 0; round < 8; ++round) {
+    for (std::size_t k = 0; k < now.size(); ++k) {
+      const double r = 0.5 * (u(rng) + 1.0);
+      const double size = r < 0.6 ? 0.03 : r < 0.9 ? 0.15 : 0.5;  // [m], and size / 5 rad
+      Eigen::Isometry3d D = Eigen::Isometry3d::Identity();
+      D.linear() = Eigen::AngleAxisd(0.2 * size * u(rng), Vec3::UnitZ()).toRotationMatrix();
+      D.translation() = size * Vec3(u(rng), u(rng), 0.3 * u(rng));
+      now[k] = D * now[k];
+    }
+    const auto at = [&](std::size_t k) { return now[k]; };
+    const AnchoredSubmaps::Refused r = f.submaps.refuse(at, min_shift);
+    if (r.full) {
+      REQUIRE(r.values.size() == f.map.grid().size());
+      f.map.replaceLogOdds(r.values);
+    } else {
+      ++partial;
+      rewritten += r.voxels.size();
+      CHECK(std::is_sorted(r.voxels.begin(), r.voxels.end()));
+      f.map.replaceLogOdds(r.voxels, r.values);
+    }
+    moved_total += r.moved;
+    CHECK(differences(f.map, f.submaps.fuseAsPlaced()) == 0);
+    CHECK(f.submaps.maxShift(at) < min_shift);
+    f.fly(6, now);  // new frames, recorded where their anchors are now
+  }
+  CHECK(partial == 7);
+  CHECK(moved_total > 0);
+  CHECK(moved_total < 8 * f.submaps.submaps());  // some stayed put
+  CHECK(rewritten > 0);
+}
+
+TEST_CASE("Frames recorded since the last re-fuse and moved with their anchor leave nothing behind",
+          "[map][reanchor]") {
+  // Only the newest anchor moves (by 0.9 m): its frames were integrated where it stood, so
+  // their voxels there must be re-fused too, not only where they land.
+  RoomFlight f;
+  std::vector<Eigen::Isometry3d> now;
+  f.fly(12, now);
+  const auto at = [&](std::size_t k) { return now[k]; };
+  REQUIRE(f.submaps.refuse(at, 0.1).full);
+  f.map.replaceLogOdds(f.submaps.fuseAsPlaced());
+  f.fly(3, now);  // a new anchor, not yet fused
+  now.back() = pose(Vec3(0.0, 0.9, 0.0), 0.0) * now.back();
+  const AnchoredSubmaps::Refused r = f.submaps.refuse(at, 0.1);
+  REQUIRE(!r.full);
+  CHECK(r.moved == 1);
+  f.map.replaceLogOdds(r.voxels, r.values);
+  CHECK(differences(f.map, f.submaps.fuseAsPlaced()) == 0);
+}
+
+TEST_CASE("With min_shift 0 every submap follows its anchor, as a whole re-fuse does", "[map][reanchor]") {
+  RoomFlight f;
+  std::vector<Eigen::Isometry3d> now;
+  f.fly(24, now);
+  AnchoredSubmaps twin(f.map);  // the same frames, fused whole each time
+  {
+    RoomFlight g;
+    std::vector<Eigen::Isometry3d> g_now;
+    for (int k = 0; k < 24; ++k) {
+      const Eigen::Isometry3d T_WC = test::roomLoopPose(k, 40);
+      const std::size_t anchor = static_cast<std::size_t>(k / 3);
+      twin.record(g.map.insertDepthImage(test::renderBoxes(g.boxes, g.camera, T_WC), g.camera, T_WC), anchor,
+                  f.anchors[anchor]);
+    }
+  }
+  for (int round = 0; round < 3; ++round) {
+    for (std::size_t k = 0; k < now.size(); ++k) {
+      Eigen::Isometry3d D = Eigen::Isometry3d::Identity();
+      D.linear() = Eigen::AngleAxisd(0.004 * (round + 1) * double(k % 3), Vec3::UnitZ()).toRotationMatrix();
+      D.translation() = Vec3(0.02 * double(k % 5), -0.01 * double(round), 0.0);
+      now[k] = D * now[k];
+    }
+    const auto at = [&](std::size_t k) { return now[k]; };
+    const AnchoredSubmaps::Refused r = f.submaps.refuse(at, 0.0);
+    CHECK(r.moved == f.submaps.submaps());
+    if (r.full) {
+      f.map.replaceLogOdds(r.values);
+    } else {
+      f.map.replaceLogOdds(r.voxels, r.values);
+    }
+    CHECK(differences(f.map, twin.fuse(at)) == 0);
+  }
+}
+
+TEST_CASE("A partial log-odds replacement keeps the octree in step and rejects bad input by name",
+          "[map][reanchor]") {
+  OccupancyMap map(hallOptions());
+  map.insertPointCloud(wall(6.07), Vec3(1.0, 4.5, 1.5));
+  const VoxelIndex wall_v = map.voxelOf(Vec3(6.07, 4.5, 1.5));
+  const VoxelIndex free_v = map.voxelOf(Vec3(3.0, 4.5, 1.5));
+  const VoxelIndex unknown_v = map.voxelOf(Vec3(9.0, 8.5, 2.5));
+  REQUIRE(map.occupancy(wall_v) == Occupancy::Occupied);
+  REQUIRE(map.occupancy(free_v) == Occupancy::Free);
+  REQUIRE(map.occupancy(unknown_v) == Occupancy::Unknown);
+  const auto idx = [&](const VoxelIndex& v) { return static_cast<std::uint32_t>(map.grid().linear(v)); };
+  const std::size_t known = map.knownCount();
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+
+  // Bad input: nothing changes.
+  REQUIRE_THROWS_WITH(map.replaceLogOdds({idx(wall_v)}, {}), Catch::Contains("one value per voxel"));
+  REQUIRE_THROWS_WITH(map.replaceLogOdds({static_cast<std::uint32_t>(map.grid().size())}, {0.0f}),
+                      Catch::Contains("outside the grid"));
+  REQUIRE_THROWS_WITH(map.replaceLogOdds({idx(free_v), idx(wall_v)}, {-1.0f, std::numeric_limits<float>::infinity()}),
+                      Catch::Contains("infinite log-odds"));
+  CHECK(map.knownCount() == known);
+  CHECK(map.occupancy(free_v) == Occupancy::Free);
+
+  // The wall voxel becomes Unknown, the free one Occupied, the unknown one Free.
+  const InsertResult r = map.replaceLogOdds({idx(wall_v), idx(free_v), idx(unknown_v)}, {nan, 2.0f, -1.0f});
+  CHECK(r.changed.size() == 3);
+  CHECK(map.knownCount() == known);  // one known voxel lost, one gained
+  CHECK(map.occupancy(wall_v) == Occupancy::Unknown);
+  CHECK(map.occupancy(free_v) == Occupancy::Occupied);
+  CHECK(map.occupancy(unknown_v) == Occupancy::Free);
+  const octomap::OcTree& tree = map.octree();
+  const auto node = [&](const VoxelIndex& v) {
+    return tree.search(octomap::OcTreeKey(static_cast<octomap::key_type>(v.x() + 32768),
+                                          static_cast<octomap::key_type>(v.y() + 32768),
+                                          static_cast<octomap::key_type>(v.z() + 32768)));
+  };
+  CHECK(node(wall_v) == nullptr);
+  REQUIRE(node(free_v) != nullptr);
+  CHECK(node(free_v)->getLogOdds() == Approx(2.0f));
+  REQUIRE(node(unknown_v) != nullptr);
+  CHECK(node(unknown_v)->getLogOdds() == Approx(-1.0f));
 }

@@ -39,6 +39,13 @@ struct MapReanchorOptions {
   /// this much; smaller ones are kept (not lost) and applied with the next larger one. A third
   /// of the default 0.3 m voxel: a smaller shift changes almost no voxel's label.
   double min_shift = 0.1;
+  /// [m] within a re-fuse, a stretch of frames is placed anew only when its anchor moved one of
+  /// its voxels by at least this much since it was last placed; the others stay where they are
+  /// (their smaller motion kept, applied once it reaches this), so a re-fuse costs what moved,
+  /// not the whole map (docs/architecture.md, "Map re-anchoring"). 0: every stretch follows its
+  /// anchor exactly, the map a whole re-fuse gives. A tenth of the default voxel: after a
+  /// re-fuse no stretch of frames is farther than that from where its anchor puts it.
+  double submap_min_shift = 0.03;
 
   /// Throws real::Error naming the field and its value.
   void validate() const;

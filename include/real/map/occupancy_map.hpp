@@ -152,6 +152,11 @@ class OccupancyMap final : public MapView {
   /// Occupancy changed as `changed` (feed them to Frontier::update). Throws real::Error, map
   /// unchanged, when the size differs from grid().size() or a value is infinite.
   InsertResult replaceLogOdds(const std::vector<float>& log_odds);
+  /// Replaces the log-odds of some voxels only (linear indices of grid(), each at most once;
+  /// NaN = Unknown), as AnchoredSubmaps::refuse computes them; the rest of the map is kept.
+  /// Returns the voxels whose Occupancy changed as `changed`. Throws real::Error, map
+  /// unchanged, when the sizes differ, an index is outside the grid or a value is infinite.
+  InsertResult replaceLogOdds(const std::vector<std::uint32_t>& voxels, const std::vector<float>& log_odds);
 
   /// Writes the map as an OctoMap binary .bt file (max-likelihood states, what octovis shows).
   /// Throws real::Error naming `path` when it cannot be written.

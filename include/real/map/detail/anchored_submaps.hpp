@@ -56,21 +56,54 @@ class AnchoredSubmaps {
 
   /// The map's log-odds (indexed by OccupancyMap::grid(), NaN = Unknown) rebuilt from every
   /// submap moved by its anchor from where it was recorded (not from the last fuse: resampling
-  /// never accumulates). Closes the open submap first.
+  /// never accumulates). Closes the open submap first. Every submap is then placed at its
+  /// anchor's pose (what refuse() starts from).
   std::vector<float> fuse(const AnchorPose& anchor_pose);
+
+  /// What refuse() rewrote: the log-odds of `voxels` (linear indices of OccupancyMap::grid(),
+  /// ascending; NaN = Unknown), or, when `full`, of the whole grid in `values`.
+  struct Refused {
+    bool full = false;
+    std::vector<std::uint32_t> voxels;
+    std::vector<float> values;
+    std::size_t moved = 0;  ///< submaps placed anew (moved, or never fused before)
+  };
+  /// The incremental fuse(): only the submaps that need it are placed anew, at their anchor's
+  /// pose now: those recorded since the last fuse, and those whose anchor now moves one of
+  /// their voxels by at least `min_shift` [m] from where they were last placed. Every other
+  /// submap stays where it was placed (its anchor's smaller motion is kept, not lost: it is
+  /// applied once it reaches `min_shift`, as MapReanchorOptions::min_shift says of a whole
+  /// correction). Returned: every voxel that a submap placed anew covered before or covers now,
+  /// with the value fuse() would give it from all submaps where they are placed (the same
+  /// additions in the same order, bit for bit: fuseAsPlaced()). The first call, before any fuse,
+  /// fuses the whole map (`full`), since the map until then holds its frames in time order.
+  /// Its cost grows with the moved submaps' footprint, not with the map (BM_MapReanchorFuseMine).
+  Refused refuse(const AnchorPose& anchor_pose, double min_shift);
+  /// The whole map's log-odds from every submap where the last fuse() / refuse() placed it, from
+  /// scratch (what refuse() keeps equal to the map; for tests). Does not place anything.
+  std::vector<float> fuseAsPlaced() const;
 
   std::size_t submaps() const { return closed_.size() + (open_.has_value() ? 1 : 0); }
   /// [B] memory held by the recorded submaps.
   std::size_t memoryBytes() const;
 
  private:
+  /// Inclusive voxel bounds in the grid.
+  struct Box {
+    VoxelIndex lo, hi;
+    bool intersects(const Box& o) const {
+      return (lo.array() <= o.hi.array()).all() && (o.lo.array() <= hi.array()).all();
+    }
+  };
   struct Submap {
     std::optional<std::size_t> anchor;
     Eigen::Isometry3d T_WA_then = Eigen::Isometry3d::Identity();
-    Eigen::Isometry3d T_WA_fused = Eigen::Isometry3d::Identity();  ///< anchor at the last fuse()
+    Eigen::Isometry3d T_WA_fused = Eigen::Isometry3d::Identity();  ///< anchor where it is placed
     VoxelIndex lo = VoxelIndex::Zero();    ///< lowest voxel of the box
     VoxelIndex dims = VoxelIndex::Zero();  ///< box size in voxels
     std::vector<float> log_odds;           ///< box values, NaN = not updated by this submap
+    bool placed = false;                   ///< fused at T_WA_fused by the last fuse() / refuse()
+    std::optional<Box> target;             ///< voxels of the grid it writes where placed (none: off V)
   };
   struct OpenSubmap {
     std::optional<std::size_t> anchor;
@@ -78,9 +111,14 @@ class AnchoredSubmaps {
     std::unordered_map<std::uint32_t, float> log_odds;  ///< by the map's linear index
   };
 
-  Eigen::Isometry3d motion(const Submap& s, const AnchorPose& anchor_pose) const;
+  /// Where s is placed: T_WA_fused T_WA_then^-1 (identity for a submap with no anchor).
+  Eigen::Isometry3d placedMotion(const Submap& s) const;
+  /// Adds s moved by D into `out`; with `clip`, only the voxels of `clip` whose `mask` byte is set.
   void fuseInto(const Submap& s, const Eigen::Isometry3d& D, std::vector<float>& out,
-                std::vector<float>& scratch) const;
+                std::vector<float>& scratch, const Box* clip = nullptr,
+                const std::vector<std::uint8_t>* mask = nullptr) const;
+  /// The grid voxels fuseInto(s, D) can write (a superset), none when s lands outside V.
+  std::optional<Box> targetBox(const Submap& s, const Eigen::Isometry3d& D) const;
   /// The whole-voxel shift k that fuseInto's resampling of `s` under D amounts to, when it is
   /// one (tlo, thi: the moved box's bounds [m]); nullopt otherwise.
   std::optional<VoxelIndex> voxelShift(const Submap& s, const Eigen::Isometry3d& D, const Vec3& tlo,
@@ -91,6 +129,11 @@ class AnchoredSubmaps {
   float hit_log_ = 0, miss_log_ = 0, clamp_min_log_ = 0, clamp_max_log_ = 0, occ_log_ = 0;
   std::vector<Submap> closed_;
   std::optional<OpenSubmap> open_;
+  bool fused_once_ = false;
+  // refuse()'s scratch, one entry per grid voxel, allocated at its first incremental call and
+  // reset at the voxels it used: the values being rebuilt and which voxels are being rebuilt.
+  std::vector<float> work_;
+  std::vector<std::uint8_t> mask_;
 };
 
 }  // namespace real::detail
