@@ -116,6 +116,54 @@ TEST_CASE("Edges are exactly the clear pairs within r_max and keep the vehicle r
   CHECK(blocked > 20);
 }
 
+TEST_CASE("Scattered changed voxels remove exactly the edges they block, and only nearby edges are re-checked",
+          "[planning][graph]") {
+  // Twenty rooms of random nodes; in each, 12 random voxels turn Occupied or Unknown (one by one,
+  // in small blobs, in columns) and 10 listed voxels stay Free. Afterwards the graph must hold
+  // exactly the edges it held that are still clear, whatever the grouping skipped.
+  std::size_t removed = 0, checked = 0, edges = 0;
+  for (unsigned seed = 1; seed <= 20; ++seed) {
+    real::GridMap map(real::Aabb{Vec3(0, 0, 0), Vec3(12, 9, 2.4)}, 0.3);
+    map.fill(Occupancy::Free);
+    real::PoseGraph g(smallGraph());
+    std::mt19937 rng(seed);
+    for (const Vec3& p : real_test::randomPoints(rng, 70, Vec3(0.6, 0.6, 0.6), Vec3(11.4, 8.4, 1.8))) {
+      g.addNode(map, p, 0.0, 0.0);
+    }
+    const EdgeSet before = edgeSet(g);
+    std::uniform_int_distribution<int> x(0, 39), y(0, 29), z(0, 7), kind(0, 2);
+    std::vector<VoxelIndex> changed;
+    for (int k = 0; k < 12; ++k) {
+      const VoxelIndex v(x(rng), y(rng), z(rng));
+      const Occupancy to = kind(rng) == 0 ? Occupancy::Unknown : Occupancy::Occupied;
+      const int shape = kind(rng);
+      for (int d = 0; d < (shape == 0 ? 1 : 3); ++d) {
+        const VoxelIndex w = shape == 2 ? VoxelIndex(v.x(), v.y(), d) : v + VoxelIndex(d, d % 2, 0);
+        if ((w.array() < 0).any() || (w.array() >= map.dims().array()).any()) continue;
+        map.set(w, to);
+        changed.push_back(w);
+      }
+    }
+    for (int k = 0; k < 10; ++k) {
+      const VoxelIndex v(x(rng), y(rng), z(rng));
+      if (map.occupancy(v) == Occupancy::Free) changed.push_back(v);
+    }
+    const real::GraphUpdateResult r = g.revalidateVoxels(map, changed);
+    EdgeSet expected;
+    const EdgeSet clear = bruteForceEdges(g, map);
+    for (const auto& e : before) {
+      if (clear.count(e) != 0) expected.insert(e);
+    }
+    CHECK(edgeSet(g) == expected);
+    CHECK(r.edges_removed == before.size() - expected.size());
+    removed += r.edges_removed;
+    checked += r.edges_checked;
+    edges += before.size();
+  }
+  CHECK(removed > 100);
+  CHECK(checked < edges / 3);  // most edges pass no changed voxel and are not re-checked
+}
+
 TEST_CASE("An obstacle revealed later removes exactly the edges it blocks", "[planning][graph]") {
   real::GridMap map(real::Aabb{Vec3(0, 0, 0), Vec3(9, 6, 2.4)}, 0.3);
   map.fill(Occupancy::Free);

@@ -199,29 +199,47 @@ class PoseGraph {
     return result;
   }
 
-  /// Same for a list of changed voxels. Only voxels that are not Free now can break an edge;
-  /// they are grouped per hash cell and each group's bounding box is re-validated, each edge at
-  /// most once per call.
+  /// Same for a list of changed voxels. Only voxels that are not Free now can break an edge,
+  /// and only an edge whose capsule can touch one of them: every other edge was clear before
+  /// these changes and still is. The voxels are grouped per r_max hash cell (the node search)
+  /// and, inside it, per cell of four voxels; an edge is re-checked against the map, at most
+  /// once per call, when the centre of some such voxel lies within vehicle_radius plus half a
+  /// voxel diagonal of its segment (MapView's touch rule can hold no farther), and removed
+  /// when it is no longer clear. Edges are never added here.
   GraphUpdateResult revalidateVoxels(const MapView& map, const std::vector<VoxelIndex>& changed) {
     const double res = map.resolution();
-    detail::SpatialHash groups(options_.r_max);
-    std::unordered_map<std::int64_t, Aabb> boxes;
+    detail::SpatialHash outer(options_.r_max);
+    detail::SpatialHash inner(4.0 * res);
+    std::unordered_map<std::int64_t, ChangedGroup> groups;
     for (const VoxelIndex& v : changed) {
       if (map.occupancy(v) == Occupancy::Free) continue;
       const Vec3 lo = v.cast<double>() * res;
       const Vec3 hi = lo.array() + res;
-      const std::int64_t key = groups.keyOf(0.5 * (lo + hi));
-      auto it = boxes.find(key);
-      if (it == boxes.end()) {
-        boxes.emplace(key, Aabb{lo, hi});
-      } else {
-        it->second.min = it->second.min.cwiseMin(lo);
-        it->second.max = it->second.max.cwiseMax(hi);
-      }
+      const Vec3 centre = 0.5 * (lo + hi);
+      ChangedGroup& g = groups[outer.keyOf(centre)];
+      g.box = g.cells.empty() ? Aabb{lo, hi} : Aabb{g.box.min.cwiseMin(lo), g.box.max.cwiseMax(hi)};
+      ChangedCell& c = g.cells[inner.keyOf(centre)];
+      c.box = c.centres.empty() ? Aabb{lo, hi} : Aabb{c.box.min.cwiseMin(lo), c.box.max.cwiseMax(hi)};
+      c.centres.push_back(centre);
     }
     std::unordered_set<std::uint64_t> seen;
     GraphUpdateResult result;
-    for (const auto& entry : boxes) revalidateBox(map, entry.second, seen, result);
+    const double reach = options_.vehicle_radius + 0.8660254037844387 * res + 1e-9;
+    for (const auto& entry : groups) {
+      const ChangedGroup& g = entry.second;
+      revalidateBox(map, g.box, seen, result, [&](const Vec3& pa, const Vec3& pb) {
+        const Vec3 lo = pa.cwiseMin(pb).array() - reach;
+        const Vec3 hi = pa.cwiseMax(pb).array() + reach;
+        for (const auto& cell : g.cells) {
+          const ChangedCell& c = cell.second;
+          if ((lo.array() > c.box.max.array()).any() || (hi.array() < c.box.min.array()).any()) continue;
+          for (const Vec3& q : c.centres) {
+            if (distancePointSegment(q, pa, pb) <= reach) return true;
+          }
+        }
+        return false;
+      });
+    }
     return result;
   }
 
@@ -322,24 +340,48 @@ class PoseGraph {
     for (PoseEdge& e : adjacency_[a]) if (e.to == b) e.length = length;
     for (PoseEdge& e : adjacency_[b]) if (e.to == a) e.length = length;
   }
+  /// Changed voxels of one r_max hash cell, and per cell of four voxels their centres.
+  struct ChangedCell {
+    Aabb box;
+    std::vector<Vec3> centres;
+  };
+  struct ChangedGroup {
+    Aabb box;
+    std::unordered_map<std::int64_t, ChangedCell> cells;
+  };
+  static double distancePointSegment(const Vec3& q, const Vec3& a, const Vec3& b) {
+    const Vec3 ab = b - a;
+    const double n2 = ab.squaredNorm();
+    const double t = n2 > 0.0 ? std::clamp((q - a).dot(ab) / n2, 0.0, 1.0) : 0.0;
+    return (a + t * ab - q).norm();
+  }
   /// Re-checks the edges whose capsule's bounding box overlaps `box`: both end points of such an
-  /// edge lie within r_max + vehicle_radius of the box, so the hash look-up finds them.
+  /// edge lie within r_max + vehicle_radius of the box, so the hash look-up finds them. With
+  /// `may_block`, only the edges it says something changed near (the others are left unseen).
   void revalidateBox(const MapView& map, const Aabb& box, std::unordered_set<std::uint64_t>& seen,
                      GraphUpdateResult& result) {
+    revalidateBox(map, box, seen, result, [](const Vec3&, const Vec3&) { return true; });
+  }
+  template <typename MayBlock>
+  void revalidateBox(const MapView& map, const Aabb& box, std::unordered_set<std::uint64_t>& seen,
+                     GraphUpdateResult& result, MayBlock&& may_block) {
     const double r = options_.vehicle_radius;
     const double reach = options_.r_max + r;
     std::vector<std::size_t> near;
     hash_.forEachInBox(box.min.array() - reach, box.max.array() + reach,
                        [&](std::size_t k) { near.push_back(k); });
+    std::vector<PoseEdge> old;
     for (std::size_t a : near) {
-      const std::vector<PoseEdge> old = adjacency_[a];
+      old = adjacency_[a];
       for (const PoseEdge& e : old) {
         const Vec3& pa = nodes_[a].p_W;
         const Vec3& pb = nodes_[e.to].p_W;
         const Vec3 lo = pa.cwiseMin(pb).array() - r;
         const Vec3 hi = pa.cwiseMax(pb).array() + r;
         if ((lo.array() > box.max.array()).any() || (hi.array() < box.min.array()).any()) continue;
-        if (!seen.insert(edgeKey(a, e.to)).second) continue;
+        const std::uint64_t key = edgeKey(a, e.to);
+        if (seen.count(key) != 0 || !may_block(pa, pb)) continue;
+        seen.insert(key);
         ++result.edges_checked;
         if (!map.isCapsuleFree(pa, pb, r)) {
           removeEdge(a, e.to);
