@@ -102,20 +102,23 @@ void detail::AnchoredSubmaps::close() {
   open_.reset();
 }
 
+double detail::AnchoredSubmaps::pendingShift(const Submap& s, const AnchorPose& anchor_pose) const {
+  if (!s.anchor) return 0.0;
+  const Eigen::Isometry3d D = anchor_pose(*s.anchor) * s.T_WA_fused.inverse();
+  const Vec3 lo_W = map_->centerOf(s.lo);
+  const Vec3 hi_W = map_->centerOf(s.lo + s.dims - VoxelIndex::Ones());
+  // A rigid motion moves a box's points farthest at one of its corners.
+  double shift = 0.0;
+  for (int c = 0; c < 8; ++c) {
+    const Vec3 p = boxCorner(lo_W, hi_W, c);
+    shift = std::max(shift, (D * p - p).norm());
+  }
+  return shift;
+}
+
 double detail::AnchoredSubmaps::maxShift(const AnchorPose& anchor_pose) const {
   double shift = 0.0;
-  const auto boxShift = [&](const Eigen::Isometry3d& D, const Vec3& lo_W, const Vec3& hi_W) {
-    // A rigid motion moves a box's points farthest at one of its corners.
-    for (int c = 0; c < 8; ++c) {
-      const Vec3 p = boxCorner(lo_W, hi_W, c);
-      shift = std::max(shift, (D * p - p).norm());
-    }
-  };
-  for (const Submap& s : closed_) {
-    const Vec3 lo_W = map_->centerOf(s.lo);
-    const Vec3 hi_W = map_->centerOf(s.lo + s.dims - VoxelIndex::Ones());
-    if (s.anchor) boxShift(anchor_pose(*s.anchor) * s.T_WA_fused.inverse(), lo_W, hi_W);
-  }
+  for (const Submap& s : closed_) shift = std::max(shift, pendingShift(s, anchor_pose));
   if (open_ && open_->anchor) {
     const Eigen::Isometry3d D = anchor_pose(*open_->anchor) * open_->T_WA_then.inverse();
     const detail::VoxelGrid& grid = map_->grid();
@@ -147,8 +150,8 @@ Eigen::Isometry3d detail::AnchoredSubmaps::placedMotion(const Submap& s) const {
   return s.T_WA_fused * s.T_WA_then.inverse();
 }
 
-std::optional<detail::AnchoredSubmaps::Box> detail::AnchoredSubmaps::targetBox(const Submap& s,
-                                                                               const Eigen::Isometry3d& D) const {
+detail::AnchoredSubmaps::Placement detail::AnchoredSubmaps::placement(const Submap& s,
+                                                                      const Eigen::Isometry3d& D) const {
   const detail::VoxelGrid& grid = map_->grid();
   const VoxelIndex g_lo = grid.lowest();
   const VoxelIndex g_hi = grid.lowest() + grid.dims() - VoxelIndex::Ones();
@@ -158,20 +161,23 @@ std::optional<detail::AnchoredSubmaps::Box> detail::AnchoredSubmaps::targetBox(c
     return b;
   };
   const VoxelIndex last = s.lo + s.dims - VoxelIndex::Ones();
-  if (isIdentity(D)) return clipped(s.lo, last);
+  if (isIdentity(D)) return Placement{VoxelIndex::Zero(), clipped(s.lo, last)};
+  // The moved box's bounding box in the target grid.
   const double res = map_->resolution();
   Vec3 tlo, thi;
   movedBounds(D, s.lo.cast<double>() * res, (s.lo + s.dims).cast<double>() * res, tlo, thi);
-  if (const auto k = voxelShift(s, D, tlo, thi)) return clipped(s.lo + *k, last + *k);
-  // fuseInto's general path writes only inside its clipped target box a .. b.
+  if (const auto k = voxelShift(s, D, tlo, thi)) return Placement{*k, clipped(s.lo + *k, last + *k)};
+  // Clipped to the grid in metres before any voxel index is taken: a correction may move the
+  // box arbitrarily far, and the index of a point 1e12 m away does not fit an int (found by
+  // fuzz_explorer). A box moved off the grid contributes nothing.
   const Vec3 grid_lo_W = grid.lowest().cast<double>() * res;
   const Vec3 grid_hi_W = (grid.lowest() + grid.dims()).cast<double>() * res;
-  if (!((thi.array() >= grid_lo_W.array()).all() && (tlo.array() <= grid_hi_W.array()).all())) return std::nullopt;
-  return clipped(map_->voxelOf(tlo.cwiseMax(grid_lo_W)), map_->voxelOf(thi.cwiseMin(grid_hi_W)));
+  if (!((thi.array() >= grid_lo_W.array()).all() && (tlo.array() <= grid_hi_W.array()).all())) return {};
+  return Placement{std::nullopt, clipped(map_->voxelOf(tlo.cwiseMax(grid_lo_W)), map_->voxelOf(thi.cwiseMin(grid_hi_W)))};
 }
 
-void detail::AnchoredSubmaps::fuseInto(const Submap& s, const Eigen::Isometry3d& D, std::vector<float>& out,
-                                       std::vector<float>& scratch, const Box* clip,
+void detail::AnchoredSubmaps::fuseInto(const Submap& s, const Eigen::Isometry3d& D, const Placement& at,
+                                       std::vector<float>& out, std::vector<float>& scratch, const Box* clip,
                                        const std::vector<std::uint8_t>* mask) const {
   const detail::VoxelGrid& grid = map_->grid();
   const auto boxIndex = [&](const VoxelIndex& v) -> std::optional<std::size_t> {
@@ -203,21 +209,9 @@ void detail::AnchoredSubmaps::fuseInto(const Submap& s, const Eigen::Isometry3d&
     }
   };
 
-  if (isIdentity(D)) return fuseShifted(VoxelIndex::Zero());
-
-  // The moved box's bounding box in the target grid.
-  const double res = map_->resolution();
-  Vec3 tlo, thi;
-  movedBounds(D, s.lo.cast<double>() * res, (s.lo + s.dims).cast<double>() * res, tlo, thi);
-  if (const auto k = voxelShift(s, D, tlo, thi)) return fuseShifted(*k);
-  // Clipped to the grid in metres before any voxel index is taken: a correction may move the
-  // box arbitrarily far, and the index of a point 1e12 m away does not fit an int (found by
-  // fuzz_explorer). A box moved off the grid contributes nothing.
-  const Vec3 grid_lo_W = grid.lowest().cast<double>() * res;
-  const Vec3 grid_hi_W = (grid.lowest() + grid.dims()).cast<double>() * res;
-  if (!((thi.array() >= grid_lo_W.array()).all() && (tlo.array() <= grid_hi_W.array()).all())) return;
-  VoxelIndex a = map_->voxelOf(tlo.cwiseMax(grid_lo_W)).cwiseMax(grid.lowest());
-  VoxelIndex b = map_->voxelOf(thi.cwiseMin(grid_hi_W)).cwiseMin(grid.lowest() + grid.dims() - VoxelIndex::Ones());
+  if (at.shift) return fuseShifted(*at.shift);
+  if (!at.box) return;
+  VoxelIndex a = at.box->lo, b = at.box->hi;
   if (clip) {
     // Each target voxel's value depends on its own pull and the pushes onto it only, so a
     // sub-box of the target gives the same values there.
@@ -304,9 +298,9 @@ std::vector<float> detail::AnchoredSubmaps::fuse(const AnchorPose& anchor_pose) 
   for (Submap& s : closed_) {
     if (s.anchor) s.T_WA_fused = anchor_pose(*s.anchor);
     const Eigen::Isometry3d D = placedMotion(s);
-    fuseInto(s, D, out, scratch);
+    s.at = placement(s, D);
     s.placed = true;
-    s.target = targetBox(s, D);
+    fuseInto(s, D, s.at, out, scratch);
   }
   fused_once_ = true;
   return out;
@@ -315,7 +309,10 @@ std::vector<float> detail::AnchoredSubmaps::fuse(const AnchorPose& anchor_pose) 
 std::vector<float> detail::AnchoredSubmaps::fuseAsPlaced() const {
   std::vector<float> out(map_->grid().size(), kNone);
   std::vector<float> scratch;
-  for (const Submap& s : closed_) fuseInto(s, placedMotion(s), out, scratch);
+  for (const Submap& s : closed_) {
+    const Eigen::Isometry3d D = placedMotion(s);
+    fuseInto(s, D, s.placed ? s.at : placement(s, D), out, scratch);
+  }
   return out;
 }
 
@@ -331,26 +328,16 @@ detail::AnchoredSubmaps::Refused detail::AnchoredSubmaps::refuse(const AnchorPos
   // Place anew what needs it; the old and new footprints of those are what changes.
   std::vector<Box> dirty;
   for (Submap& s : closed_) {
-    bool renew = !s.placed;
-    if (!renew && s.anchor) {
-      const Eigen::Isometry3d D = anchor_pose(*s.anchor) * s.T_WA_fused.inverse();
-      const Vec3 lo_W = map_->centerOf(s.lo);
-      const Vec3 hi_W = map_->centerOf(s.lo + s.dims - VoxelIndex::Ones());
-      for (int c = 0; c < 8 && !renew; ++c) {  // as maxShift: farthest at a corner
-        const Vec3 p = boxCorner(lo_W, hi_W, c);
-        renew = (D * p - p).norm() >= min_shift;
-      }
-    }
-    if (!renew) continue;
+    if (s.placed && pendingShift(s, anchor_pose) < min_shift) continue;
     ++r.moved;
     // Where its values are in the map now: where it was placed, or, never placed, where its
     // frames were integrated.
-    const std::optional<Box> before = s.placed ? s.target : targetBox(s, Eigen::Isometry3d::Identity());
+    const std::optional<Box> before = s.placed ? s.at.box : placement(s, Eigen::Isometry3d::Identity()).box;
     if (before) dirty.push_back(*before);
     if (s.anchor) s.T_WA_fused = anchor_pose(*s.anchor);
     s.placed = true;
-    s.target = targetBox(s, placedMotion(s));
-    if (s.target) dirty.push_back(*s.target);
+    s.at = placement(s, placedMotion(s));
+    if (s.at.box) dirty.push_back(*s.at.box);
   }
   if (dirty.empty()) return r;
 
@@ -375,15 +362,15 @@ detail::AnchoredSubmaps::Refused detail::AnchoredSubmaps::refuse(const AnchorPos
   // as fuse() makes there.
   std::vector<float> scratch;
   for (const Submap& s : closed_) {
-    if (!s.target) continue;
+    if (!s.at.box) continue;
     std::optional<Box> clip;
     for (const Box& d : dirty) {
-      if (!d.intersects(*s.target)) continue;
+      if (!d.intersects(*s.at.box)) continue;
       clip = clip ? Box{clip->lo.cwiseMin(d.lo), clip->hi.cwiseMax(d.hi)} : d;
     }
     if (!clip) continue;
-    const Box c{clip->lo.cwiseMax(s.target->lo), clip->hi.cwiseMin(s.target->hi)};
-    fuseInto(s, placedMotion(s), work_, scratch, &c, &mask_);
+    const Box c{clip->lo.cwiseMax(s.at.box->lo), clip->hi.cwiseMin(s.at.box->hi)};
+    fuseInto(s, placedMotion(s), s.at, work_, scratch, &c, &mask_);
   }
   std::sort(r.voxels.begin(), r.voxels.end());
   r.values.reserve(r.voxels.size());

@@ -17,6 +17,12 @@ namespace {
 
 constexpr std::uint8_t kFree = static_cast<std::uint8_t>(Occupancy::Free);
 
+/// The label of a log-odds value as the dense mirror stores it (NaN = Unknown).
+std::uint8_t labelOf(float value, float occupied_log_odds) {
+  if (std::isnan(value)) return static_cast<std::uint8_t>(Occupancy::Unknown);
+  return static_cast<std::uint8_t>(value >= occupied_log_odds ? Occupancy::Occupied : Occupancy::Free);
+}
+
 /// Exact distance from segment [a, b] to the cube of voxel v, with a cheap reject first: the
 /// distance to the cube is at least the distance to its centre minus half its diagonal.
 bool segmentTouches(const Vec3& a, const Vec3& b, const Vec3& cmin, double res, double radius) {
@@ -251,8 +257,7 @@ InsertResult OccupancyMap::replaceLogOdds(const std::vector<float>& log_odds) {
   dirty_.clear();
   for (std::uint32_t idx = 0; idx < log_odds.size(); ++idx) {
     const float value = log_odds[idx];
-    const auto state = static_cast<std::uint8_t>(
-        std::isnan(value) ? Occupancy::Unknown : value >= occ_log_ ? Occupancy::Occupied : Occupancy::Free);
+    const std::uint8_t state = labelOf(value, occ_log_);
     if (state != state_[idx]) result.changed.push_back(grid_.voxel(idx));
     log_odds_[idx] = value;
     state_[idx] = state;
@@ -281,8 +286,7 @@ InsertResult OccupancyMap::replaceLogOdds(const std::vector<std::uint32_t>& voxe
   for (std::size_t i = 0; i < voxels.size(); ++i) {
     const std::uint32_t idx = voxels[i];
     const float value = log_odds[i];
-    const auto state = static_cast<std::uint8_t>(
-        std::isnan(value) ? Occupancy::Unknown : value >= occ_log_ ? Occupancy::Occupied : Occupancy::Free);
+    const std::uint8_t state = labelOf(value, occ_log_);
     const bool was_known = !std::isnan(log_odds_[idx]);
     if (state != state_[idx]) result.changed.push_back(grid_.voxel(idx));
     if (was_known != !std::isnan(value)) {

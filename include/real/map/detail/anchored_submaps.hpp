@@ -95,6 +95,13 @@ class AnchoredSubmaps {
       return (lo.array() <= o.hi.array()).all() && (o.lo.array() <= hi.array()).all();
     }
   };
+  /// Where fuseInto writes a submap moved by D: a copy shifted by whole voxels (`shift`; the
+  /// identity is a shift by 0) or a resampling, and the grid voxels it can write (`box`; none
+  /// when it lands outside V).
+  struct Placement {
+    std::optional<VoxelIndex> shift;
+    std::optional<Box> box;
+  };
   struct Submap {
     std::optional<std::size_t> anchor;
     Eigen::Isometry3d T_WA_then = Eigen::Isometry3d::Identity();
@@ -103,7 +110,7 @@ class AnchoredSubmaps {
     VoxelIndex dims = VoxelIndex::Zero();  ///< box size in voxels
     std::vector<float> log_odds;           ///< box values, NaN = not updated by this submap
     bool placed = false;                   ///< fused at T_WA_fused by the last fuse() / refuse()
-    std::optional<Box> target;             ///< voxels of the grid it writes where placed (none: off V)
+    Placement at;                          ///< where it is placed (valid when placed)
   };
   struct OpenSubmap {
     std::optional<std::size_t> anchor;
@@ -113,12 +120,14 @@ class AnchoredSubmaps {
 
   /// Where s is placed: T_WA_fused T_WA_then^-1 (identity for a submap with no anchor).
   Eigen::Isometry3d placedMotion(const Submap& s) const;
-  /// Adds s moved by D into `out`; with `clip`, only the voxels of `clip` whose `mask` byte is set.
-  void fuseInto(const Submap& s, const Eigen::Isometry3d& D, std::vector<float>& out,
+  /// [m] how far s's anchor now moves one of its voxels from where s is placed (0: no anchor).
+  double pendingShift(const Submap& s, const AnchorPose& anchor_pose) const;
+  Placement placement(const Submap& s, const Eigen::Isometry3d& D) const;
+  /// Adds s moved by D (placed `at` = placement(s, D)) into `out`; with `clip`, only the voxels
+  /// of `clip` whose `mask` byte is set.
+  void fuseInto(const Submap& s, const Eigen::Isometry3d& D, const Placement& at, std::vector<float>& out,
                 std::vector<float>& scratch, const Box* clip = nullptr,
                 const std::vector<std::uint8_t>* mask = nullptr) const;
-  /// The grid voxels fuseInto(s, D) can write (a superset), none when s lands outside V.
-  std::optional<Box> targetBox(const Submap& s, const Eigen::Isometry3d& D) const;
   /// The whole-voxel shift k that fuseInto's resampling of `s` under D amounts to, when it is
   /// one (tlo, thi: the moved box's bounds [m]); nullopt otherwise.
   std::optional<VoxelIndex> voxelShift(const Submap& s, const Eigen::Isometry3d& D, const Vec3& tlo,
