@@ -12,10 +12,13 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <cmath>
+#include <memory>
 #include <random>
 #include <utility>
 #include <vector>
 
+#include <real/map/occupancy_map.hpp>
 #include <real/planning/astar.hpp>
 #include <real/planning/frontier_tour.hpp>
 #include <real/planning/global_planner.hpp>
@@ -195,6 +198,57 @@ void BM_GlobalPlanMine(benchmark::State& state) {
   globalPlan(state, real::GlobalSearch::SingleDijkstra, 3000, 20.0, 300);
 }
 BENCHMARK(BM_GlobalPlanMine)->Unit(benchmark::kMicrosecond);
+/// Sight lines of the global planner's pairing (detail::hasLineOfSight) to a cluster no node
+/// sees: in pittsburgh_mine three quarters of the clusters are such, their cells in a free
+/// pocket behind a wall 0.3-1.5 m short of them. Here an occupancy map (0.3 m voxels) free up
+/// to a wall at x = 9.0-9.3 m, a free pocket behind it to 10.5 m, unknown beyond; ten nodes at
+/// 1.5-6 m along the corridor look at a cell of the pocket: the balls at the far end and middle
+/// are free, the capsule is not. The planner walks the capsule from the far end;
+/// BM_SightLineHiddenFromNode, in the same run, is the walk from the node it did before.
+struct HiddenCluster {
+  std::unique_ptr<real::OccupancyMap> map;
+  std::vector<Vec3> nodes;
+  Vec3 cell{10.05, 3.05, 1.55};
+  HiddenCluster() {
+    real::OccupancyMapOptions o;
+    o.bounds = real::Aabb{Vec3(0, 0, 0), Vec3(12, 6, 3)};
+    map = std::make_unique<real::OccupancyMap>(o);
+    std::vector<float> log_odds(map->grid().size());
+    for (std::size_t i = 0; i < log_odds.size(); ++i) {
+      const double x = map->centerOf(map->grid().voxel(i)).x();
+      log_odds[i] = x > 10.5 ? std::nanf("") : (x > 9.0 && x < 9.3) ? 2.0f : -2.0f;
+    }
+    map->replaceLogOdds(log_odds);
+    for (int k = 0; k < 10; ++k) nodes.emplace_back(1.55 + 0.5 * k, 3.05, 1.55);
+  }
+};
+
+void BM_SightLineHidden(benchmark::State& state) {
+  const HiddenCluster h;
+  int seen = 0;
+  for (auto _ : state) {
+    for (const Vec3& p : h.nodes) seen += real::detail::hasLineOfSight(*h.map, p, h.cell, 0.1, 0.0) ? 1 : 0;
+  }
+  if (seen != 0) state.SkipWithError("a sight line through the wall");
+  state.counters["lines"] = static_cast<double>(h.nodes.size());
+}
+BENCHMARK(BM_SightLineHidden)->Unit(benchmark::kMicrosecond);
+
+void BM_SightLineHiddenFromNode(benchmark::State& state) {
+  const HiddenCluster h;
+  int seen = 0;
+  for (auto _ : state) {
+    for (const Vec3& p : h.nodes) {
+      const bool clear = h.map->isSphereFree(h.cell, 0.1) && h.map->isSphereFree(0.5 * (p + h.cell), 0.1) &&
+                         h.map->isCapsuleFree(p, h.cell, 0.1);
+      seen += clear ? 1 : 0;
+    }
+  }
+  if (seen != 0) state.SkipWithError("a sight line through the wall");
+  state.counters["lines"] = static_cast<double>(h.nodes.size());
+}
+BENCHMARK(BM_SightLineHiddenFromNode)->Unit(benchmark::kMicrosecond);
+
 /// Baseline for the choice above: the paper's one A* per paired node.
 void BM_GlobalPlanAStarPerCluster(benchmark::State& state) {
   globalPlan(state, real::GlobalSearch::AStarPerCluster);

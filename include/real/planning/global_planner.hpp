@@ -198,7 +198,9 @@ namespace detail {
 /// The balls at the segment's far end and middle are tested first: each touches only voxels the
 /// capsule touches (MapView's contract), so a ball that is not free answers "no" exactly, and a
 /// sight line that fails mostly fails near the cluster (the unknown space round a frontier) or at
-/// a wall between, where the capsule's walk from the node would reach last.
+/// a wall between. The capsule is then walked from the far end, where the walk stops soonest: in
+/// pittsburgh_mine three quarters of the clusters no node sees, and their sight lines end in a
+/// wall 0.3-1.5 m short of the cluster. The capsule, and so the answer, is the same either way.
 inline bool hasLineOfSight(const MapView& map, const Vec3& p_W, const Vec3& c_W, double radius,
                            double stop) {
   const Vec3 d = c_W - p_W;
@@ -206,7 +208,7 @@ inline bool hasLineOfSight(const MapView& map, const Vec3& p_W, const Vec3& c_W,
   if (len <= stop) return map.isSphereFree(p_W, radius);
   const Vec3 end_W = c_W - d * (stop / len);
   if (!map.isSphereFree(end_W, radius) || !map.isSphereFree(0.5 * (p_W + end_W), radius)) return false;
-  return map.isCapsuleFree(p_W, end_W, radius);
+  return map.isCapsuleFree(end_W, p_W, radius);
 }
 
 /// TargetChoice::Tour: the index (into `clusters`) of the first cluster of the tour flown, given
