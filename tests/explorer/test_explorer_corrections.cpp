@@ -1,6 +1,7 @@
 // Explorer::correctPoses: the graph's nodes move, and the map follows them (MapReanchorOptions).
 #include <catch2/catch.hpp>
 
+#include <cmath>
 #include <limits>
 #include <set>
 #include <tuple>
@@ -8,6 +9,7 @@
 
 #include <real/explorer.hpp>
 #include <real/map/frontier.hpp>
+#include <real/planning/escape.hpp>
 
 #include "toy_host.hpp"
 
@@ -119,4 +121,41 @@ TEST_CASE("A bad correction is refused by name and changes neither graph nor map
   CHECK(explorer.diagnostics().reanchors == 0);
   CHECK(explorer.map().occupancyAt(Vec3(6.07, 4.5, 1.5)) == Occupancy::Occupied);
   CHECK(explorer.map().knownCount() == known);
+}
+
+TEST_CASE("A correction that puts a vehicle turning in place against a wall moves it out before any turn",
+          "[explorer][reanchor][escape]") {
+  // Under drift a hovering vehicle's estimate jumps at a loop closure while the map of older
+  // frames stays: the vehicle turning in place at (4.9, 4.53) learns it is 0.85 m nearer the wall
+  // at x = 6.0 than it thought, its 0.4 m ball no longer free. Turning on there is turning blind
+  // where the map says the vehicle touches the wall; the plan moves it away first, never nearer.
+  real::ExplorerOptions o = real::test::toyOptions(real::Aabb{Vec3(0, 0, 0), Vec3(12, 9, 3)});
+  real::Explorer explorer(o);
+  const Vec3 start(4.9, 4.53, 1.46);
+  const real::PlanResult spin = explorer.plan(real::test::restAt(start));
+  REQUIRE(spin.mode == real::ExplorerMode::Startup);  // the start-up turn in place
+  explorer.integrate(wallPoints(), start, 0.1);
+  REQUIRE(explorer.map().occupancyAt(Vec3(6.07, 4.5, 1.5)) == Occupancy::Occupied);
+  real::FlatState s = explorer.trajectory().sample(1.0);
+  s.time = 1.0;
+  REQUIRE(s.v_W.norm() < 1e-9);
+  REQUIRE(std::abs(s.yaw_rate) > 0.1);  // mid-turn
+  REQUIRE(explorer.map().isSphereFree(s.p_W, o.vehicle_radius));
+
+  explorer.correctPoses({{0, start, 0.0}});  // the graph's node stays where it was seen
+  s.p_W.x() += 0.85;
+  const double c0 = real::clearanceAt(explorer.map(), s.p_W, 1.0);
+  REQUIRE(c0 < o.vehicle_radius);
+  const real::PlanResult r = explorer.plan(s);
+  REQUIRE(r.status == real::PlanStatus::NewTrajectory);
+  const real::Trajectory& t = explorer.trajectory();
+  REQUIRE((t.sample(t.startTime()).p_W - s.p_W).norm() < 1e-9);
+  REQUIRE((t.sample(t.endTime()).p_W - s.p_W).norm() >= real::EscapeOptions{}.step - 1e-9);  // it moves
+  CHECK(explorer.diagnostics().escapes == 1);
+  // Never nearer the wall than where the correction put it, and free at the end.
+  for (int k = 0; k <= 200; ++k) {
+    const Vec3 p = t.sample(t.startTime() + (t.endTime() - t.startTime()) * k / 200.0).p_W;
+    REQUIRE(real::clearanceAt(explorer.map(), p, 1.0) >= 0.999 * c0 - 1e-9);
+  }
+  CHECK(explorer.map().isSphereFree(t.sample(t.endTime()).p_W, o.vehicle_radius));
 }
