@@ -64,6 +64,7 @@ inline ExplorerSession readExplorerSession(ByteReader& in) {
     o.slow_step_ratio = 0.5;
     o.recovery.turn_min_frontier = 5;
     o.flight.turn_while_braking = true;
+    o.recovery.approach_frontier = true;
   }
   o.replan_fraction = in.range(0.2, 1.0);
   o.cruise_after_step = in.range(0.0, 0.5);

@@ -88,6 +88,7 @@ struct ExplorerDiagnostics {
   std::size_t frames = 0;
   int loop_closures_started = 0;
   int escapes = 0;              ///< escape moves made (planning/escape.hpp)
+  int approaches = 0;           ///< straight moves towards new frontier (RecoveryOptions::approach_frontier)
   int reanchors = 0;            ///< pose corrections that rebuilt the map (MapReanchorOptions)
   int carried_corrections = 0;  ///< corrections the trajectory was flown on through (carry_through_correction)
   /// Brakes handed out that the map could not clear: moving with no clear trajectory at all,

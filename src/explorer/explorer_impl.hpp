@@ -83,6 +83,7 @@ struct Explorer::Impl {
   };
   std::vector<ClusterVisits> cluster_visits;
   int turns_in_place = 0;  ///< consecutive turns in place without a local step in between
+  int approaches = 0;      ///< consecutive approaches to new frontier without a local step in between
   /// [rad] turned in holdAndRetry's waits since anything else was handed out.
   double held_turn = 0.0;
   /// Set when local exploration stopped while moving: the plan after the brake is global.
@@ -160,6 +161,7 @@ struct Explorer::Impl {
 
   // ---- recovery.cpp (beyond the paper) --------------------------------------------------------
   std::optional<PlanResult> turnTowardsOpenSpace(const FlatState& s, Trigger why);
+  std::optional<PlanResult> approachFrontier(const FlatState& s, const std::vector<Vec3>& fresh, Trigger why);
   std::optional<PlanResult> tryEscape(const FlatState& s, Trigger why);
   /// After a global plan that found no cluster to fly to: repair, wait, go home or finish.
   PlanResult recoverOrFinish(const FlatState& s, const GlobalPlanResult& gp, const std::vector<FrontierTarget>& targets,

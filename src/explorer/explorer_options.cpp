@@ -25,6 +25,10 @@ void RecoveryOptions::validate() const {
                                               std::to_string(turn_min_frontier));
   detail::require(turn_headings >= 2, "ExplorerOptions.recovery.turn_headings must be >= 2, got " +
                                           std::to_string(turn_headings));
+  detail::require(approaches_before_turn >= 0, "ExplorerOptions.recovery.approaches_before_turn must be >= 0, got " +
+                                                   std::to_string(approaches_before_turn));
+  detail::requirePositive(approach_min_length, "ExplorerOptions.recovery.approach_min_length");
+  detail::requireNonNegative(approach_standoff, "ExplorerOptions.recovery.approach_standoff");
   detail::require(std::isfinite(wait_turn) && std::abs(wait_turn) > 0.0 && std::abs(wait_turn) <= 3.14159265358979323846,
                   "ExplorerOptions.recovery.wait_turn must be non-zero and within [-pi, pi] rad, got " +
                       detail::toString(wait_turn));

@@ -93,6 +93,7 @@ std::optional<PlanResult> Explorer::Impl::flyBestEntry(const FlatState& s, const
     }
     if (auto t = localTrajectory(s, placed, e)) {
       turns_in_place = 0;
+      approaches = 0;
       global_pending.reset();
       handOut(*t, ExplorerMode::Local, s.time + options.replan_fraction * placed.firstStepDuration(e.pitch, e.yaw));
       f_new_since_plan.clear();
@@ -150,12 +151,18 @@ PlanResult Explorer::Impl::planLocal(const FlatState& s, Trigger why) {
   const Trigger trigger = lp.status == LocalPlanStatus::DeadEnd          ? Trigger::DeadEnd
                           : lp.status == LocalPlanStatus::Blocked        ? Trigger::Blocked
                                                                          : Trigger::CollisionAhead;
+  const std::vector<Vec3> fresh = std::move(f_new_since_plan);
   f_new_since_plan.clear();
   if (auto r = tryEscape(s, trigger)) return *r;
+  if (lp.status == LocalPlanStatus::Blocked && isAtRest(s) && options.recovery.approach_frontier &&
+      approaches < options.recovery.approaches_before_turn) {
+    if (auto r = approachFrontier(s, fresh, trigger)) return *r;
+  }
   if (isAtRest(s) && turns_in_place < options.recovery.turns_before_global) {
     if (auto r = turnTowardsOpenSpace(s, trigger)) return *r;
   }
   turns_in_place = 0;
+  approaches = 0;
   say(std::string("local exploration stopped: ") + toString(trigger));
   return planGlobal(s, trigger);
 }

@@ -5,6 +5,8 @@
 
 #include <algorithm>
 #include "real/planning/escape.hpp"
+#include "real/planning/graph_flight.hpp"
+#include "real/planning/trajectory_check.hpp"
 #include "real/planning/detail/graph_bridge.hpp"
 
 namespace real {
@@ -70,6 +72,52 @@ std::optional<PlanResult> Explorer::Impl::turnTowardsOpenSpace(const FlatState& 
   ++turns_in_place;
   handOut(Trajectory::hoverTurn(s.p_W, s.yaw, best_yaw, options.yaw_rate_max, s.time), ExplorerMode::Local);
   say("turning in place towards open space");
+  return result(PlanStatus::NewTrajectory, why);
+}
+
+/// At rest, new frontier `fresh` in view and no clear local step: a straight move towards it.
+/// Every cell of `fresh` (sampled to at most kCandidates) gives a heading at the vehicle's
+/// height; along each the move goes as far as the capsule of the graph's clearance is free,
+/// at most the step length and approach_standoff short of the cell, and the longest wins
+/// (ties: the cell nearest the current heading). The trajectory is a rest-to-rest leg along
+/// that segment (stopAndGoTrajectory: turn, fly, face the cell), checked like every other.
+std::optional<PlanResult> Explorer::Impl::approachFrontier(const FlatState& s, const std::vector<Vec3>& fresh,
+                                                           Trigger why) {
+  constexpr std::size_t kCandidates = 32;
+  if (fresh.empty()) return std::nullopt;
+  const double clearance = options.graph.vehicle_radius;
+  const double step = bank.options().trajectory_length;
+  const std::size_t stride = std::max<std::size_t>(1, fresh.size() / kCandidates);
+  double best_length = 0.0, best_turn = 0.0;
+  Vec3 best_end = s.p_W, best_cell = s.p_W;
+  for (std::size_t i = 0; i < fresh.size(); i += stride) {
+    const Vec3 cell(fresh[i].x(), fresh[i].y(), s.p_W.z());
+    const Vec3 d = cell - s.p_W;
+    const double reach = std::min(step, d.norm() - options.recovery.approach_standoff);
+    if (reach < options.recovery.approach_min_length) continue;
+    const Vec3 u = d.normalized();
+    const double turn = std::abs(wrapAngle(std::atan2(u.y(), u.x()) - s.yaw));
+    // The longest clear stretch in 0.1 m steps (a capsule free over [0, L] is free over [0, l < L]).
+    double length = 0.0;
+    for (double l = options.recovery.approach_min_length; l <= reach + 1e-9; l += 0.1) {
+      if (!map().isCapsuleFree(s.p_W, s.p_W + l * u, clearance)) break;
+      length = l;
+    }
+    if (length > best_length + 1e-9 || (length > 0.0 && std::abs(length - best_length) <= 1e-9 && turn < best_turn)) {
+      best_length = length;
+      best_turn = turn;
+      best_end = s.p_W + length * u;
+      best_cell = cell;
+    }
+  }
+  if (best_length < options.recovery.approach_min_length) return std::nullopt;
+  const double final_yaw = std::atan2(best_cell.y() - best_end.y(), best_cell.x() - best_end.x());
+  const Trajectory t = stopAndGoTrajectory(s, {best_end}, final_yaw, options.v_max, options.yaw_rate_max);
+  if (!isTrajectoryClear(map(), t, options.vehicle_radius)) return std::nullopt;
+  ++approaches;
+  ++diag.approaches;
+  handOut(t, ExplorerMode::Local);
+  say("approaching new frontier: " + detail::toString(best_length) + " m towards " + detail::toString(best_cell));
   return result(PlanStatus::NewTrajectory, why);
 }
 

@@ -50,6 +50,10 @@ void visitFields(ExplorerOptions& o, CameraFields& cam, F&& f) {
   f("recovery.turn_min_frontier", o.recovery.turn_min_frontier);
   f("recovery.turn_headings", o.recovery.turn_headings);
   f("recovery.turn_in_flight", o.recovery.turn_in_flight);
+  f("recovery.approach_frontier", o.recovery.approach_frontier);
+  f("recovery.approaches_before_turn", o.recovery.approaches_before_turn);
+  f("recovery.approach_min_length", o.recovery.approach_min_length);
+  f("recovery.approach_standoff", o.recovery.approach_standoff);
   f("recovery.wait_turn", o.recovery.wait_turn);
   f("recovery.max_hold_turn", o.recovery.max_hold_turn);
   f("recovery.escape_margin", o.recovery.escape_margin);

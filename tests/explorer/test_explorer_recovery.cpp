@@ -3,7 +3,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <optional>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include <real/explorer.hpp>
@@ -274,4 +277,80 @@ TEST_CASE("A vehicle walled in turns in place at most max_hold_turn while it wai
       CHECK(turned > 4.0 * M_PI);  // without the bound it keeps turning
     }
   }
+}
+
+namespace {
+
+/// An L of 2.4 m wide corridors in a 10 x 8 m room: east along y = 2, then north along
+/// x = 6.8 from its end wall at x = 8.
+ToyWorld cornerWorld() {
+  return ToyWorld{real::Aabb{Vec3(0, 0, 0), Vec3(10, 8, 3)},
+                  {Box{Vec3(0, 0, 0), Vec3(10, 0.8, 3)}, Box{Vec3(0, 0, 0), Vec3(0.8, 8, 3)},
+                   Box{Vec3(8.0, 0, 0), Vec3(10, 8, 3)}, Box{Vec3(0, 7.2, 0), Vec3(10, 8, 3)},
+                   Box{Vec3(0, 3.2, 0), Vec3(5.6, 8, 3)}}};
+}
+
+}  // namespace
+
+TEST_CASE("At a corner with new frontier in view and no clear step, the vehicle moves towards the frontier",
+          "[explorer][recovery]") {
+  const ToyWorld world = cornerWorld();
+  for (const bool approach : {true, false}) {
+    INFO("approach_frontier " << approach);
+    real::ExplorerOptions o = real::test::toyOptions(world.room);
+    o.recovery.approach_frontier = approach;
+    real::Explorer explorer(o);
+    // The trajectory handed out when the Explorer says it approaches, with the cell it heads for.
+    std::vector<std::pair<real::Trajectory, Vec3>> moves;
+    explorer.setLogCallback([&](const std::string& line) {
+      const auto at = line.find("approaching new frontier: ");
+      if (at == std::string::npos) return;
+      Vec3 cell;
+      REQUIRE(std::sscanf(line.c_str() + line.find("towards (", at), "towards (%lf, %lf, %lf)", &cell.x(), &cell.y(),
+                          &cell.z()) == 3);
+      moves.emplace_back(explorer.trajectory(), cell);
+    });
+    ToyHost host{world, explorer};
+    host.run(real::test::restAt(Vec3(1.8, 2.0, 1.5)), 120.0);
+    CHECK(host.min_clearance >= o.vehicle_radius - 1e-6);
+    CHECK(static_cast<int>(moves.size()) == explorer.diagnostics().approaches);
+    if (!approach) {
+      CHECK(moves.empty());
+      continue;
+    }
+    REQUIRE_FALSE(moves.empty());
+    // Each is a straight move at the vehicle's height from rest to rest, at least
+    // approach_min_length and at most a step long, towards the cell and no nearer to it than
+    // approach_standoff, clear like every trajectory handed out.
+    const real::ExplorerOptions r = o.resolved();
+    for (const auto& [t, cell] : moves) {
+      const Vec3 a = t.sample(t.startTime()).p_W, b = t.sample(t.endTime()).p_W;
+      const Vec3 d = b - a;
+      CHECK(d.norm() >= r.recovery.approach_min_length - 1e-9);
+      CHECK(d.norm() <= r.peacock.trajectory_length + 1e-9);
+      CHECK(std::abs(d.z()) < 1e-9);
+      CHECK(std::abs(cell.z() - a.z()) < 1e-3);  // the cell's heading at the vehicle's height
+      CHECK((cell - b).norm() < (cell - a).norm() - d.norm() + 1e-3);  // straight at the cell
+      CHECK((cell - b).norm() >= r.recovery.approach_standoff - 1e-3);
+      CHECK(t.sample(t.startTime()).v_W.norm() < 1e-9);
+      CHECK(t.sample(t.endTime()).v_W.norm() < 1e-9);
+      for (int k = 0; k <= 100; ++k) {
+        const Vec3 q = t.sample(t.startTime() + (t.endTime() - t.startTime()) * k / 100.0).p_W;
+        CHECK((q - a).cross(d).norm() <= 1e-6 * d.norm());
+      }
+      CHECK(real::isTrajectoryClear(explorer.map(), t, o.vehicle_radius));
+    }
+  }
+}
+
+TEST_CASE("Approach options are validated by name", "[explorer][recovery]") {
+  real::ExplorerOptions o = real::test::toyOptions(cornerWorld().room);
+  o.recovery.approaches_before_turn = -1;
+  CHECK_THROWS_WITH(o.validate(), "ExplorerOptions.recovery.approaches_before_turn must be >= 0, got -1");
+  o = real::test::toyOptions(cornerWorld().room);
+  o.recovery.approach_min_length = 0.0;
+  CHECK_THROWS_WITH(o.validate(), Catch::Contains("ExplorerOptions.recovery.approach_min_length"));
+  o = real::test::toyOptions(cornerWorld().room);
+  o.recovery.approach_standoff = -0.5;
+  CHECK_THROWS_WITH(o.validate(), Catch::Contains("ExplorerOptions.recovery.approach_standoff"));
 }

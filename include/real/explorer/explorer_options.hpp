@@ -59,6 +59,23 @@ struct RecoveryOptions {
   /// measured no faster and collided twice in ten drift runs at 2.5 m/s (docs/performance.md,
   /// "Defaults chosen by whole-run measurement"). validate() refuses it with another heading.
   bool turn_in_flight = false;
+  /// At rest with new frontier in view and no clear local step (eq. 5's Lambda all zero: a
+  /// corridor's end wall ahead, the side branch of a junction barely seen), move straight
+  /// towards that frontier first, at the vehicle's height, as far as the way is clear with the
+  /// trajectories' clearance (up to the step length, stopping approach_standoff short of the
+  /// cell), and plan there. Without it the turn towards open space scored every frontier cell
+  /// within r_max and chose the corridor flown in through as often as the branch, and a
+  /// pittsburgh_mine run went back and forth between a junction and the drift behind it for
+  /// 100 s. Off: over whole runs it measured within the noise in small_maze and a little
+  /// ahead in the mine, not clearly (docs/architecture.md, "Approaching new frontier").
+  bool approach_frontier = false;
+  /// [-] such moves in a row (without a local step in between) before the turn and the global
+  /// planner are asked.
+  int approaches_before_turn = 2;
+  /// [m] shortest approach worth flying.
+  double approach_min_length = 0.5;
+  /// [m] an approach ends at least this far (horizontally) from the frontier cell it heads for.
+  double approach_standoff = 1.0;
   /// [rad] the turn in place made while waiting for the map to change (no reachable cluster,
   /// a graph cut off from the vehicle, a flight with nothing clear).
   double wait_turn = 1.0;
