@@ -200,8 +200,8 @@ void BM_GlobalPlanMine(benchmark::State& state) {
 BENCHMARK(BM_GlobalPlanMine)->Unit(benchmark::kMicrosecond);
 /// Sight lines of the global planner's pairing (detail::hasLineOfSight) to a cluster no node
 /// sees: in pittsburgh_mine three quarters of the clusters are such, their cells in a free
-/// pocket behind a wall 0.3-1.5 m short of them. Here an occupancy map (0.3 m voxels) free up
-/// to a wall at x = 9.0-9.3 m, a free pocket behind it to 10.5 m, unknown beyond; ten nodes at
+/// pocket behind a wall a median 0.8 m short of them. Here an occupancy map (0.3 m voxels) free
+/// up to a wall at x = 9.0-9.3 m, a free pocket behind it to 10.5 m, unknown beyond; ten nodes at
 /// 1.5-6 m along the corridor look at a cell of the pocket: the balls at the far end and middle
 /// are free, the capsule is not. The planner walks the capsule from the far end;
 /// BM_SightLineHiddenFromNode, in the same run, is the walk from the node it did before.

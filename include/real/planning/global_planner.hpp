@@ -199,8 +199,9 @@ namespace detail {
 /// capsule touches (MapView's contract), so a ball that is not free answers "no" exactly, and a
 /// sight line that fails mostly fails near the cluster (the unknown space round a frontier) or at
 /// a wall between. The capsule is then walked from the far end, where the walk stops soonest: in
-/// pittsburgh_mine three quarters of the clusters no node sees, and their sight lines end in a
-/// wall 0.3-1.5 m short of the cluster. The capsule, and so the answer, is the same either way.
+/// pittsburgh_mine three quarters of the clusters are seen by no node, and their sight lines
+/// end in a wall a median 0.8 m short of the cluster. The capsule, and so the answer, is the
+/// same either way.
 inline bool hasLineOfSight(const MapView& map, const Vec3& p_W, const Vec3& c_W, double radius,
                            double stop) {
   const Vec3 d = c_W - p_W;
