@@ -100,9 +100,8 @@ std::optional<PlanResult> Explorer::Impl::approachFrontier(const FlatState& s, c
     // The longest clear stretch in 0.1 m steps. The capsule over [0, l + 0.1] is the one over
     // [0, l] joined with the one over [l, l + 0.1], so each step checks only its own piece.
     double length = 0.0;
-    for (int k = 0;; ++k) {
-      const double l = options.recovery.approach_min_length + 0.1 * k;
-      if (l > reach + 1e-9 || !map().isCapsuleFree(s.p_W + length * u, s.p_W + l * u, clearance)) break;
+    for (double l = options.recovery.approach_min_length; l <= reach + 1e-9; l += 0.1) {
+      if (!map().isCapsuleFree(s.p_W + length * u, s.p_W + l * u, clearance)) break;
       length = l;
     }
     if (length > best_length + 1e-9 || (length > 0.0 && std::abs(length - best_length) <= 1e-9 && turn < best_turn)) {
