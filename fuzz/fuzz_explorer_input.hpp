@@ -62,6 +62,7 @@ inline ExplorerSession readExplorerSession(ByteReader& in) {
   if (flags & 64) o.startup.free_radius = in.range(0.0, 1.5);
   if (flags & 128) {  // the options beyond the paper that are off by default, on together
     o.slow_step_ratio = 0.5;
+    o.slow_step_at_rest = true;
     o.recovery.turn_min_frontier = 5;
     o.flight.turn_while_braking = true;
     o.recovery.approach_frontier = true;

@@ -127,15 +127,17 @@ PlanResult Explorer::Impl::planLocal(const FlatState& s, Trigger why) {
     }
     if (auto r = flyBestEntry(s, placed, lp, why, std::numeric_limits<double>::infinity())) return *r;
   }
-  // No step clear at speed: a shorter, slower step of the slowing bank before going global.
-  if (slow_bank && !isAtRest(s) &&
+  // No step clear at speed (or from rest, slow_step_at_rest): a shorter, slower step of the
+  // slowing bank before the recovery moves and global planning.
+  if (slow_bank && (options.slow_step_at_rest || !isAtRest(s)) &&
       (lp.status == LocalPlanStatus::Blocked || lp.status == LocalPlanStatus::CollisionAhead)) {
     const PlacedPeacockBank slow = slow_bank->placeFrom(s);
     const LocalPlanResult slow_lp = scoreLocal(s, slow);
     if (slow_lp.status == LocalPlanStatus::Found) {
       if (auto r = flyBestEntry(s, slow, slow_lp, why, slow.speedLimit(), nullptr)) {
         ++diag.slow_steps;
-        say(std::string("no clear step at speed (") + toString(lp.status) + "): a slowing step");
+        say(std::string(isAtRest(s) ? "no clear step from rest (" : "no clear step at speed (") + toString(lp.status) +
+            "): a slowing step");
         return *r;
       }
     }

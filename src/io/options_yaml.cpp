@@ -29,6 +29,7 @@ void visitFields(ExplorerOptions& o, CameraFields& cam, F&& f) {
   f("replan_fraction", o.replan_fraction);
   f("cruise_after_step", o.cruise_after_step);
   f("slow_step_ratio", o.slow_step_ratio);
+  f("slow_step_at_rest", o.slow_step_at_rest);
   f("global_check_period", o.global_check_period);
   f("abort_new_frontier", o.abort_new_frontier);
   f("new_frontier_unknown_only", o.new_frontier_unknown_only);

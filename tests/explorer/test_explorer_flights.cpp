@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -306,4 +307,69 @@ TEST_CASE("A slowing step takes the vehicle on where no step of the bank is clea
   real::ExplorerOptions bad = optionsFor(real::Aabb{Vec3(0, 0, 0), Vec3(14, 14, 3)});
   bad.slow_step_ratio = 1.0;
   CHECK_THROWS_WITH(bad.validate(), "ExplorerOptions.slow_step_ratio must be in [0, 1), got 1");
+}
+
+TEST_CASE("With slow_step_at_rest a vehicle at rest where no step of the bank fits flies a slowing step instead of "
+          "turning in place; it is clear, starts at rest and stays within the slow bank's speed",
+          "[explorer][local]") {
+  // The vehicle starts at rest facing a wall 2.6 m ahead across a room 4.6 m deep: every first
+  // step of the bank (2.5 m, and the vehicle's 0.4 m ball) ends in the wall, so the first plan
+  // from rest finds frontier in view and nothing clear (Blocked). The slowing bank's half-length
+  // steps fit, with second steps turning along the wall. Without slow_step_at_rest (or without
+  // slow_step_ratio) the Explorer turns in place there instead; no slowing step starts at rest.
+  const real::Aabb bounds{Vec3(0, 0, 0), Vec3(10, 10, 3)};
+  const ToyWorld world{bounds, {Box{Vec3(4.6, 0, 0), Vec3(10, 10, 3)}}};
+  struct Setting {
+    double ratio;
+    bool at_rest;
+  };
+  for (const Setting setting : {Setting{0.0, true}, Setting{0.5, false}, Setting{0.5, true}}) {
+    real::ExplorerOptions o = optionsFor(bounds);
+    o.startup.spin_angle = 0.0;
+    o.slow_step_ratio = setting.ratio;
+    o.slow_step_at_rest = setting.at_rest;
+    real::Explorer explorer(o);
+    std::vector<std::string> lines;
+    explorer.setLogCallback([&lines](const std::string& l) { lines.push_back(l); });
+    ToyHost host{world, explorer};
+    int from_rest = 0, seen = 0;
+    std::optional<real::PlanStatus> first_local_status;
+    std::optional<bool> first_local_is_slow;
+    host.on_plan = [&](const PlanRecord& r) {
+      const int now = explorer.diagnostics().slow_steps;
+      const bool slow = now != seen;
+      seen = now;
+      if (!first_local_is_slow && r.result.mode == ExplorerMode::Local && real::isAtRest(r.state) &&
+          r.result.status == PlanStatus::NewTrajectory) {
+        first_local_is_slow = slow;
+      }
+      if (!slow) return;
+      if (!real::isAtRest(r.state)) return;
+      ++from_rest;
+      REQUIRE(r.result.status == PlanStatus::NewTrajectory);
+      CHECK(r.result.mode == ExplorerMode::Local);
+      CHECK(blockedSamples(explorer.map(), r.trajectory.from(r.t), o.vehicle_radius) == 0);
+      CHECK(switchJump(r) < 1e-6);
+      double fastest = 0.0;
+      for (double t = r.t; t <= r.trajectory.endTime(); t += 0.01) {
+        fastest = std::max(fastest, r.trajectory.sample(t).v_W.norm());
+      }
+      CHECK(fastest <= 1.02 * setting.ratio * o.v_max + 1e-9);
+      CHECK(real::isAtRest(r.trajectory.sample(r.trajectory.endTime())));
+    };
+    host.run(restAt(Vec3(2.0, 2.0, 1.5), 0.0), 30.0);
+    INFO("slow_step_ratio " << setting.ratio << ", slow_step_at_rest " << setting.at_rest << ": " << from_rest
+                            << " slowing steps from rest");
+    CHECK(host.min_clearance >= o.vehicle_radius - 1e-6);
+    CHECK(from_rest == std::count_if(lines.begin(), lines.end(), [](const std::string& l) {
+            return l.find("no clear step from rest") != std::string::npos;
+          }));
+    if (setting.ratio > 0.0 && setting.at_rest) {
+      CHECK(from_rest >= 1);
+      REQUIRE(first_local_is_slow.has_value());
+      CHECK(*first_local_is_slow);  // the very first plan from rest, facing the wall
+    } else {
+      CHECK(from_rest == 0);
+    }
+  }
 }

@@ -187,6 +187,14 @@ struct ExplorerOptions {
   /// plan starts slower. In [0, 1); 0: off (the paper's rule: go global), since 0.5 measured
   /// no faster (docs/performance.md, "Defaults chosen by whole-run measurement").
   double slow_step_ratio = 0.0;
+  /// Also try the slowing step at rest (slow_step_ratio > 0; ignored otherwise): where no
+  /// first step of the bank is clear from rest (a global flight ended at a junction facing a
+  /// side branch too narrow for the bank's steps), the shorter steps of the slowing bank are
+  /// scored before the recovery moves (escape, approach, turn in place) and global planning.
+  /// false (default): only while moving, as slow_step_ratio alone. Off because it ended some
+  /// small-maze runs with drift early, below 0.97 known, though it explored the mine with
+  /// perfect odometry much faster (docs/architecture.md, "Slowing steps from rest").
+  bool slow_step_at_rest = false;
   /// [s] period of the checks made during a global or loop-closing flight (abort test,
   /// re-check of the remaining path).
   double global_check_period = 0.5;
