@@ -95,7 +95,8 @@ struct ExplorerDiagnostics {
   /// the vehicle stops along its motion rather than hover in no time (docs/architecture.md).
   int unchecked_stops = 0;
   /// Slowing steps flown (ExplorerOptions::slow_step_ratio): no step of the bank was clear at
-  /// speed, one of the shorter, slower bank was.
+  /// speed (or from rest, ExplorerOptions::slow_step_at_rest), one of the shorter, slower bank
+  /// was.
   int slow_steps = 0;
   /// Cells that entered F_map over the whole run, from Unknown (newly observed: F_new) and
   /// from known space (a wall voxel re-labelled free by a drifted or corrected ray, a woken
