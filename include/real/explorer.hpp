@@ -88,6 +88,8 @@ struct ExplorerDiagnostics {
   std::size_t frames = 0;
   int loop_closures_started = 0;
   int escapes = 0;              ///< escape moves made (planning/escape.hpp)
+  /// Rounds begun that gave the given-up clusters another chance (RecoveryOptions::given_up_rounds).
+  int given_up_rounds = 0;
   int approaches = 0;           ///< straight moves towards new frontier (RecoveryOptions::approach_frontier)
   int reanchors = 0;            ///< pose corrections that rebuilt the map (MapReanchorOptions)
   int carried_corrections = 0;  ///< corrections the trajectory was flown on through (carry_through_correction)

@@ -67,10 +67,11 @@ Explorer::Impl::Impl(const ExplorerOptions& o)
       graph(options.graph),
       loop(options.loop) {
   braking.sample_spacing = options.peacock.sample_spacing;
-  if (options.slow_step_ratio > 0.0) {
+  if (options.slow_step_ratio > 0.0 || options.recovery.given_up_rounds > 0) {
+    const double ratio = options.slow_step_ratio > 0.0 ? options.slow_step_ratio : 0.5;
     PeacockOptions slow = options.peacock;
-    slow.v_max *= options.slow_step_ratio;
-    slow.trajectory_length *= options.slow_step_ratio;
+    slow.v_max *= ratio;
+    slow.trajectory_length *= ratio;
     slow_bank.emplace(slow);
   }
 }

@@ -39,6 +39,8 @@ void RecoveryOptions::validate() const {
                                             detail::toString(escape_margin));
   detail::require(graph_repairs >= 0, "ExplorerOptions.recovery.graph_repairs must be >= 0, got " +
                                           std::to_string(graph_repairs));
+  detail::require(given_up_rounds >= 0, "ExplorerOptions.recovery.given_up_rounds must be >= 0, got " +
+                                            std::to_string(given_up_rounds));
   detail::requirePositive(same_cluster_distance, "ExplorerOptions.recovery.same_cluster_distance");
   detail::requirePositive(bridge_join_distance, "ExplorerOptions.recovery.bridge_join_distance");
   detail::requirePositive(bridge_view_distance, "ExplorerOptions.recovery.bridge_view_distance");

@@ -127,9 +127,12 @@ PlanResult Explorer::Impl::planLocal(const FlatState& s, Trigger why) {
     }
     if (auto r = flyBestEntry(s, placed, lp, why, std::numeric_limits<double>::infinity())) return *r;
   }
-  // No step clear at speed (or from rest, slow_step_at_rest): a shorter, slower step of the
-  // slowing bank before the recovery moves and global planning.
-  if (slow_bank && (options.slow_step_at_rest || !isAtRest(s)) &&
+  // No step clear at speed (or from rest, with slow_step_at_rest or in a round for given-up
+  // clusters): a shorter, slower step of the slowing bank before the recovery moves and global
+  // planning.
+  const bool slowing = options.slow_step_ratio > 0.0;
+  const bool slow_here = isAtRest(s) ? (slowing && options.slow_step_at_rest) || given_up_round > 0 : slowing;
+  if (slow_bank && slow_here &&
       (lp.status == LocalPlanStatus::Blocked || lp.status == LocalPlanStatus::CollisionAhead)) {
     const PlacedPeacockBank slow = slow_bank->placeFrom(s);
     const LocalPlanResult slow_lp = scoreLocal(s, slow);

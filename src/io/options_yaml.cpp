@@ -59,6 +59,7 @@ void visitFields(ExplorerOptions& o, CameraFields& cam, F&& f) {
   f("recovery.max_hold_turn", o.recovery.max_hold_turn);
   f("recovery.escape_margin", o.recovery.escape_margin);
   f("recovery.graph_repairs", o.recovery.graph_repairs);
+  f("recovery.given_up_rounds", o.recovery.given_up_rounds);
   f("recovery.same_cluster_distance", o.recovery.same_cluster_distance);
   f("recovery.bridge_join_distance", o.recovery.bridge_join_distance);
   f("recovery.bridge_view_distance", o.recovery.bridge_view_distance);

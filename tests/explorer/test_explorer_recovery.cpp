@@ -354,3 +354,82 @@ TEST_CASE("Approach options are validated by name", "[explorer][recovery]") {
   o.recovery.approach_standoff = -0.5;
   CHECK_THROWS_WITH(o.validate(), Catch::Contains("ExplorerOptions.recovery.approach_standoff"));
 }
+
+namespace {
+
+/// Voxels of `map` inside its bounds that are not Unknown.
+std::size_t knownVoxels(const real::OccupancyMap& map) {
+  const real::Aabb& b = map.bounds();
+  const double res = map.resolution();
+  std::size_t known = 0;
+  for (double z = b.min.z() + 0.5 * res; z < b.max.z(); z += res)
+    for (double y = b.min.y() + 0.5 * res; y < b.max.y(); y += res)
+      for (double x = b.min.x() + 0.5 * res; x < b.max.x(); x += res)
+        if (map.occupancy(map.voxelOf(Vec3(x, y, z))) != real::Occupancy::Unknown) ++known;
+  return known;
+}
+
+}  // namespace
+
+TEST_CASE("Before exploration is finished, the clusters given up get another round; until then the run is the same",
+          "[explorer][recovery]") {
+  // With max_cluster_visits 1 a cluster is given up after one flight to it that did not explore
+  // it. Where such clusters are all that is left, recovery.given_up_rounds 0 finishes at once;
+  // 1 gives them one more round: the two runs are the same up to that plan (the Explorer is
+  // deterministic), the second does not finish there, says so once, and ends knowing at least
+  // as much of the map.
+  const std::vector<std::pair<const char*, ToyWorld>> worlds{
+      {"corner", cornerWorld()},
+      {"room facing a wall", ToyWorld{real::Aabb{Vec3(0, 0, 0), Vec3(10, 10, 3)}, {Box{Vec3(4.6, 0, 0), Vec3(10, 10, 3)}}}},
+      {"L of 3.2 m arms", ToyWorld{real::Aabb{Vec3(0, 0, 0), Vec3(14, 14, 3)}, {Box{Vec3(0, 3.2, 0), Vec3(10.8, 14, 3)}}}}};
+  int rounds_seen = 0;
+  for (const auto& [name, world] : worlds) {
+    INFO(name);
+    struct Outcome {
+      bool finished = false;
+      double end = 0.0;
+      std::size_t plans = 0, known = 0;
+      int rounds = 0, round_lines = 0;
+      double min_clearance = 0.0;
+      std::vector<std::pair<double, Vec3>> plan_states;  ///< time and position of every plan
+    };
+    Outcome out[2];
+    for (const int rounds : {0, 1}) {
+      real::ExplorerOptions o = real::test::toyOptions(world.room);
+      o.max_cluster_visits = 1;
+      o.recovery.given_up_rounds = rounds;
+      real::Explorer explorer(o);
+      int lines = 0;
+      explorer.setLogCallback([&lines](const std::string& l) {
+        if (l.find("another round") != std::string::npos) ++lines;
+      });
+      ToyHost host{world, explorer};
+      host.run(real::test::restAt(Vec3(2.0, 2.0, 1.5)), 400.0);
+      out[rounds] = Outcome{host.finished, host.plans.empty() ? 0.0 : host.plans.back().t, host.plans.size(),
+                            knownVoxels(explorer.map()), explorer.diagnostics().given_up_rounds, lines,
+                            host.min_clearance, {}};
+      for (const auto& r : host.plans) out[rounds].plan_states.emplace_back(r.t, r.state.p_W);
+    }
+    INFO("rounds 0: finished " << out[0].finished << " at " << out[0].end << ", known " << out[0].known
+                               << "; rounds 1: finished " << out[1].finished << " at " << out[1].end << ", known "
+                               << out[1].known << ", rounds " << out[1].rounds);
+    CHECK(out[0].rounds == 0);
+    CHECK(out[0].round_lines == 0);
+    CHECK(out[1].rounds == out[1].round_lines);
+    CHECK(out[1].rounds <= 1);
+    CHECK(out[0].min_clearance >= 0.4 - 1e-6);
+    CHECK(out[1].min_clearance >= 0.4 - 1e-6);
+    if (out[1].rounds == 0) continue;
+    ++rounds_seen;
+    REQUIRE(out[0].finished);  // a round begins only where the run without it finished
+    CHECK(out[1].plans > out[0].plans);
+    for (std::size_t k = 0; k < out[0].plans; ++k) {  // the same run up to the last plan of the first
+      REQUIRE(k < out[1].plan_states.size());
+      CHECK(out[1].plan_states[k].first == out[0].plan_states[k].first);
+      CHECK(out[1].plan_states[k].second == out[0].plan_states[k].second);
+    }
+    CHECK(out[1].end > out[0].end);
+    CHECK(out[1].known >= out[0].known);
+  }
+  CHECK(rounds_seen >= 1);
+}

@@ -93,6 +93,17 @@ struct RecoveryOptions {
   /// with nodes out of reach, or bridge to a view of clusters no node sees) before "no
   /// reachable cluster" is believed.
   int graph_repairs = 3;
+  /// [-] rounds that give the clusters given up (max_cluster_visits) another chance before
+  /// exploration is finished (beyond the paper). A cluster is given up after flights to it that
+  /// saw nothing new, often because the local planner could not start at the flight's goal (a
+  /// drift's mouth 7 m away, a side branch too narrow for the bank's steps) or because a path
+  /// was blocked for a while; at the end of the run that is not known to hold any more. A
+  /// round starts the visit counts again, and from the first round on the slowing bank
+  /// (ExplorerOptions::slow_step_ratio, half-length steps when that is 0) is tried at rest where
+  /// no step of the bank is clear, before the recovery moves. Until then a run is the same as
+  /// with 0, which finishes as soon as only given-up clusters are left (docs/architecture.md,
+  /// "Another round for given-up clusters").
+  int given_up_rounds = 1;
   /// [m] two cluster centres this close are the same cluster for max_cluster_visits.
   double same_cluster_distance = 1.5;
   /// [m] the graph bridge (a search of the map for a bent way between parts of the graph) stops
