@@ -25,7 +25,8 @@ small_cluster_min_unknown: 0
 #
 # Still beyond the paper with this file, because without them runs fail rather than differ
 # (docs/architecture.md explains each): the Blocked trigger (F_new in view, no clear step),
-# the recovery moves (escape, turns towards open space, graph bridges), the dormant frontier,
+# the recovery moves (escape, turns towards open space, graph bridges, the round for clusters
+# given up before "finished"), the dormant frontier,
 # map re-anchoring after a pose correction, the minimum cluster size of global targets, the
 # pose graph's extra node where a chord between two flown nodes would cut a wall end, and the
 # graph flights' acceleration bounds (flight.max_acceleration, flight.leg_acceleration_max:
