@@ -333,7 +333,6 @@ TEST_CASE("With slow_step_at_rest a vehicle at rest where no step of the bank fi
     explorer.setLogCallback([&lines](const std::string& l) { lines.push_back(l); });
     ToyHost host{world, explorer};
     int from_rest = 0, seen = 0;
-    std::optional<real::PlanStatus> first_local_status;
     std::optional<bool> first_local_is_slow;
     host.on_plan = [&](const PlanRecord& r) {
       const int now = explorer.diagnostics().slow_steps;
