@@ -136,6 +136,7 @@ struct Explorer::Impl {
   struct TargetFilterCounts {
     int small = 0;       ///< below min_cluster_size
     int given_up = 0;    ///< visited max_cluster_visits times
+    std::size_t given_up_cells = 0;  ///< cells of those
     int no_unknown = 0;  ///< small, with too few Unknown voxels round it
   };
   std::vector<FrontierTarget> globalTargets(TargetFilterCounts& dropped);
@@ -168,7 +169,7 @@ struct Explorer::Impl {
   std::optional<PlanResult> tryEscape(const FlatState& s, Trigger why);
   /// After a global plan that found no cluster to fly to: repair, wait, go home or finish.
   PlanResult recoverOrFinish(const FlatState& s, const GlobalPlanResult& gp, const std::vector<FrontierTarget>& targets,
-                             Trigger why);
+                             const TargetFilterCounts& dropped, Trigger why);
   PlanResult brakeThenGlobal(const FlatState& s, Trigger why);
   PlanResult holdAndRetry(const FlatState& s, Trigger why);
   double nearestNodeDistance(const Vec3& c_W) const;

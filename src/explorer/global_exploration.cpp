@@ -34,6 +34,7 @@ std::vector<FrontierTarget> Explorer::Impl::globalTargets(TargetFilterCounts& dr
     }
     if (visits(c.p_W) >= options.max_cluster_visits) {
       ++dropped.given_up;
+      dropped.given_up_cells += c.size;
       continue;
     }
     if (options.small_cluster_min_unknown > 0 && static_cast<int>(c.size) < options.large_cluster_size &&
@@ -108,7 +109,7 @@ PlanResult Explorer::Impl::planGlobal(const FlatState& s, Trigger why) {
     return holdAndRetry(s, why);
   }
   if (!isAtRest(s)) return brakeThenGlobal(s, why);
-  return recoverOrFinish(s, gp, targets, why);
+  return recoverOrFinish(s, gp, targets, dropped, why);
 }
 
 std::optional<Explorer::Impl::NodeFlight> Explorer::Impl::flightToNode(const FlatState& s, std::size_t node,

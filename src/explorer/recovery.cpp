@@ -248,7 +248,8 @@ PlanResult Explorer::Impl::holdAndRetry(const FlatState& s, Trigger why) {
 /// the vehicle in; each is repaired or waited out before exploration may finish (home first
 /// when return_home is on).
 PlanResult Explorer::Impl::recoverOrFinish(const FlatState& s, const GlobalPlanResult& gp,
-                                           const std::vector<FrontierTarget>& targets, Trigger why) {
+                                           const std::vector<FrontierTarget>& targets,
+                                           const TargetFilterCounts& dropped, Trigger why) {
   if (gp.status == GlobalPlanStatus::StartNotConnected) {
     // Not the end of exploration (frontier may be left): the graph is out of reach from this
     // position only. Move out if the ball is blocked, else turn in place and look again; a
@@ -316,26 +317,17 @@ PlanResult Explorer::Impl::recoverOrFinish(const FlatState& s, const GlobalPlanR
     say("frontier left but the map walls the vehicle in or off its graph; turning in place to look again");
     return holdAndRetry(s, why);
   }
-  // Only given-up clusters left: give them another round (recovery.given_up_rounds) before
-  // finishing, with the slowing bank tried at rest.
-  if (given_up_round < options.recovery.given_up_rounds) {
-    int given_up = 0;
-    std::size_t cells = 0;
-    for (const FrontierCluster& c : perception.clusters().clusters()) {
-      if (static_cast<int>(c.size) < options.min_cluster_size || visits(c.p_W) < options.max_cluster_visits) continue;
-      ++given_up;
-      cells += c.size;
-    }
-    if (given_up > 0) {
-      ++given_up_round;
-      ++diag.given_up_rounds;
-      cluster_visits.clear();
-      fragmented_retries = 0;
-      view_retries = 0;
-      say("only given-up clusters left (" + std::to_string(given_up) + ", " + std::to_string(cells) +
-          " cells): another round for them");
-      return planGlobal(s, why);
-    }
+  // Only given-up clusters left (globalTargets counted them): give them another round
+  // (recovery.given_up_rounds) before finishing, with the slowing bank tried at rest.
+  if (dropped.given_up > 0 && given_up_round < options.recovery.given_up_rounds) {
+    ++given_up_round;
+    ++diag.given_up_rounds;
+    cluster_visits.clear();
+    fragmented_retries = 0;
+    view_retries = 0;
+    say("only given-up clusters left (" + std::to_string(dropped.given_up) + ", " +
+        std::to_string(dropped.given_up_cells) + " cells): another round for them");
+    return planGlobal(s, why);
   }
   if (options.return_home && mode != ExplorerMode::ReturnHome && graph.size() > 1) {
     return planHome(s);
