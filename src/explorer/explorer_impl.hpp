@@ -42,7 +42,8 @@ struct Explorer::Impl {
   detail::Perception perception;
   PeacockBank bank;
   /// The slowing bank (ExplorerOptions::slow_step_ratio; half-length steps when that is 0 and
-  /// recovery.given_up_rounds > 0, for those rounds only); empty when neither.
+  /// recovery.given_up_rounds > 0, tried at rest once diag.given_up_rounds > 0); empty when
+  /// neither.
   std::optional<PeacockBank> slow_bank;
   LocalPlanner local;
   PoseGraph graph;
@@ -91,8 +92,6 @@ struct Explorer::Impl {
   std::optional<Trigger> global_pending;
   int fragmented_retries = 0;  ///< global plans in a row that found only unreachable clusters
   int view_retries = 0;        ///< global plans in a row that bridged to a view of unpaired clusters
-  /// Rounds of RecoveryOptions::given_up_rounds begun; while > 0 the slowing bank is tried at rest.
-  int given_up_round = 0;
 
   const OccupancyMap& map() const { return perception.map(); }
 

@@ -131,7 +131,7 @@ PlanResult Explorer::Impl::planLocal(const FlatState& s, Trigger why) {
   // clusters): a shorter, slower step of the slowing bank before the recovery moves and global
   // planning.
   const bool slowing = options.slow_step_ratio > 0.0;
-  const bool slow_here = isAtRest(s) ? (slowing && options.slow_step_at_rest) || given_up_round > 0 : slowing;
+  const bool slow_here = isAtRest(s) ? (slowing && options.slow_step_at_rest) || diag.given_up_rounds > 0 : slowing;
   if (slow_bank && slow_here &&
       (lp.status == LocalPlanStatus::Blocked || lp.status == LocalPlanStatus::CollisionAhead)) {
     const PlacedPeacockBank slow = slow_bank->placeFrom(s);

@@ -319,8 +319,7 @@ PlanResult Explorer::Impl::recoverOrFinish(const FlatState& s, const GlobalPlanR
   }
   // Only given-up clusters left (globalTargets counted them): give them another round
   // (recovery.given_up_rounds) before finishing, with the slowing bank tried at rest.
-  if (dropped.given_up > 0 && given_up_round < options.recovery.given_up_rounds) {
-    ++given_up_round;
+  if (dropped.given_up > 0 && diag.given_up_rounds < options.recovery.given_up_rounds) {
     ++diag.given_up_rounds;
     cluster_visits.clear();
     fragmented_retries = 0;
